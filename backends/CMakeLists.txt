@@ -1,0 +1,1 @@
+# backends plugins are added here as they land (see README.md, layout).

@@ -1,0 +1,21 @@
+# The harness: study files, planning, runner, results store, reports, and the equivbench command.
+add_library(equivbench_core STATIC
+  atomic_file.cc
+  cell_exec.cc
+  episode.cc
+  plan.cc
+  report.cc
+  runner.cc
+  store.cc
+  study.cc)
+target_include_directories(equivbench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(equivbench_core PUBLIC
+  equivbench_sdk equivbench_loader equivbench_dataset
+  yaml-cpp nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog SQLite::SQLite3 HDF5::HDF5 Threads::Threads)
+target_compile_definitions(equivbench_core PRIVATE
+  EQUIVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  EQUIVBENCH_VERSION="${PROJECT_VERSION}")
+
+add_executable(equivbench main.cc)
+target_link_libraries(equivbench PRIVATE equivbench_core CLI11::CLI11)
+install(TARGETS equivbench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

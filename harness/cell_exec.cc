@@ -1,0 +1,350 @@
+#include "cell_exec.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <new>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.h"
+#include "episode.h"
+#include "equivbench/dataset.h"
+#include "equivbench/interfaces.h"
+#include "equivbench/random.h"
+#include "plugin_loader.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace equivbench {
+namespace {
+
+// Progress lines to the parent: "progress <fraction> <loss> <message>".
+class ProgressPipe {
+ public:
+  ProgressPipe() {
+    if (const char* fd = std::getenv("EQUIVBENCH_PROGRESS_FD")) out_ = fdopen(std::atoi(fd), "w");
+  }
+  ~ProgressPipe() {
+    if (out_) std::fclose(out_);
+  }
+  void send(const Progress& p) {
+    if (!out_) return;
+    std::string msg = p.message;
+    for (char& c : msg)
+      if (c == '\n') c = ' ';
+    std::fprintf(out_, "progress %.6f %.6g %s\n", p.fraction, p.loss, msg.c_str());
+    std::fflush(out_);
+  }
+
+ private:
+  FILE* out_ = nullptr;
+};
+
+struct CellFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+const PluginDescriptor& load_one(const json& spec, const char* role, PluginKind kind) {
+  const std::string path = spec.at("plugin_files").value(role, "");
+  LoadedPlugin plugin;
+  std::string why;
+  if (path.empty()) throw CellFailure(std::string("no ") + role + " plugin given to this cell");
+  if (!load_plugin_file(path, &plugin, &why)) throw CellFailure(why);
+  if (plugin.descriptor->kind != kind) throw CellFailure(path + ": not a " + kind_name(kind) + " plugin");
+  return *plugin.descriptor;
+}
+
+ParamMap params_of(const json& j) {
+  ParamMap out;
+  if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it) out[it.key()] = it.value().get<std::string>();
+  return out;
+}
+
+// Output file of an input cell, e.g. the dataset of a data cell.
+std::string input_output(const json& spec, const std::string& stage, const std::string& kind, const char* name) {
+  for (const auto& in : spec.value("input_cells", json::array())) {
+    if (in.value("stage", "") != stage) continue;
+    if (!kind.empty() && in.value("kind", "") != kind) continue;
+    return (fs::path(in.at("dir").get<std::string>()) / in.at("outputs").at(name).get<std::string>()).string();
+  }
+  return "";
+}
+
+void check(const Status& s) {
+  if (!s) throw CellFailure(s.message);
+}
+
+Attributes scene_attributes(const EpisodeRequest& req, const EpisodeScene& scene, const EpisodeOutcome& o) {
+  Attributes a;
+  for (const auto& [k, v] : scene.info) {
+    char* end = nullptr;
+    double d = std::strtod(v.c_str(), &end);
+    if (!v.empty() && *end == '\0') a.numbers[k] = d;
+    else a.texts[k] = v;
+  }
+  a.texts["kind"] = req.kind;
+  a.texts["setup"] = req.setup;
+  a.numbers["index"] = static_cast<double>(req.index);
+  a.texts["episode_seed"] = std::to_string(req.seed);
+  a.numbers["final_reward"] = o.reward;
+  a.numbers["noise_u"] = o.noise_u;
+  a.numbers["h"] = scene.scene.dt;
+  for (int i = 0; i < 3; ++i) {
+    a.numbers["camera_eye_" + std::to_string(i)] = scene.camera.eye[i];
+    a.numbers["camera_target_" + std::to_string(i)] = scene.camera.target[i];
+  }
+  a.numbers["camera_fov_deg"] = scene.camera.fov_deg;
+  return a;
+}
+
+json run_data(const json& spec, const fs::path& work, ProgressPipe& progress) {
+  const PluginDescriptor& task_d = load_one(spec, "task", PluginKind::task);
+  const PluginDescriptor& backend_d = load_one(spec, "backend", PluginKind::backend);
+  auto task = task_d.create_task();
+  const ParamMap task_params = params_of(spec.value("task_params", json::object()));
+  auto backend = backend_d.create_backend(task_params);
+  std::string why;
+  auto observer = make_observer(backend_d, &why);
+  if (!observer) throw CellFailure(why);
+  const std::string kind = spec.at("kind");
+  const int count = spec.at("count");
+  const uint64_t study_seed = spec.at("study_seed");
+  const std::string task_name = task_d.name;
+
+  Attributes file_attrs;
+  file_attrs.texts["task"] = task_name;
+  file_attrs.texts["kind"] = kind;
+  file_attrs.texts["backend"] = backend_d.name + " " + backend_d.version;
+  file_attrs.texts["env_args"] = json{{"task", task_name}, {"backend", backend_d.name}, {"params", task_params}}.dump();
+  file_attrs.numbers["study_seed"] = static_cast<double>(study_seed);
+  const std::string out_name = "dataset.h5";
+  DatasetWriter writer;
+  check(writer.open((work / out_name).string(), file_attrs));
+  const TaskInfo info = task->info();
+  int kept = 0, attempts = 0, discarded = 0;
+
+  if (kind == "demos") {
+    const int max_attempts = std::max(200, 4 * count);
+    for (int k = 0; kept < count; ++k) {
+      if (k >= max_attempts)
+        throw CellFailure("only " + std::to_string(kept) + " of " + std::to_string(count) + " demonstrations reached reward 0.9 in " +
+                          std::to_string(max_attempts) + " attempts");
+      EpisodeRequest req{"demo", "original", k, -1, episode_seed(study_seed, task_name, "demo", "original", std::to_string(k)), 0, task_params};
+      EpisodeScene scene;
+      check(task->make_episode(req, &scene));
+      auto expert = task->make_expert(scene);
+      EpisodeOptions opt;
+      opt.execution_noise = true;
+      opt.record = true;
+      opt.done = [&] { return expert->finished(); };
+      EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
+                                     [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); },
+                                     req.seed, opt);
+      ++attempts;
+      if (!o.failure.empty() || o.empty_cloud_events > 0 || o.reward < 0.9) {
+        ++discarded;
+        std::cout << "demo attempt " << k << " discarded: reward " << o.reward << " " << o.failure << std::endl;
+        continue;
+      }
+      o.record.attrs = scene_attributes(req, scene, o);
+      check(writer.write_demo(o.record));
+      ++kept;
+      progress.send({static_cast<double>(kept) / count, -1, "demo " + std::to_string(kept) + "/" + std::to_string(count)});
+    }
+  } else if (kind == "pretrain") {
+    const int G = std::max(1, info.pretrain_group_size);
+    const int groups = std::max(1, count / G);
+    for (int g = 0; g < groups; ++g) {
+      const uint64_t group_seed = episode_seed(study_seed, task_name, "pretrain", std::to_string(g), "group");
+      for (int m = 0; m < G; ++m) {
+        EpisodeRequest req{"pretrain", "original", g, m,
+                           episode_seed(study_seed, task_name, "pretrain", std::to_string(g), std::to_string(m)), group_seed,
+                           task_params};
+        EpisodeScene scene;
+        check(task->make_episode(req, &scene));
+        PretrainMember member;
+        std::vector<float> mesh;
+        if (info.pretrain_snapshots) {
+          check(backend->build(scene.scene));
+          Observation ob;
+          Rng rng(req.seed, "points");
+          check(observer->observe(*backend, scene, rng, &ob));
+          WorldState st;
+          backend->read_state(&st);
+          task->mesh_vertices(scene, st, &mesh);
+          member.points_xyz = ob.points;
+          member.mesh_xyz = mesh;
+          member.frames = 1;
+          member.points = ob.num_points();
+        } else {
+          auto expert = task->make_expert(scene);
+          EpisodeOptions opt;
+          opt.done = [&] { return expert->finished(); };
+          opt.on_step = [&](const Observation& ob, const Action&, const WorldState&) {
+            member.points_xyz.insert(member.points_xyz.end(), ob.points.begin(), ob.points.end());
+            member.points = ob.num_points();
+          };
+          // the mesh of the state each observation saw: record before stepping, via a wrapper
+          std::vector<float> frame_mesh;
+          EpisodeOutcome o = run_episode(
+              *task, *backend, *observer, scene,
+              [&](const Observation& ob, Action* a) {
+                WorldState st;
+                backend->read_state(&st);
+                task->mesh_vertices(scene, st, &frame_mesh);
+                member.mesh_xyz.insert(member.mesh_xyz.end(), frame_mesh.begin(), frame_mesh.end());
+                *a = expert->act(ob);
+                return Status::success();
+              },
+              req.seed, opt);
+          if (!o.failure.empty()) {
+            ++discarded;
+            std::cout << "pretrain group " << g << " member " << m << " discarded: " << o.failure << std::endl;
+            continue;
+          }
+          member.frames = o.steps;
+          mesh = frame_mesh;
+        }
+        member.vertices = static_cast<int>(mesh.size() / 3);
+        member.attrs = scene_attributes(req, scene, EpisodeOutcome{});
+        check(writer.write_member(g, m, member));
+        ++attempts;
+      }
+      ++kept;
+      progress.send({static_cast<double>(g + 1) / groups, -1, "group " + std::to_string(g + 1) + "/" + std::to_string(groups)});
+    }
+    if (auto tris = task->mesh_triangles(); !tris.empty()) check(writer.write_mesh_triangles(tris));
+  } else {
+    throw CellFailure("unknown data kind '" + kind + "'");
+  }
+  check(writer.close());
+  return {{"dataset", out_name}, {"kept", kept}, {"attempts", attempts}, {"discarded", discarded}};
+}
+
+TrainContext train_context(const json& spec, const fs::path& work, ProgressPipe& progress) {
+  TrainContext ctx;
+  ctx.task = spec.value("task", "");
+  ctx.method = spec.value("method", "");
+  ctx.out_dir = work.string();
+  ctx.params = params_of(spec.value("params", json::object()));
+  ctx.seed = spec.value("seed", 0);
+  ctx.threads = spec.value("threads", 1);
+  ctx.recipe = spec.value("recipe", "");
+  if (auto d = input_output(spec, "data", "demos", "dataset"); !d.empty()) ctx.demo_datasets = {d};
+  if (auto d = input_output(spec, "data", "pretrain", "dataset"); !d.empty()) ctx.pretrain_datasets = {d};
+  ctx.pretrained = input_output(spec, "pretrain", "", "checkpoint");
+  ctx.progress = [&progress](const Progress& p) { progress.send(p); };
+  ctx.log = [](const std::string& line) { std::cout << line << std::endl; };
+  return ctx;
+}
+
+json run_pretrain(const json& spec, const fs::path& work, ProgressPipe& progress) {
+  const PluginDescriptor& d = load_one(spec, "policy", PluginKind::policy);
+  auto policy = d.create_policy();
+  std::string ckpt;
+  check(policy->pretrain(train_context(spec, work, progress), &ckpt));
+  return {{"checkpoint", fs::relative(ckpt, work).string()}};
+}
+
+json run_train(const json& spec, const fs::path& work, ProgressPipe& progress) {
+  const PluginDescriptor& d = load_one(spec, "policy", PluginKind::policy);
+  auto policy = d.create_policy();
+  std::string ckpt;
+  check(policy->train(train_context(spec, work, progress), &ckpt));
+  if (!fs::exists(ckpt)) throw CellFailure("the policy reported checkpoint " + ckpt + " but did not write it");
+  return {{"checkpoint", fs::relative(ckpt, work).string()}};
+}
+
+json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
+  const PluginDescriptor& task_d = load_one(spec, "task", PluginKind::task);
+  const PluginDescriptor& backend_d = load_one(spec, "backend", PluginKind::backend);
+  auto task = task_d.create_task();
+  const ParamMap task_params = params_of(spec.value("task_params", json::object()));
+  auto backend = backend_d.create_backend(task_params);
+  std::string why;
+  auto observer = make_observer(backend_d, &why);
+  if (!observer) throw CellFailure(why);
+  const bool oracle = spec.value("oracle", false);
+  std::unique_ptr<Policy> policy;
+  if (!oracle) {
+    const PluginDescriptor& d = load_one(spec, "policy", PluginKind::policy);
+    policy = d.create_policy();
+    const std::string ckpt = input_output(spec, "train", "", "checkpoint");
+    check(policy->load(ckpt, params_of(spec.value("params", json::object())), spec.value("threads", 1)));
+  }
+  const std::string setup = spec.at("setup");
+  const int episodes = spec.at("episodes");
+  const uint64_t study_seed = spec.at("study_seed");
+  json rows = json::array();
+  for (int i = 0; i < episodes; ++i) {
+    EpisodeRequest req{"eval", setup, i, -1, episode_seed(study_seed, task_d.name, "eval", setup, std::to_string(i)), 0, task_params};
+    EpisodeScene scene;
+    check(task->make_episode(req, &scene));
+    std::unique_ptr<Expert> expert;
+    Controller controller;
+    if (oracle) {
+      expert = task->make_expert(scene);
+      controller = [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); };
+    } else {
+      policy->reset(stream_seed(req.seed, "policy"));
+      controller = [&](const Observation& ob, Action* a) { return policy->act(ob, a); };
+    }
+    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene, controller, req.seed, EpisodeOptions{});
+    json row = {{"episode", i},
+                {"reward", o.reward},
+                {"steps", o.steps},
+                {"wall_s", o.wall_s},
+                {"failure", o.failure},
+                {"info", {{"empty_cloud_events", o.empty_cloud_events}, {"nonfinite_actions", o.nonfinite_actions}}}};
+    for (size_t j = 0; j < o.final_state.joint_angles.size(); ++j)
+      row["info"]["joint_" + std::to_string(j)] = o.final_state.joint_angles[j];
+    rows.push_back(row);
+    std::cout << "episode " << i << ": reward " << o.reward << " steps " << o.steps << " " << o.failure << std::endl;
+    progress.send({static_cast<double>(i + 1) / episodes, -1, "episode " + std::to_string(i + 1) + "/" + std::to_string(episodes)});
+  }
+  write_file_atomic((work / "episodes.json").string(), rows.dump(1));
+  return {{"episodes", "episodes.json"}};
+}
+
+}  // namespace
+
+int exec_cell(const std::string& spec_path) {
+  ProgressPipe progress;
+  try {
+    std::ifstream in(spec_path);
+    if (!in) throw CellFailure(spec_path + ": cannot read cell spec");
+    const json spec = json::parse(in);
+    const fs::path work = spec.at("work_dir").get<std::string>();
+    fs::create_directories(work);
+    const std::string stage = spec.at("stage");
+    std::cout << "cell " << spec.at("key").get<std::string>() << " (" << stage << ")" << std::endl;
+    json outputs;
+    if (stage == "data") outputs = run_data(spec, work, progress);
+    else if (stage == "pretrain") outputs = run_pretrain(spec, work, progress);
+    else if (stage == "train") outputs = run_train(spec, work, progress);
+    else if (stage == "eval") outputs = run_eval(spec, work, progress);
+    else throw CellFailure("unknown stage '" + stage + "'");
+    // done.json last: its presence is what marks the outputs complete
+    write_file_atomic((work / "done.json").string(), json{{"key", spec.at("key")}, {"outputs", outputs}}.dump(1));
+    // move the finished outputs into place; from here on the cell exists even if the parent dies
+    const fs::path final_dir = spec.at("final_dir").get<std::string>();
+    fs::remove_all(final_dir);
+    fs::rename(work, final_dir);
+    return kCellOk;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "error: out of memory" << std::endl;
+    return kCellOutOfMemory;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << std::endl;
+    return kCellError;
+  }
+}
+
+}  // namespace equivbench

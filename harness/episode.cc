@@ -1,0 +1,175 @@
+#include "episode.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace equivbench {
+namespace {
+
+ObserverFactory& camera_factory() {
+  static ObserverFactory factory;
+  return factory;
+}
+
+class BackendObserver final : public Observer {
+ public:
+  Status observe(const Backend& backend, const EpisodeScene&, Rng&, Observation* obs) override {
+    return const_cast<Backend&>(backend).observe(obs);
+  }
+};
+
+bool has_cap(const PluginDescriptor& d, const std::string& cap) {
+  return std::find(d.capabilities.begin(), d.capabilities.end(), cap) != d.capabilities.end();
+}
+
+}  // namespace
+
+void set_camera_observer_factory(ObserverFactory factory) { camera_factory() = std::move(factory); }
+
+std::unique_ptr<Observer> make_observer(const PluginDescriptor& backend, std::string* why) {
+  if (has_cap(backend, "observation")) return std::make_unique<BackendObserver>();
+  if (camera_factory()) return camera_factory()(backend, why);
+  *why = "backend '" + backend.name + "' needs the camera pipeline, which this build does not include";
+  return nullptr;
+}
+
+Status apply_grasp(Backend& backend, const WorldState& state, const std::vector<bool>& closed) {
+  if (state.cloth_nodes.empty()) return Status::success();  // no cloth: contact pushing only
+  const auto& nodes = state.cloth_nodes[0];
+  const size_t n = nodes.size() / 3;
+  for (size_t g = 0; g < closed.size(); ++g) {
+    const int held = g < state.held_node.size() ? state.held_node[g] : -1;
+    if (!closed[g]) {
+      if (held >= 0)
+        if (Status s = backend.release(static_cast<int>(g)); !s) return s;
+      continue;
+    }
+    if (held >= 0) continue;
+    const double* p = &state.gripper_positions[3 * g];
+    double best = kGraspRadius;
+    int best_node = -1;
+    for (size_t k = 0; k < n; ++k) {
+      bool taken = false;
+      for (size_t o = 0; o < state.held_node.size(); ++o) taken |= o != g && state.held_node[o] == static_cast<int>(k);
+      if (taken) continue;
+      double dx = nodes[3 * k] - p[0], dy = nodes[3 * k + 1] - p[1], dz = nodes[3 * k + 2] - p[2];
+      double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (d < best || (d == best && best_node < 0)) {  // strict: ties go to the lowest index
+        best = d;
+        best_node = static_cast<int>(k);
+      }
+    }
+    if (best_node >= 0)
+      if (Status s = backend.attach(static_cast<int>(g), 0, best_node); !s) return s;
+  }
+  return Status::success();
+}
+
+EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observer, const EpisodeScene& scene,
+                           const Controller& controller, uint64_t episode_seed, const EpisodeOptions& options) {
+  EpisodeOutcome out;
+  const auto start = std::chrono::steady_clock::now();
+  auto finish = [&](EpisodeOutcome& o) -> EpisodeOutcome& {
+    o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return o;
+  };
+  if (Status s = backend.build(scene.scene); !s) {
+    out.failure = "build_error: " + s.message;
+    return finish(out);
+  }
+  Rng points_rng(episode_seed, "points");
+  Rng noise_rng(episode_seed, "noise");
+  if (options.execution_noise) out.noise_u = noise_rng.uniform();
+  const int E = static_cast<int>(scene.scene.grippers.size());
+  const int substeps = std::max(1, static_cast<int>(std::lround(scene.control_dt / scene.scene.dt)));
+  std::vector<float> gripper_state(E, 0.f);
+  Observation obs, previous;
+  WorldState state;
+  DemoRecord& rec = out.record;
+  rec.effectors = E;
+
+  for (int t = 0; t < scene.horizon; ++t) {
+    if (options.done && options.done()) break;
+    // observe
+    obs = Observation();
+    if (Status s = observer.observe(backend, scene, points_rng, &obs); !s) {
+      out.failure = "observation_error: " + s.message;
+      return finish(out);
+    }
+    obs.t = t;
+    backend.read_state(&state);
+    if (obs.ee_pos.empty()) obs.ee_pos.assign(state.gripper_positions.begin(), state.gripper_positions.end());
+    obs.gripper = gripper_state;
+    if (obs.num_points() < kMinCloudPoints) {
+      ++out.empty_cloud_events;
+      if (!previous.points.empty()) obs.points = previous.points;
+    }
+    previous = obs;
+
+    // act, sanitise, clip
+    Action action;
+    if (Status s = controller(obs, &action); !s) {
+      out.failure = "policy_error: " + s.message;
+      return finish(out);
+    }
+    action.values.resize(static_cast<size_t>(4) * E, 0.f);
+    std::vector<std::array<double, 3>> velocity(E);
+    std::vector<bool> closed(E);
+    for (int e = 0; e < E; ++e) {
+      for (int d = 0; d < 3; ++d) {
+        float& v = action.values[4 * e + d];
+        if (!std::isfinite(v)) {
+          v = 0.f;
+          ++out.nonfinite_actions;
+        }
+        v = std::clamp(v, -kVelocityClip, kVelocityClip);
+        velocity[e][d] = v;
+      }
+      float& g = action.values[4 * e + 3];
+      if (!std::isfinite(g)) {
+        g = 0.f;
+        ++out.nonfinite_actions;
+      }
+      closed[e] = g >= 0.5f;
+    }
+
+    // grasp rules, then execution noise (the saved action stays clean)
+    if (Status s = apply_grasp(backend, state, closed); !s) {
+      out.failure = "physics_failure: " + s.message;
+      return finish(out);
+    }
+    if (options.execution_noise)
+      for (auto& v : velocity)
+        for (double& c : v) c += noise_rng.normal(0.0, 0.02 * out.noise_u);
+
+    if (options.record) {
+      rec.obs_points.insert(rec.obs_points.end(), obs.points.begin(), obs.points.end());
+      rec.points = obs.num_points();
+      rec.obs_ee_pos.insert(rec.obs_ee_pos.end(), obs.ee_pos.begin(), obs.ee_pos.end());
+      rec.obs_gripper.insert(rec.obs_gripper.end(), obs.gripper.begin(), obs.gripper.end());
+      for (int e = 0; e < E; ++e) rec.obs_attached.push_back(e < static_cast<int>(state.held_node.size()) && state.held_node[e] >= 0);
+      rec.actions.insert(rec.actions.end(), action.values.begin(), action.values.end());
+    }
+
+    // step
+    Status stepped = backend.advance(velocity, substeps);
+    for (int e = 0; e < E; ++e) gripper_state[e] = closed[e] ? 1.f : 0.f;
+    out.steps = t + 1;
+    backend.read_state(&state);
+    if (!stepped || state.failed) {
+      out.failure = "physics_failure: " + (stepped ? state.failure : stepped.message);
+      out.reward = 0.0;
+      out.final_state = state;
+      return finish(out);
+    }
+    if (options.record || options.reward_every_step) rec.rewards.push_back(static_cast<float>(task.reward(scene, state)));
+    if (options.on_step) options.on_step(obs, action, state);
+  }
+  rec.steps = out.steps;
+  out.reward = task.reward(scene, state);
+  out.final_state = state;
+  return finish(out);
+}
+
+}  // namespace equivbench

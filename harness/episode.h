@@ -1,0 +1,64 @@
+// The episode loop shared by every task and backend (tasks.md sections 2.2-2.7): observe, act,
+// sanitise and clip, apply the grasp rules, add execution noise, step, detect blow-ups, score.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "equivbench/dataset.h"
+#include "equivbench/interfaces.h"
+#include "equivbench/random.h"
+
+namespace equivbench {
+
+// Where observations come from: the backend itself (hardware, or a backend with the "observation"
+// capability) or the shared camera pipeline over the backend's triangles (tasks/common).
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual Status observe(const Backend& backend, const EpisodeScene& scene, Rng& points_rng, Observation* obs) = 0;
+};
+
+// Builds the observer a backend needs; fails with a reason when there is none.
+using ObserverFactory = std::function<std::unique_ptr<Observer>(const PluginDescriptor& backend, std::string* why)>;
+std::unique_ptr<Observer> make_observer(const PluginDescriptor& backend, std::string* why);
+// The camera pipeline registers itself here (tasks/common), keeping the harness free of PCL.
+void set_camera_observer_factory(ObserverFactory factory);
+
+using Controller = std::function<Status(const Observation& obs, Action* action)>;
+
+struct EpisodeOptions {
+  bool execution_noise = false;  // demonstrations only
+  bool record = false;           // keep every frame (datasets, rollouts)
+  bool reward_every_step = false;
+  std::function<bool()> done;  // checked before each control step (demos stop at the sketch's end)
+  std::function<void(const Observation&, const Action&, const WorldState&)> on_step;  // rollouts
+};
+
+struct EpisodeOutcome {
+  double reward = 0.0;
+  int steps = 0;
+  double wall_s = 0.0;
+  std::string failure;  // "" or "physics_failure: ..." or "policy_error: ..." or "observation_error: ..."
+  int empty_cloud_events = 0;
+  int nonfinite_actions = 0;
+  double noise_u = 0.0;
+  DemoRecord record;
+  WorldState final_state;
+};
+
+constexpr double kGraspRadius = 0.15;  // metres, fixed (tasks.md 2.2)
+constexpr float kVelocityClip = 1.0f;  // m/s per component
+constexpr int kMinCloudPoints = 16;
+
+// Runs one episode of `scene` on a freshly built world. `episode_seed` feeds the noise and points
+// streams. Expected outcomes (a blow-up, a policy error) are values in the outcome, not exceptions.
+EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observer, const EpisodeScene& scene,
+                           const Controller& controller, uint64_t episode_seed, const EpisodeOptions& options);
+
+// The grasp rule at the start of a control step: release when open, else attach the nearest free
+// node within kGraspRadius. Exposed for tests.
+Status apply_grasp(Backend& backend, const WorldState& state, const std::vector<bool>& closed);
+
+}  // namespace equivbench

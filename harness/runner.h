@@ -1,0 +1,50 @@
+// The runner: executes a plan's cells in child processes, N at a time, resumably.
+#pragma once
+
+#include <atomic>
+#include <string>
+
+#include "plan.h"
+#include "store.h"
+
+namespace equivbench {
+
+class PluginRegistry;
+
+struct RunOptions {
+  std::string results_root = "results";  // cache/ (shared by studies) and <study>/ live here
+  int jobs = 0;                          // cells at once; 0 = number of cores
+  int threads = 0;                       // total thread budget; 0 = number of cores
+  bool retry_failed = false;
+  std::string shard;                     // "i/N": run only eval cells with index % N == i
+  std::string command_line;
+  bool progress_tty = false;             // redraw a status block instead of printing lines
+};
+
+struct RunSummary {
+  int done = 0, failed = 0, skipped_cached = 0, imported = 0;
+  bool interrupted = false;
+  std::string run_dir;
+};
+
+// Paths of a study's run.
+struct RunPaths {
+  std::string root, cache, run_dir, store, logs, report;
+};
+RunPaths run_paths(const Study& study, const std::string& results_root);
+
+// Cell status as the planner sees it: done (row committed), cached (outputs exist, no row yet),
+// failed (row says failed), pending.
+std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths);
+
+// The collected context of this run (git revision, versions, host, cores, date, command line).
+nlohmann::json run_context(const Study& study, const PluginRegistry& registry, const std::string& command_line);
+
+// Set by a SIGINT/SIGTERM handler: stop launching, end running cells, record nothing for them.
+extern std::atomic<bool> g_stop_requested;
+void install_stop_handlers();
+
+RunSummary run_plan(const Study& study, const Plan& plan, const PluginRegistry& registry, ResultsStore& store,
+                    const RunOptions& options);
+
+}  // namespace equivbench

@@ -1,0 +1,87 @@
+// Study files: the YAML schema (docs/study-files.md), its validation, and the method catalogue
+// (policies/methods.yaml). A Study is immutable once loaded; validation runs before anything runs.
+#pragma once
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "equivbench/plugin.h"
+
+namespace equivbench {
+
+class PluginRegistry;
+
+enum class Profile { smoke, quick, paper };
+const char* profile_name(Profile p);
+bool parse_profile(const std::string& text, Profile* p);
+
+// Every problem found in a study or methods file, each "file:line: key: message".
+class StudyError : public std::runtime_error {
+ public:
+  explicit StudyError(std::vector<std::string> problems);
+  const std::vector<std::string>& problems() const { return problems_; }
+
+ private:
+  std::vector<std::string> problems_;
+};
+
+struct MethodDef {
+  std::string name;    // key in the methods file, e.g. "equivact"
+  std::string label;   // as in the paper, e.g. "EquivAct"
+  std::string plugin;  // policy plugin name
+  std::string color;   // one colour per method in every figure
+  std::string recipe;  // pre-training recipe of the same plugin ("" = none)
+  ParamMap params;         // resolved for the study's profile
+  ParamMap recipe_params;  // resolved for the study's profile
+  bool oracle = false;     // the task's scripted expert (no plugin)
+};
+
+struct Artefact {
+  std::string name;   // "fig5", "fig6", "table1", ...
+  std::string title;
+  std::vector<std::string> tasks, methods, setups;
+  nlohmann::json paper;  // method -> task -> setup -> value reported in the paper (optional)
+};
+
+struct Limits {
+  std::map<std::string, double> cell_seconds;  // per stage
+  double cell_memory_mb = 10240;
+};
+
+struct Study {
+  std::string file;  // absolute path
+  std::string name;
+  std::string title;
+  Profile profile = Profile::quick;
+  std::string backend;
+  uint64_t seed = 0;           // study seed: episode seeds derive from it
+  std::vector<int> seeds;      // training seeds
+  int episodes = 0;            // per evaluation cell
+  bool oracle = true;          // evaluate the task's expert as a reference row
+  int demos = 0;               // demonstrations per task
+  int pretrain = 0;            // pre-training episodes (or samples, per task) per task
+  std::map<std::string, std::map<std::string, int>> data_per_task;  // task -> {demos|pretrain -> n}
+  std::map<std::string, ParamMap> task_params;  // task -> configuration
+  Limits limits;
+  std::vector<Artefact> artefacts;
+  std::map<std::string, MethodDef> methods;  // every method named by an artefact, resolved
+  std::string methods_file;
+
+  std::vector<std::string> all_tasks() const;  // union over artefacts, in first-seen order
+  int demos_for(const std::string& task) const;
+  int pretrain_for(const std::string& task) const;
+};
+
+// Loads and validates a study. Throws StudyError listing every problem; `registry` supplies the
+// plugins that tasks, methods and the backend name (nullptr skips plugin checks).
+Study load_study(const std::string& path, const PluginRegistry* registry,
+                 const std::string& backend_override = "", const std::string& profile_override = "");
+
+// The default methods file for a study: ../policies/methods.yaml beside it, else the installed copy.
+std::string default_methods_file(const std::string& study_path);
+
+}  // namespace equivbench

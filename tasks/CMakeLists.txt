@@ -1,0 +1,1 @@
+# tasks plugins are added here as they land (see README.md, layout).

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Install what is missing, build, and run the test suite (ctest). Arguments pass through to ctest.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+"$root/scripts/setup.sh" "$root/build"
+cd "$root/build"
+exec ctest --output-on-failure -j "$(nproc)" "$@"
