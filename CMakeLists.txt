@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(EquivBench VERSION 0.1.0 LANGUAGES C CXX)
+project(EquivBench VERSION 0.1.0 LANGUAGES CXX)
 
 # Release by default: the study matrix is compute-bound.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -37,7 +37,9 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(SQLite3 REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
+# the serial HDF5 through pkg-config: Debian also ships an MPI build, and a CXX-only plugin project
+# cannot use CMake's FindHDF5 (it needs the C language)
+pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET hdf5-serial)
 find_package(Threads REQUIRED)
 
 add_subdirectory(plugins)

@@ -23,6 +23,8 @@ function(equivbench_add_plugin target)
   if(ARG_OUTPUT_DIR)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIR})
   elseif(DEFINED EQUIVBENCH_PLUGIN_OUTPUT_DIR)
+    # a plugin of the EquivBench tree itself: built beside the others and installed with them
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${EQUIVBENCH_PLUGIN_OUTPUT_DIR})
+    install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/equivbench/plugins)
   endif()
 endfunction()

@@ -324,6 +324,8 @@ int exec_cell(const std::string& spec_path) {
     const fs::path work = spec.at("work_dir").get<std::string>();
     fs::create_directories(work);
     const std::string stage = spec.at("stage");
+    // testing aid: slow every cell down so that interruption tests can stop a run mid-matrix
+    if (const char* delay = std::getenv("EQUIVBENCH_TEST_CELL_DELAY_MS")) ::usleep(1000 * std::atoi(delay));
     std::cout << "cell " << spec.at("key").get<std::string>() << " (" << stage << ")" << std::endl;
     json outputs;
     if (stage == "data") outputs = run_data(spec, work, progress);

@@ -69,11 +69,12 @@ class Builder {
     cell.key = content_key(keyed);
     cell.spec["key"] = cell.key;
     cell.spec["stage"] = stage_name(cell.stage);
-    if (!plan_.index.count(cell.key)) {
-      plan_.index[cell.key] = plan_.cells.size();
+    const std::string key = cell.key;
+    if (!plan_.index.count(key)) {
+      plan_.index[key] = plan_.cells.size();
       plan_.cells.push_back(std::move(cell));
     }
-    return plan_.cells[plan_.index[cell.key]].key;
+    return key;
   }
 
   nlohmann::json task_spec(const std::string& task) const {

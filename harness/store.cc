@@ -168,7 +168,8 @@ void ResultsStore::commit_cell(const CellRow& c, const std::vector<EpisodeRow>& 
                   "outputs, run_id, finished) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
     put.text(1, c.key).text(2, c.stage).text(3, c.task).text(4, c.method).text(5, c.setup).integer(6, c.seed);
     put.text(7, c.status).text(8, c.reason).real(9, c.wall_s).text(10, c.spec.dump()).text(11, c.outputs.dump());
-    put.integer(12, c.run_id).text(13, now_utc()).step();
+    if (c.run_id > 0) put.integer(12, c.run_id);  // else NULL: a cell committed outside a run (tests, merge)
+    put.text(13, now_utc()).step();
     for (const auto& e : episodes) {
       Statement ep(db_,
                    "INSERT INTO episodes (cell_key, episode, reward, steps, wall_s, failure, info) VALUES (?,?,?,?,?,?,?)");

@@ -187,6 +187,16 @@ void check_params(Checker& c, const YAML::Node& node, const std::string& owner, 
   }
 }
 
+// A positive integer count.
+bool parse_count(const std::string& text, int* out) {
+  std::string why;
+  if (!param_text_valid(ParamType::integer, text, &why)) return false;
+  long long v = std::stoll(text);
+  if (v < 1 || v > 100000000) return false;
+  *out = static_cast<int>(v);
+  return true;
+}
+
 const PluginDescriptor* find_plugin(const PluginRegistry* reg, PluginKind kind, const std::string& name) {
   if (!reg) return nullptr;
   const LoadedPlugin* p = reg->find(kind, name);
@@ -354,20 +364,16 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   }
   if (const auto e = root["episodes"]) {
     std::string text;
-    if (resolve_param(c, e, "episodes", study.profile, &text)) {
-      YAML::Node n = YAML::Load(text);
-      if (!c.as(n, "episodes", &study.episodes, "an integer") || study.episodes < 1)
-        c.fail(e, "episodes", "expected a positive integer");
-    }
+    if (resolve_param(c, e, "episodes", study.profile, &text) && !parse_count(text, &study.episodes))
+      c.fail(e, "episodes", "expected a positive integer, got '" + text + "'");
   }
   if (root["oracle"]) c.as(root["oracle"], "oracle", &study.oracle, "true or false");
   if (const auto d = root["data"]) {
     if (c.expect_map(d, "data", {"demos", "pretrain", "tasks"})) {
       auto read_count = [&](const YAML::Node& n, const std::string& key, int* out) {
         std::string text;
-        if (!resolve_param(c, n, key, study.profile, &text)) return;
-        YAML::Node v = YAML::Load(text);
-        if (!c.as(v, key, out, "an integer") || *out < 1) c.fail(n, key, "expected a positive integer");
+        if (resolve_param(c, n, key, study.profile, &text) && !parse_count(text, out))
+          c.fail(n, key, "expected a positive integer, got '" + text + "'");
       };
       if (d["demos"]) read_count(d["demos"], "demos", &study.demos);
       if (d["pretrain"]) read_count(d["pretrain"], "pretrain", &study.pretrain);

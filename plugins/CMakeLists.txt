@@ -14,7 +14,7 @@ set_target_properties(equivbench_sdk PROPERTIES EXPORT_NAME sdk)
 
 add_library(equivbench_dataset STATIC sdk/src/dataset.cc)
 add_library(EquivBench::dataset ALIAS equivbench_dataset)
-target_link_libraries(equivbench_dataset PUBLIC equivbench_sdk PRIVATE HDF5::HDF5)
+target_link_libraries(equivbench_dataset PUBLIC equivbench_sdk PRIVATE PkgConfig::HDF5_SERIAL)
 set_target_properties(equivbench_dataset PROPERTIES EXPORT_NAME dataset POSITION_INDEPENDENT_CODE ON)
 
 add_library(equivbench_loader STATIC loader/plugin_loader.cc)

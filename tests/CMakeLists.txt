@@ -1,1 +1,50 @@
+# GoogleTest suites mirroring the source folders, the test-only fixture plugins, and the
+# out-of-tree plugin check. Fixture plugins live in their own directories so that a normal
+# `equivbench plugins` never lists them.
 find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(FIXTURE_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/plugins)
+set(BAD_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/bad_plugins)
+
+equivbench_add_plugin(fixture_points KIND backend SOURCES fixtures/plugins/fixture_points_backend.cc OUTPUT_DIR ${FIXTURE_PLUGIN_DIR})
+equivbench_add_plugin(fixture_reach KIND task SOURCES fixtures/plugins/fixture_reach_task.cc OUTPUT_DIR ${FIXTURE_PLUGIN_DIR})
+equivbench_add_plugin(fixture_needs_cloth KIND task SOURCES fixtures/plugins/fixture_reach_task.cc OUTPUT_DIR ${FIXTURE_PLUGIN_DIR})
+target_compile_definitions(fixture_needs_cloth PRIVATE FIXTURE_TASK_NAME="fixture_needs_cloth" FIXTURE_NEEDS_CLOTH)
+equivbench_add_plugin(fixture_faulty KIND policy SOURCES fixtures/plugins/fixture_faulty_policy.cc OUTPUT_DIR ${FIXTURE_PLUGIN_DIR})
+
+foreach(kind 1 2 3)
+  add_library(bad_plugin_${kind} MODULE fixtures/plugins/bad_plugins.cc)
+  target_link_libraries(bad_plugin_${kind} PRIVATE equivbench_sdk)
+  target_compile_definitions(bad_plugin_${kind} PRIVATE BAD_KIND=${kind})
+  set_target_properties(bad_plugin_${kind} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${BAD_PLUGIN_DIR})
+endforeach()
+set_target_properties(bad_plugin_1 PROPERTIES OUTPUT_NAME old_abi)
+set_target_properties(bad_plugin_2 PROPERTIES OUTPUT_NAME not_a_plugin)
+set_target_properties(bad_plugin_3 PROPERTIES OUTPUT_NAME unresolved_symbol)
+
+add_executable(equivbench_tests
+  plugins/loader_test.cc
+  plugins/dataset_test.cc
+  plugins/random_test.cc
+  harness/study_test.cc
+  harness/store_report_test.cc
+  harness/episode_test.cc
+  harness/runner_test.cc)
+target_link_libraries(equivbench_tests PRIVATE equivbench_core GTest::gtest_main)
+add_dependencies(equivbench_tests equivbench fixture_points fixture_reach fixture_needs_cloth fixture_faulty
+  bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc)
+target_compile_definitions(equivbench_tests PRIVATE
+  FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
+  BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}"
+  MAIN_PLUGIN_DIR="${EQUIVBENCH_PLUGIN_OUTPUT_DIR}"
+  FIXTURE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+  EQUIVBENCH_EXE="$<TARGET_FILE:equivbench>")
+gtest_discover_tests(equivbench_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# An out-of-tree plugin: install the SDK into a prefix, build plugins/example against it with
+# find_package(EquivBench), and load it through EQUIVBENCH_PLUGIN_PATH.
+add_test(NAME sdk.out_of_tree_plugin
+  COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk/out_of_tree_plugin.sh
+          ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}/plugins/example)
+set_tests_properties(sdk.out_of_tree_plugin PROPERTIES TIMEOUT 600)

@@ -1,0 +1,205 @@
+// The runner end to end, through the real `equivbench` command and child processes: a faulty
+// plugin fails only its cell, a killed run resumes to the same results, a finished run does no work.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "plugin_loader.h"
+#include "store.h"
+
+namespace fs = std::filesystem;
+using namespace equivbench;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Runner : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / ("eb_runner_" + std::to_string(::getpid()) + "_" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  // Starts `equivbench ARGS` with the fixture plugins on the path; output to `log`.
+  pid_t spawn(const std::vector<std::string>& args, const fs::path& log, const std::string& delay_ms = "") {
+    pid_t pid = fork();
+    if (pid == 0) {
+      setpgid(0, 0);
+      setenv("EQUIVBENCH_PLUGIN_PATH", FIXTURE_PLUGIN_DIR, 1);
+      if (!delay_ms.empty()) setenv("EQUIVBENCH_TEST_CELL_DELAY_MS", delay_ms.c_str(), 1);
+      FILE* f = std::fopen(log.c_str(), "w");
+      dup2(fileno(f), 1);
+      dup2(fileno(f), 2);
+      std::vector<char*> argv = {const_cast<char*>(EQUIVBENCH_EXE)};
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      execv(EQUIVBENCH_EXE, argv.data());
+      _exit(127);
+    }
+    return pid;
+  }
+  int wait_exit(pid_t pid) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  int run(const std::string& study, const fs::path& results, const fs::path& log, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"run", std::string(FIXTURE_DIR) + "/studies/" + study, "--results", results.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return wait_exit(spawn(args, log));
+  }
+  static int count(const std::string& text, const std::string& needle) {
+    int n = 0;
+    for (size_t p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
+    return n;
+  }
+  fs::path root_;
+};
+
+TEST_F(Runner, FixtureStudyRunsEndToEndAndASecondRunDoesNoWork) {
+  const fs::path results = root_ / "results";
+  ASSERT_EQ(run("fixture.yaml", results, root_ / "run1.log"), 0) << slurp(root_ / "run1.log");
+  const fs::path report = results / "fixture" / "report";
+  for (const char* f : {"report.md", "report.html", "results.json", "results.csv", "fig_fixture-fixture_reach.svg"})
+    EXPECT_TRUE(fs::exists(report / f)) << f;
+  ResultsStore store((results / "fixture" / "results.sqlite").string());
+  int evals = 0;
+  for (const auto& c : store.cells()) {
+    EXPECT_EQ(c.status, "done") << c.key << " " << c.reason;
+    evals += c.stage == "eval";
+  }
+  EXPECT_EQ(evals, 2 * 3 * 2 + 3);  // knn and faulty_ok x 3 setups x 2 seeds + the oracle x 3 setups
+  EXPECT_EQ(store.count_episode_rows(), evals * 3);
+  // the oracle solves the fixture task
+  for (const auto& c : store.cells()) {
+    if (c.method != "oracle") continue;
+    for (const auto& e : store.episodes(c.key)) EXPECT_GT(*e.reward, 0.95);
+  }
+  // one log per cell
+  size_t logs = 0;
+  for (const auto& e : fs::directory_iterator(results / "fixture" / "logs")) logs += e.path().extension() == ".log";
+  EXPECT_EQ(logs, store.cells().size());
+
+  const std::string md = slurp(report / "report.md"), csv = slurp(report / "results.csv");
+  ASSERT_EQ(run("fixture.yaml", results, root_ / "run2.log"), 0);
+  const std::string second = slurp(root_ / "run2.log");
+  EXPECT_NE(second.find("0 cells ran, 0 imported from the cache"), std::string::npos) << second;
+  EXPECT_EQ(slurp(report / "report.md"), md);
+  EXPECT_EQ(slurp(report / "results.csv"), csv);
+}
+
+TEST_F(Runner, PlanListsEveryCellAndItsState) {
+  const fs::path results = root_ / "results";
+  const fs::path log = root_ / "plan.log";
+  ASSERT_EQ(wait_exit(spawn({"plan", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", results.string()}, log)), 0);
+  const std::string before = slurp(log);
+  // data x2, pretrain x2 seeds, train x4, eval x15 (one line each, plus the summary)
+  EXPECT_EQ(count(before, " pending\n"), 23 + 1);
+  EXPECT_NE(before.find("summary: 23 pending\n"), std::string::npos) << before;
+  ASSERT_EQ(run("fixture.yaml", results, root_ / "run.log"), 0);
+  ASSERT_EQ(wait_exit(spawn({"plan", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", results.string()}, log)), 0);
+  EXPECT_NE(slurp(log).find("summary: 23 done\n"), std::string::npos) << slurp(log);
+}
+
+TEST_F(Runner, FaultyPluginsFailOnlyTheirOwnCells) {
+  const fs::path results = root_ / "results";
+  EXPECT_EQ(run("faults.yaml", results, root_ / "run.log", {"-j", "2"}), 2) << slurp(root_ / "run.log");
+  ResultsStore store((results / "faults" / "results.sqlite").string());
+  std::map<std::pair<std::string, std::string>, CellRow> by;  // (stage, method)
+  for (const auto& c : store.cells()) by[{c.stage, c.method}] = c;
+  EXPECT_EQ(by.at({"train", "knn"}).status, "done");
+  EXPECT_EQ(by.at({"eval", "knn"}).status, "done");
+  EXPECT_NE(by.at({"train", "segv_train"}).reason.find("crashed: killed by SIGSEGV"), std::string::npos)
+      << by.at({"train", "segv_train"}).reason;
+  EXPECT_NE(by.at({"eval", "segv_train"}).reason.find("input failed"), std::string::npos);
+  EXPECT_NE(by.at({"eval", "segv_act"}).reason.find("SIGSEGV"), std::string::npos) << by.at({"eval", "segv_act"}).reason;
+  EXPECT_NE(by.at({"train", "hang_train"}).reason.find("time limit of 8 s exceeded"), std::string::npos)
+      << by.at({"train", "hang_train"}).reason;
+  EXPECT_NE(by.at({"train", "oom_train"}).reason.find("out of memory"), std::string::npos) << by.at({"train", "oom_train"}).reason;
+  // a policy error is an episode outcome: the cell is done, every episode says why it scored 0
+  ASSERT_EQ(by.at({"eval", "error_act"}).status, "done");
+  for (const auto& e : store.episodes(by.at({"eval", "error_act"}).key))
+    EXPECT_EQ(e.failure, "policy_error: fixture: acting refused on purpose");
+  // failed cells keep their episode rows as NULL, and the report counts them
+  for (const auto& e : store.episodes(by.at({"eval", "segv_act"}).key)) EXPECT_FALSE(e.reward.has_value());
+  const std::string md = slurp(results / "faults" / "report" / "report.md");
+  EXPECT_NE(md.find("— (2 failed)"), std::string::npos) << md;
+}
+
+TEST_F(Runner, SigkillMidMatrixThenResumeEqualsAnUninterruptedRun) {
+  const fs::path straight = root_ / "straight", killed = root_ / "killed";
+  ASSERT_EQ(run("fixture.yaml", straight, root_ / "straight.log", {"-j", "1"}), 0);
+
+  // slow cells down, kill -9 the whole process group after a few cells finished
+  const fs::path log = root_ / "killed1.log";
+  pid_t pid = spawn({"run", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", killed.string(), "-j", "1"},
+                    log, "150");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (count(slurp(log), "done   ") < 5 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(-pid, SIGKILL);
+  wait_exit(pid);
+  ASSERT_GE(count(slurp(log), "done   "), 5);
+  ASSERT_EQ(slurp(log).find("report:"), std::string::npos) << "the run finished before it was killed";
+
+  ASSERT_EQ(run("fixture.yaml", killed, root_ / "killed2.log", {"-j", "1"}), 0) << slurp(root_ / "killed2.log");
+  EXPECT_EQ(slurp(straight / "fixture" / "report" / "results.csv"), slurp(killed / "fixture" / "report" / "results.csv"));
+  ResultsStore a((straight / "fixture" / "results.sqlite").string()), b((killed / "fixture" / "results.sqlite").string());
+  EXPECT_EQ(a.count_episode_rows(), b.count_episode_rows());  // no duplicate rows
+  auto ca = a.cells(), cb = b.cells();
+  ASSERT_EQ(ca.size(), cb.size());
+  for (size_t i = 0; i < ca.size(); ++i) {
+    ASSERT_EQ(ca[i].key, cb[i].key);
+    auto ea = a.episodes(ca[i].key), eb = b.episodes(cb[i].key);
+    ASSERT_EQ(ea.size(), eb.size());
+    for (size_t k = 0; k < ea.size(); ++k) EXPECT_EQ(ea[k].reward, eb[k].reward) << ca[i].key;
+  }
+}
+
+TEST_F(Runner, InterruptStopsCleanlyAndTheNextRunResumes) {
+  const fs::path results = root_ / "results";
+  const fs::path log = root_ / "int1.log";
+  pid_t pid = spawn({"run", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", results.string(), "-j", "1"},
+                    log, "150");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (count(slurp(log), "done   ") < 3 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(pid, SIGINT);
+  EXPECT_EQ(wait_exit(pid), 130) << slurp(log);
+  EXPECT_NE(slurp(log).find("Resume with the same command"), std::string::npos);
+  ASSERT_EQ(run("fixture.yaml", results, root_ / "int2.log"), 0);
+  const std::string second = slurp(root_ / "int2.log");
+  EXPECT_EQ(second.find("FAILED"), std::string::npos) << second;
+}
+
+TEST_F(Runner, InvalidStudyRunsNothing) {
+  const fs::path study = root_ / "bad.yaml";
+  std::ofstream(study) << "study: bad\nbackend: fixture_points\nmethods_file: " << FIXTURE_DIR
+                       << "/methods.yaml\nepisodes: many\nartefacts:\n  - name: a\n    tasks: [fixture_reach]\n"
+                          "    methods: [knn]\n    setups: [original]\n";
+  const fs::path log = root_ / "bad.log";
+  EXPECT_EQ(wait_exit(spawn({"run", study.string(), "--results", (root_ / "results").string()}, log)), 2);
+  const std::string out = slurp(log);
+  EXPECT_NE(out.find(fs::canonical(study).string() + ":4: 'episodes'"), std::string::npos) << out;
+  EXPECT_NE(out.find("nothing was run"), std::string::npos);
+  EXPECT_FALSE(fs::exists(root_ / "results" / "bad"));
+}
+
+}  // namespace

@@ -1,0 +1,227 @@
+// The results store keeps every episode (failed ones as NULL), and reports are golden-checked and
+// parse back to the stored numbers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "plugin_loader.h"
+#include "report.h"
+#include "store.h"
+#include "study.h"
+
+namespace fs = std::filesystem;
+using namespace equivbench;
+using nlohmann::json;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A synthetic store for the fixture study: deterministic rewards, one failed cell, one missing.
+struct SyntheticResults {
+  fs::path dir;
+  Study study;
+  std::unique_ptr<ResultsStore> store;
+  std::map<std::tuple<std::string, std::string, int>, std::vector<double>> rewards;  // (method, setup, seed)
+
+  SyntheticResults() {
+    dir = fs::temp_directory_path() / ("eb_report_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    PluginRegistry reg;
+    reg.scan({FIXTURE_PLUGIN_DIR, MAIN_PLUGIN_DIR});
+    study = load_study(std::string(FIXTURE_DIR) + "/studies/fixture.yaml", &reg);
+    store = std::make_unique<ResultsStore>((dir / "results.sqlite").string());
+    json ctx = {{"git_revision", "0123abcd"}, {"harness_version", "0.1.0"}, {"host", "golden-host"}, {"cores", 2},
+                {"date", "2026-01-01T00:00:00Z"}, {"command", "equivbench run fixture.yaml"}};
+    const long long run = store->begin_run(ctx);
+    int k = 0;
+    for (const std::string method : {"knn", "faulty_ok", "oracle"})
+      for (const std::string setup : {"original", "rot", "scale"})
+        for (int seed : method == std::string("oracle") ? std::vector<int>{0} : std::vector<int>{0, 1}) {
+          ++k;
+          if (method == "faulty_ok" && setup == "scale" && seed == 1) continue;  // missing: never ran
+          CellRow c;
+          c.key = "cell" + std::to_string(k);
+          c.stage = "eval";
+          c.task = "fixture_reach";
+          c.method = method;
+          c.setup = setup;
+          c.seed = seed;
+          c.run_id = run;
+          c.spec = {{"k", k}};
+          std::vector<EpisodeRow> eps;
+          const bool failed = method == "faulty_ok" && setup == "rot" && seed == 0;
+          c.status = failed ? "failed" : "done";
+          c.reason = failed ? "crashed: killed by SIGSEGV" : "";
+          for (int e = 0; e < 3; ++e) {
+            EpisodeRow r;
+            r.episode = e;
+            if (failed) {
+              r.failure = "cell failed: " + c.reason;
+            } else {
+              const double v = std::fmod(0.37 * k + 0.11 * e + (method == "oracle" ? 0.6 : 0.0), 1.0);
+              r.reward = v;
+              r.steps = 12;
+              r.wall_s = 0.5;
+              if (method == "knn" && setup == "scale" && e == 2) {
+                r.reward = 0.0;
+                r.failure = "physics_failure: fixture";
+              }
+              rewards[{method, setup, seed}].push_back(*r.reward);
+            }
+            eps.push_back(r);
+          }
+          store->commit_cell(c, eps);
+        }
+  }
+  ~SyntheticResults() { fs::remove_all(dir); }
+};
+
+TEST(ResultsStore, CommitReplacesRowsOfTheSameKeyAndKeepsNulls) {
+  const fs::path dir = fs::temp_directory_path() / ("eb_store_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    ResultsStore s((dir / "r.sqlite").string());
+    CellRow c;
+    c.key = "k1";
+    c.stage = "eval";
+    c.status = "failed";
+    c.reason = "boom";
+    std::vector<EpisodeRow> eps(3);
+    for (int i = 0; i < 3; ++i) eps[i].episode = i;
+    s.commit_cell(c, eps);
+    s.commit_cell(c, eps);  // again: no duplicates
+    EXPECT_EQ(s.count_episode_rows(), 3);
+    auto back = s.episodes("k1");
+    ASSERT_EQ(back.size(), 3u);
+    EXPECT_FALSE(back[0].reward.has_value());
+    EXPECT_EQ(s.cell("k1")->reason, "boom");
+  }
+  ResultsStore reopened((dir / "r.sqlite").string());
+  EXPECT_EQ(reopened.cells().size(), 1u);
+  fs::remove_all(dir);
+}
+
+TEST(ResultsStore, RefusesAFileThatIsNotADatabase) {
+  const fs::path dir = fs::temp_directory_path() / ("eb_store_bad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "r.sqlite") << "garbage garbage garbage garbage garbage garbage garbage garbage";
+  try {
+    ResultsStore s((dir / "r.sqlite").string());
+    FAIL() << "opened a garbage file";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "r.sqlite").string()), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Report, MatchesGoldenFiles) {
+  SyntheticResults r;
+  const fs::path out = r.dir / "report";
+  write_report(r.study, collect_report(r.study, *r.store), out.string());
+  const fs::path golden = fs::path(FIXTURE_DIR) / "golden";
+  const bool update = std::getenv("EQUIVBENCH_UPDATE_GOLDEN") != nullptr;
+  for (const char* name : {"report.md", "report.html", "results.csv", "fig_fixture-fixture_reach.svg"}) {
+    std::string got = slurp(out / name);
+    // the study file's absolute path differs between machines; nothing else may
+    if (update) {
+      fs::create_directories(golden);
+      std::ofstream(golden / name, std::ios::binary) << got;
+      continue;
+    }
+    ASSERT_TRUE(fs::exists(golden / name)) << "missing golden file " << (golden / name)
+                                           << " (regenerate with EQUIVBENCH_UPDATE_GOLDEN=1)";
+    EXPECT_EQ(got, slurp(golden / name)) << name << " differs from " << (golden / name);
+  }
+}
+
+TEST(Report, JsonAndCsvParseBackToTheStoredNumbers) {
+  SyntheticResults r;
+  const fs::path out = r.dir / "report";
+  write_report(r.study, collect_report(r.study, *r.store), out.string());
+  json j = json::parse(slurp(out / "results.json"));
+  EXPECT_EQ(j.at("schema_version"), 1);
+  EXPECT_EQ(j.at("context").at("git_revision"), "0123abcd");
+  int checked = 0;
+  for (const auto& row : j.at("rows")) {
+    auto it = r.rewards.find({row.at("method"), row.at("setup"), row.at("seed")});
+    if (it == r.rewards.end()) {
+      EXPECT_TRUE(row.at("mean").is_null()) << row.dump();
+      continue;
+    }
+    double mean = 0;
+    for (double v : it->second) mean += v;
+    mean /= it->second.size();
+    EXPECT_NEAR(row.at("mean").get<double>(), mean, 1e-12) << row.dump();
+    ++checked;
+  }
+  EXPECT_EQ(checked, 13);  // 2 methods x 3 setups x 2 seeds + oracle x 3, less one failed and one missing
+  // the missing cell and the failed cell are counted, not dropped
+  bool saw_missing = false, saw_failed = false;
+  for (const auto& row : j.at("rows")) {
+    saw_missing |= row.at("status") == "missing" && row.at("failed") == 3;
+    saw_failed |= row.at("status") == "failed" && row.at("failed") == 3;
+  }
+  EXPECT_TRUE(saw_missing);
+  EXPECT_TRUE(saw_failed);
+
+  // CSV: RFC 4180 with CRLF; the means round-trip at full precision
+  std::istringstream csv(slurp(out / "results.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "task,method,setup,seed,episodes,failed,mean,std,status,cell\r");
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ASSERT_FALSE(line.empty());
+    ASSERT_EQ(line.back(), '\r');
+    line.pop_back();
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string field;
+    while (std::getline(ss, field, ',')) f.push_back(field);
+    if (line.back() == ',') f.push_back("");
+    ASSERT_EQ(f.size(), 10u) << line;
+    auto it = r.rewards.find({f[1], f[2], std::stoi(f[3])});
+    if (it != r.rewards.end()) {
+      double mean = 0;
+      for (double v : it->second) mean += v;
+      EXPECT_DOUBLE_EQ(std::stod(f[6]), mean / it->second.size());
+    } else {
+      EXPECT_EQ(f[6], "");
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 15);
+}
+
+TEST(Report, StatisticsUseSeedsWhenThereAreSeveral) {
+  SyntheticResults r;
+  ReportData d = collect_report(r.study, *r.store);
+  const CellStats& st = d.stats.at("fig_fixture").at("fixture_reach").at("knn").at("original");
+  EXPECT_EQ(st.unit, "seeds");
+  ASSERT_EQ(st.n, 2);
+  double m0 = 0, m1 = 0;
+  for (double v : r.rewards.at({"knn", "original", 0})) m0 += v / 3;
+  for (double v : r.rewards.at({"knn", "original", 1})) m1 += v / 3;
+  EXPECT_NEAR(st.mean, (m0 + m1) / 2, 1e-12);
+  EXPECT_NEAR(st.std, std::abs(m0 - m1) / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(st.ci95, 12.706 * st.std / std::sqrt(2.0), 1e-9);
+  const CellStats& failed = d.stats.at("fig_fixture").at("fixture_reach").at("knn").at("scale");
+  EXPECT_EQ(failed.failed, 2);  // one physics failure per seed, scored 0 and counted
+  EXPECT_EQ(csv_field("a,b"), "\"a,b\"");
+  EXPECT_EQ(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
+  EXPECT_DOUBLE_EQ(t95(1), 12.706);
+  EXPECT_DOUBLE_EQ(t95(1000), 1.96);
+}
+
+}  // namespace

@@ -1,0 +1,172 @@
+// Study-file errors name the file, the line and the key, and nothing runs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "plan.h"
+#include "plugin_loader.h"
+#include "study.h"
+
+namespace fs = std::filesystem;
+using namespace equivbench;
+
+namespace {
+
+class StudyFiles : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    registry_ = new PluginRegistry();
+    registry_->scan({FIXTURE_PLUGIN_DIR, MAIN_PLUGIN_DIR});
+  }
+  static void TearDownTestSuite() { delete registry_; }
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("eb_study_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    fs::copy_file(std::string(FIXTURE_DIR) + "/methods.yaml", dir_ / "methods.yaml");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& text, const std::string& name = "study.yaml") {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+  // The problems reported for a study that must not load.
+  std::vector<std::string> problems(const std::string& text) {
+    const std::string path = write(text);
+    try {
+      load_study(path, registry_);
+    } catch (const StudyError& e) {
+      return e.problems();
+    }
+    ADD_FAILURE() << "study loaded but should not have:\n" << text;
+    return {};
+  }
+  static bool any_contains(const std::vector<std::string>& v, const std::string& needle) {
+    for (const auto& s : v)
+      if (s.find(needle) != std::string::npos) return true;
+    return false;
+  }
+  static std::string all(const std::vector<std::string>& v) {
+    std::string out;
+    for (const auto& s : v) out += s + "\n";
+    return out;
+  }
+  std::string file() const { return fs::canonical(dir_ / "study.yaml").string(); }
+
+  static constexpr const char* kHeader =
+      "study: t\nprofile: smoke\nbackend: fixture_points\nmethods_file: methods.yaml\n";
+  static PluginRegistry* registry_;
+  fs::path dir_;
+};
+PluginRegistry* StudyFiles::registry_ = nullptr;
+
+TEST_F(StudyFiles, ValidStudyLoadsWithProfileValuesResolved) {
+  const std::string path = write(std::string(kHeader) +
+                                 "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n"
+                                 "    setups: [original, rot]\n");
+  Study s = load_study(path, registry_);
+  EXPECT_EQ(s.name, "t");
+  EXPECT_EQ(s.profile, Profile::smoke);
+  ASSERT_TRUE(s.methods.count("knn"));
+  EXPECT_EQ(s.methods.at("knn").params.at("k"), "3");  // the smoke value of {smoke: 3, quick: 5, ...}
+  EXPECT_TRUE(s.methods.count("oracle"));
+  Plan plan = make_plan(s, *registry_);
+  // data demos + data pretrain + train + 2 evals + 2 oracle evals
+  EXPECT_EQ(plan.count(Stage::data), 2u);
+  EXPECT_EQ(plan.count(Stage::train), 1u);
+  EXPECT_EQ(plan.count(Stage::eval), 4u);
+}
+
+TEST_F(StudyFiles, UnknownKeyNamesFileLineAndKey) {
+  auto p = problems(std::string(kHeader) + "episods: 3\n" +
+                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
+  EXPECT_TRUE(any_contains(p, file() + ":5: 'episods': unknown key")) << all(p);
+}
+
+TEST_F(StudyFiles, UnknownKeyInsideAnArtefactIsFound) {
+  auto p = problems(std::string(kHeader) +
+                    "artefacts:\n  - name: a\n    task: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
+  EXPECT_TRUE(any_contains(p, file() + ":7: 'task': unknown key")) << all(p);
+}
+
+TEST_F(StudyFiles, WrongTypeNamesTheExpectedType) {
+  auto p = problems(std::string(kHeader) + "seeds: zero\n" +
+                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
+  EXPECT_TRUE(any_contains(p, file() + ":5: 'seeds': expected a non-empty list")) << all(p);
+}
+
+TEST_F(StudyFiles, UnknownTaskMethodSetupAndBackendAreEachReported) {
+  auto p = problems("study: t\nprofile: smoke\nbackend: no_such_engine\nmethods_file: methods.yaml\n"
+                    "artefacts:\n  - name: a\n    tasks: [fixture_reach, no_such_task]\n"
+                    "    methods: [knn, no_such_method]\n    setups: [original, upside_down]\n");
+  EXPECT_TRUE(any_contains(p, file() + ":3: 'backend': no backend plugin 'no_such_engine'")) << all(p);
+  EXPECT_TRUE(any_contains(p, "'no_such_task': unknown task")) << all(p);
+  EXPECT_TRUE(any_contains(p, "'no_such_method': unknown method")) << all(p);
+  EXPECT_TRUE(any_contains(p, "'upside_down': task 'fixture_reach' has no evaluation setup")) << all(p);
+}
+
+TEST_F(StudyFiles, TaskTheBackendCannotRunIsRefusedWithTheMissingCapability) {
+  auto p = problems(std::string(kHeader) +
+                    "artefacts:\n  - name: a\n    tasks: [fixture_needs_cloth]\n    methods: [knn]\n    setups: [original]\n");
+  EXPECT_TRUE(any_contains(p, file() + ":3: 'fixture_needs_cloth': backend 'fixture_points' cannot run task "
+                                       "'fixture_needs_cloth': it lacks the 'cloth' capability"))
+      << all(p);
+}
+
+TEST_F(StudyFiles, UnknownPluginParameterNamesTheMethodsFileAndLine) {
+  std::ofstream(dir_ / "methods.yaml") << "methods:\n  knn:\n    plugin: knn_bc\n    params:\n      kk: 3\n";
+  auto p = problems(std::string(kHeader) +
+                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
+  const std::string methods = fs::canonical(dir_ / "methods.yaml").string();
+  EXPECT_TRUE(any_contains(p, methods + ":5: 'kk': unknown parameter of plugin knn_bc")) << all(p);
+}
+
+TEST_F(StudyFiles, WrongParameterTypeIsReported) {
+  auto p = problems(std::string(kHeader) + "method_overrides:\n  knn: {k: many}\n" +
+                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
+  EXPECT_TRUE(any_contains(p, file() + ":6: 'k': expected an integer, got 'many'")) << all(p);
+}
+
+TEST_F(StudyFiles, MissingPluginOfAMethodIsReported) {
+  std::ofstream(dir_ / "methods.yaml") << "methods:\n  ghost:\n    plugin: not_installed\n";
+  auto p = problems(std::string(kHeader) +
+                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [ghost]\n    setups: [original]\n");
+  EXPECT_TRUE(any_contains(p, ":3: 'plugin': method 'ghost' needs policy plugin 'not_installed'")) << all(p);
+}
+
+TEST_F(StudyFiles, YamlSyntaxErrorNamesTheLine) {
+  auto p = problems("study: t\nartefacts: [\n  - x\n");
+  EXPECT_TRUE(any_contains(p, file() + ":")) << all(p);
+  EXPECT_TRUE(any_contains(p, "YAML syntax error")) << all(p);
+}
+
+TEST_F(StudyFiles, IncludedStudiesContributeTheirArtefacts) {
+  write(std::string(kHeader) + "artefacts:\n  - name: inner\n    tasks: [fixture_reach]\n    methods: [knn]\n"
+                               "    setups: [original]\n",
+        "inner.yaml");
+  const std::string path = write(std::string(kHeader) + "include: [inner.yaml]\n");
+  Study s = load_study(path, registry_);
+  ASSERT_EQ(s.artefacts.size(), 1u);
+  EXPECT_EQ(s.artefacts[0].name, "inner");
+}
+
+TEST_F(StudyFiles, PlanKeysAreStableAndSharedWorkSharesAKey) {
+  const std::string path = write(std::string(kHeader) +
+                                 "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n"
+                                 "    setups: [original]\n  - name: b\n    tasks: [fixture_reach]\n"
+                                 "    methods: [knn]\n    setups: [original, rot]\n");
+  Study s = load_study(path, registry_);
+  Plan p1 = make_plan(s, *registry_), p2 = make_plan(s, *registry_);
+  ASSERT_EQ(p1.cells.size(), p2.cells.size());
+  for (size_t i = 0; i < p1.cells.size(); ++i) EXPECT_EQ(p1.cells[i].key, p2.cells[i].key);
+  // two artefacts share data, training and the 'original' evaluations
+  EXPECT_EQ(p1.count(Stage::train), 1u);
+  EXPECT_EQ(p1.count(Stage::eval), 4u);  // knn x {original, rot} + oracle x {original, rot}
+  for (const auto& c : p1.cells)
+    for (const auto& in : c.inputs) EXPECT_LT(p1.index.at(in), p1.index.at(c.key)) << "inputs come first";
+}
+
+}  // namespace
