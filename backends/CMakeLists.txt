@@ -1,1 +1,4 @@
-# backends plugins are added here as they land (see README.md, layout).
+# Backend plugins, one folder each (physics.md). Each engine is optional.
+if(EQUIVBENCH_WITH_BULLET)
+  add_subdirectory(bullet)
+endif()

@@ -1,8 +1,11 @@
 # The harness: study files, planning, runner, results store, reports, and the equivbench command.
+find_package(PNG REQUIRED)
 add_library(equivbench_core STATIC
   atomic_file.cc
   cell_exec.cc
+  datagen.cc
   episode.cc
+  picture.cc
   plan.cc
   report.cc
   runner.cc
@@ -10,8 +13,8 @@ add_library(equivbench_core STATIC
   study.cc)
 target_include_directories(equivbench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(equivbench_core PUBLIC
-  equivbench_sdk equivbench_loader equivbench_dataset
-  yaml-cpp nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog SQLite::SQLite3 PkgConfig::HDF5_SERIAL Threads::Threads)
+  equivbench_sdk equivbench_loader equivbench_dataset equivbench_taskkit
+  yaml-cpp nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog SQLite::SQLite3 PNG::PNG PkgConfig::HDF5_SERIAL Threads::Threads)
 target_compile_definitions(equivbench_core PRIVATE
   EQUIVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EQUIVBENCH_VERSION="${PROJECT_VERSION}")

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
+#include "datagen.h"
 #include "episode.h"
 #include "equivbench/dataset.h"
 #include "equivbench/interfaces.h"
@@ -81,151 +82,20 @@ void check(const Status& s) {
   if (!s) throw CellFailure(s.message);
 }
 
-Attributes scene_attributes(const EpisodeRequest& req, const EpisodeScene& scene, const EpisodeOutcome& o) {
-  Attributes a;
-  for (const auto& [k, v] : scene.info) {
-    char* end = nullptr;
-    double d = std::strtod(v.c_str(), &end);
-    if (!v.empty() && *end == '\0') a.numbers[k] = d;
-    else a.texts[k] = v;
-  }
-  a.texts["kind"] = req.kind;
-  a.texts["setup"] = req.setup;
-  a.numbers["index"] = static_cast<double>(req.index);
-  a.texts["episode_seed"] = std::to_string(req.seed);
-  a.numbers["final_reward"] = o.reward;
-  a.numbers["noise_u"] = o.noise_u;
-  a.numbers["h"] = scene.scene.dt;
-  for (int i = 0; i < 3; ++i) {
-    a.numbers["camera_eye_" + std::to_string(i)] = scene.camera.eye[i];
-    a.numbers["camera_target_" + std::to_string(i)] = scene.camera.target[i];
-  }
-  a.numbers["camera_fov_deg"] = scene.camera.fov_deg;
-  return a;
-}
-
 json run_data(const json& spec, const fs::path& work, ProgressPipe& progress) {
-  const PluginDescriptor& task_d = load_one(spec, "task", PluginKind::task);
-  const PluginDescriptor& backend_d = load_one(spec, "backend", PluginKind::backend);
-  auto task = task_d.create_task();
-  const ParamMap task_params = params_of(spec.value("task_params", json::object()));
-  auto backend = backend_d.create_backend(task_params);
-  std::string why;
-  auto observer = make_observer(backend_d, &why);
-  if (!observer) throw CellFailure(why);
-  const std::string kind = spec.at("kind");
-  const int count = spec.at("count");
-  const uint64_t study_seed = spec.at("study_seed");
-  const std::string task_name = task_d.name;
-
-  Attributes file_attrs;
-  file_attrs.texts["task"] = task_name;
-  file_attrs.texts["kind"] = kind;
-  file_attrs.texts["backend"] = backend_d.name + " " + backend_d.version;
-  file_attrs.texts["env_args"] = json{{"task", task_name}, {"backend", backend_d.name}, {"params", task_params}}.dump();
-  file_attrs.numbers["study_seed"] = static_cast<double>(study_seed);
-  const std::string out_name = "dataset.h5";
-  DatasetWriter writer;
-  check(writer.open((work / out_name).string(), file_attrs));
-  const TaskInfo info = task->info();
-  int kept = 0, attempts = 0, discarded = 0;
-
-  if (kind == "demos") {
-    const int max_attempts = std::max(200, 4 * count);
-    for (int k = 0; kept < count; ++k) {
-      if (k >= max_attempts)
-        throw CellFailure("only " + std::to_string(kept) + " of " + std::to_string(count) + " demonstrations reached reward 0.9 in " +
-                          std::to_string(max_attempts) + " attempts");
-      EpisodeRequest req{"demo", "original", k, -1, episode_seed(study_seed, task_name, "demo", "original", std::to_string(k)), 0, task_params};
-      EpisodeScene scene;
-      check(task->make_episode(req, &scene));
-      auto expert = task->make_expert(scene);
-      EpisodeOptions opt;
-      opt.execution_noise = true;
-      opt.record = true;
-      opt.done = [&] { return expert->finished(); };
-      EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
-                                     [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); },
-                                     req.seed, opt);
-      ++attempts;
-      if (!o.failure.empty() || o.empty_cloud_events > 0 || o.reward < 0.9) {
-        ++discarded;
-        std::cout << "demo attempt " << k << " discarded: reward " << o.reward << " " << o.failure << std::endl;
-        continue;
-      }
-      o.record.attrs = scene_attributes(req, scene, o);
-      check(writer.write_demo(o.record));
-      ++kept;
-      progress.send({static_cast<double>(kept) / count, -1, "demo " + std::to_string(kept) + "/" + std::to_string(count)});
-    }
-  } else if (kind == "pretrain") {
-    const int G = std::max(1, info.pretrain_group_size);
-    const int groups = std::max(1, count / G);
-    for (int g = 0; g < groups; ++g) {
-      const uint64_t group_seed = episode_seed(study_seed, task_name, "pretrain", std::to_string(g), "group");
-      for (int m = 0; m < G; ++m) {
-        EpisodeRequest req{"pretrain", "original", g, m,
-                           episode_seed(study_seed, task_name, "pretrain", std::to_string(g), std::to_string(m)), group_seed,
-                           task_params};
-        EpisodeScene scene;
-        check(task->make_episode(req, &scene));
-        PretrainMember member;
-        std::vector<float> mesh;
-        if (info.pretrain_snapshots) {
-          check(backend->build(scene.scene));
-          Observation ob;
-          Rng rng(req.seed, "points");
-          check(observer->observe(*backend, scene, rng, &ob));
-          WorldState st;
-          backend->read_state(&st);
-          task->mesh_vertices(scene, st, &mesh);
-          member.points_xyz = ob.points;
-          member.mesh_xyz = mesh;
-          member.frames = 1;
-          member.points = ob.num_points();
-        } else {
-          auto expert = task->make_expert(scene);
-          EpisodeOptions opt;
-          opt.done = [&] { return expert->finished(); };
-          opt.on_step = [&](const Observation& ob, const Action&, const WorldState&) {
-            member.points_xyz.insert(member.points_xyz.end(), ob.points.begin(), ob.points.end());
-            member.points = ob.num_points();
-          };
-          // the mesh of the state each observation saw: record before stepping, via a wrapper
-          std::vector<float> frame_mesh;
-          EpisodeOutcome o = run_episode(
-              *task, *backend, *observer, scene,
-              [&](const Observation& ob, Action* a) {
-                WorldState st;
-                backend->read_state(&st);
-                task->mesh_vertices(scene, st, &frame_mesh);
-                member.mesh_xyz.insert(member.mesh_xyz.end(), frame_mesh.begin(), frame_mesh.end());
-                *a = expert->act(ob);
-                return Status::success();
-              },
-              req.seed, opt);
-          if (!o.failure.empty()) {
-            ++discarded;
-            std::cout << "pretrain group " << g << " member " << m << " discarded: " << o.failure << std::endl;
-            continue;
-          }
-          member.frames = o.steps;
-          mesh = frame_mesh;
-        }
-        member.vertices = static_cast<int>(mesh.size() / 3);
-        member.attrs = scene_attributes(req, scene, EpisodeOutcome{});
-        check(writer.write_member(g, m, member));
-        ++attempts;
-      }
-      ++kept;
-      progress.send({static_cast<double>(g + 1) / groups, -1, "group " + std::to_string(g + 1) + "/" + std::to_string(groups)});
-    }
-    if (auto tris = task->mesh_triangles(); !tris.empty()) check(writer.write_mesh_triangles(tris));
-  } else {
-    throw CellFailure("unknown data kind '" + kind + "'");
-  }
-  check(writer.close());
-  return {{"dataset", out_name}, {"kept", kept}, {"attempts", attempts}, {"discarded", discarded}};
+  DataRequest req;
+  req.task = &load_one(spec, "task", PluginKind::task);
+  req.backend = &load_one(spec, "backend", PluginKind::backend);
+  req.kind = spec.at("kind");
+  req.count = spec.at("count");
+  req.study_seed = spec.at("study_seed");
+  req.task_params = params_of(spec.value("task_params", json::object()));
+  req.backend_params = params_of(spec.value("backend_params", json::object()));
+  req.path = (work / "dataset.h5").string();
+  json summary;
+  check(generate_dataset(req, [&](double f, const std::string& m) { progress.send({f, -1, m}); }, &summary));
+  summary["dataset"] = "dataset.h5";
+  return summary;
 }
 
 TrainContext train_context(const json& spec, const fs::path& work, ProgressPipe& progress) {
@@ -267,7 +137,7 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
   const PluginDescriptor& backend_d = load_one(spec, "backend", PluginKind::backend);
   auto task = task_d.create_task();
   const ParamMap task_params = params_of(spec.value("task_params", json::object()));
-  auto backend = backend_d.create_backend(task_params);
+  auto backend = backend_d.create_backend(params_of(spec.value("backend_params", json::object())));
   std::string why;
   auto observer = make_observer(backend_d, &why);
   if (!observer) throw CellFailure(why);

@@ -4,13 +4,10 @@
 #include <chrono>
 #include <cmath>
 
+#include "camera.h"
+
 namespace equivbench {
 namespace {
-
-ObserverFactory& camera_factory() {
-  static ObserverFactory factory;
-  return factory;
-}
 
 class BackendObserver final : public Observer {
  public:
@@ -23,15 +20,23 @@ bool has_cap(const PluginDescriptor& d, const std::string& cap) {
   return std::find(d.capabilities.begin(), d.capabilities.end(), cap) != d.capabilities.end();
 }
 
-}  // namespace
+// The shared camera pipeline over the backend's labelled triangles.
+class CameraObserver final : public Observer {
+ public:
+  Status observe(const Backend& backend, const EpisodeScene& scene, Rng& rng, Observation* obs) override {
+    return pipeline_.observe(backend, scene, rng, obs);
+  }
 
-void set_camera_observer_factory(ObserverFactory factory) { camera_factory() = std::move(factory); }
+ private:
+  CameraPipeline pipeline_;
+};
+
+}  // namespace
 
 std::unique_ptr<Observer> make_observer(const PluginDescriptor& backend, std::string* why) {
   if (has_cap(backend, "observation")) return std::make_unique<BackendObserver>();
-  if (camera_factory()) return camera_factory()(backend, why);
-  *why = "backend '" + backend.name + "' needs the camera pipeline, which this build does not include";
-  return nullptr;
+  (void)why;
+  return std::make_unique<CameraObserver>();
 }
 
 Status apply_grasp(Backend& backend, const WorldState& state, const std::vector<bool>& closed) {

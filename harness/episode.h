@@ -20,11 +20,8 @@ class Observer {
   virtual Status observe(const Backend& backend, const EpisodeScene& scene, Rng& points_rng, Observation* obs) = 0;
 };
 
-// Builds the observer a backend needs; fails with a reason when there is none.
-using ObserverFactory = std::function<std::unique_ptr<Observer>(const PluginDescriptor& backend, std::string* why)>;
+// Builds the observer a backend needs: its own ("observation" capability) or the shared camera.
 std::unique_ptr<Observer> make_observer(const PluginDescriptor& backend, std::string* why);
-// The camera pipeline registers itself here (tasks/common), keeping the harness free of PCL.
-void set_camera_observer_factory(ObserverFactory factory);
 
 using Controller = std::function<Status(const Observation& obs, Action* action)>;
 

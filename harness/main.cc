@@ -5,9 +5,15 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "cell_exec.h"
+#include "datagen.h"
+#include "camera.h"
+#include "episode.h"
+#include "picture.h"
+#include "equivbench/random.h"
 #include "equivbench/params.h"
 #include "plan.h"
 #include "plugin_loader.h"
@@ -128,6 +134,206 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   return s.failed ? 2 : 0;
 }
 
+// Loads a task and a backend by name, or explains which is missing.
+struct TaskAndBackend {
+  const PluginDescriptor* task = nullptr;
+  const PluginDescriptor* backend = nullptr;
+};
+TaskAndBackend find_task_backend(const PluginRegistry& reg, const std::string& task, const std::string& backend) {
+  TaskAndBackend out;
+  const LoadedPlugin* t = reg.find(PluginKind::task, task);
+  const LoadedPlugin* b = reg.find(PluginKind::backend, backend);
+  if (!t) throw std::runtime_error("no task plugin '" + task + "' (available: " + joined(reg.names(PluginKind::task)) + ")");
+  if (!b) throw std::runtime_error("no backend plugin '" + backend + "' (available: " + joined(reg.names(PluginKind::backend)) + ")");
+  out.task = t->descriptor;
+  out.backend = b->descriptor;
+  for (const auto& cap : t->descriptor->create_task()->info().requires_caps)
+    if (std::find(b->descriptor->capabilities.begin(), b->descriptor->capabilities.end(), cap) == b->descriptor->capabilities.end())
+      throw std::runtime_error("backend '" + backend + "' cannot run task '" + task + "': it lacks the '" + cap + "' capability");
+  return out;
+}
+
+// key=value pairs, checked against the declared parameters.
+ParamMap parse_params(const std::vector<std::string>& items, const std::vector<ParamSpec>& specs, const std::string& owner) {
+  ParamMap out;
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw std::runtime_error("--param '" + item + "': expected key=value");
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.key == key; });
+    if (it == specs.end()) throw std::runtime_error("--param '" + key + "': not a parameter of " + owner);
+    std::string why;
+    if (!param_text_valid(it->type, value, &why)) throw std::runtime_error("--param '" + key + "': " + why);
+    out[key] = value;
+  }
+  return out;
+}
+
+struct ExpertArgs {
+  std::string task, setup = "original", backend = "bullet";
+  int episodes = 5, first = 0;
+  uint64_t seed = 0;
+  bool json = false;
+  std::vector<std::string> params;
+};
+
+int cmd_expert(const ExpertArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
+  auto task = tb.task->create_task();
+  const ParamMap params = parse_params(a.params, tb.task->params, "task " + a.task);
+  auto backend = tb.backend->create_backend({});
+  std::string why;
+  auto observer = make_observer(*tb.backend, &why);
+  if (!observer) throw std::runtime_error(why);
+  nlohmann::json rows = nlohmann::json::array();
+  double total = 0;
+  for (int i = a.first; i < a.first + a.episodes; ++i) {
+    EpisodeRequest req{"eval", a.setup, i, -1, episode_seed(a.seed, a.task, "eval", a.setup, std::to_string(i)), 0, params};
+    EpisodeScene scene;
+    if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
+    auto expert = task->make_expert(scene);
+    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
+                                   [&](const Observation& ob, Action* act) { *act = expert->act(ob); return Status::success(); },
+                                   req.seed, EpisodeOptions{});
+    total += o.reward;
+    nlohmann::json row = {{"episode", i}, {"reward", o.reward}, {"steps", o.steps}, {"wall_s", o.wall_s},
+                          {"failure", o.failure}, {"empty_cloud_events", o.empty_cloud_events}};
+    for (const auto& [k, v] : scene.info) row["scene"][k] = v;
+    if (!o.final_state.joint_angles.empty()) row["joint_angles"] = o.final_state.joint_angles;
+    rows.push_back(row);
+    if (!a.json)
+      std::cout << fmt::format("{} {} episode {:>3}: reward {:.4f}  steps {}  {:.2f} s{}\n", a.task, a.setup, i, o.reward, o.steps,
+                               o.wall_s, o.failure.empty() ? "" : "  " + o.failure);
+  }
+  if (a.json) std::cout << rows.dump(1) << "\n";
+  else std::cout << fmt::format("mean reward {:.4f} over {} episodes\n", total / std::max(1, a.episodes), a.episodes);
+  return 0;
+}
+
+struct DataArgs {
+  std::string task, kind = "demos", backend = "bullet", out;
+  int count = 0;
+  uint64_t seed = 0;
+  std::vector<std::string> params;
+};
+
+int cmd_data(const DataArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
+  if (a.kind != "demos" && a.kind != "pretrain") throw std::runtime_error("--kind must be demos or pretrain");
+  DataRequest req;
+  req.task = tb.task;
+  req.backend = tb.backend;
+  req.kind = a.kind;
+  req.count = a.count > 0 ? a.count : (a.kind == "demos" ? 50 : 200);
+  req.study_seed = a.seed;
+  req.task_params = parse_params(a.params, tb.task->params, "task " + a.task);
+  req.path = a.out.empty() ? a.task + "-" + a.kind + ".h5" : a.out;
+  nlohmann::json summary;
+  const bool tty = isatty(STDOUT_FILENO);
+  Status s = generate_dataset(req, [&](double f, const std::string& m) {
+    if (tty) std::cout << fmt::format("\r{:5.1f}%  {}   ", 100 * f, m) << std::flush;
+  }, &summary);
+  if (tty) std::cout << "\n";
+  if (!s) throw std::runtime_error(s.message);
+  std::cout << fmt::format("{}: {} {} kept of {} attempts ({} discarded) in {:.1f} s\n", req.path, summary["kept"].get<int>(),
+                           a.kind == "demos" ? "demonstrations" : "groups", summary["attempts"].get<int>(),
+                           summary["discarded"].get<int>(), summary["wall_s"].get<double>());
+  return 0;
+}
+
+struct RolloutArgs {
+  ExpertArgs episode;  // task, setup, backend, seed, params; `first` is the episode index
+  std::string out, plugin, checkpoint;
+  std::vector<std::string> policy_params;
+  bool images = true;
+};
+
+// Saves what the policy saw at every step: the cloud as PCD and the camera's labels as PNG.
+class RecordingObserver final : public Observer {
+ public:
+  RecordingObserver(std::unique_ptr<Observer> own, fs::path dir, bool images)
+      : own_(std::move(own)), dir_(std::move(dir)), images_(images) {}
+  Status observe(const Backend& backend, const EpisodeScene& scene, Rng& rng, Observation* obs) override {
+    Status s = own_ ? own_->observe(backend, scene, rng, obs) : camera_.observe(backend, scene, rng, obs);
+    if (!s) return s;
+    const std::string stem = fmt::format("step_{:03d}", step_++);
+    if (Status w = save_pcd((dir_ / (stem + ".pcd")).string(), obs->points); !w) return w;
+    if (!own_ && images_)
+      if (Status w = write_label_png((dir_ / (stem + ".png")).string(), camera_.last_image()); !w) return w;
+    return Status::success();
+  }
+
+ private:
+  std::unique_ptr<Observer> own_;  // a backend's own observations; else the camera
+  CameraPipeline camera_;
+  fs::path dir_;
+  bool images_;
+  int step_ = 0;
+};
+
+int cmd_rollout(const RolloutArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  TaskAndBackend tb = find_task_backend(reg, a.episode.task, a.episode.backend);
+  auto task = tb.task->create_task();
+  const ParamMap params = parse_params(a.episode.params, tb.task->params, "task " + a.episode.task);
+  auto backend = tb.backend->create_backend({});
+  fs::create_directories(a.out);
+  std::unique_ptr<Observer> own;
+  if (std::find(tb.backend->capabilities.begin(), tb.backend->capabilities.end(), "observation") != tb.backend->capabilities.end()) {
+    std::string why;
+    own = make_observer(*tb.backend, &why);
+  }
+  RecordingObserver observer(std::move(own), a.out, a.images);
+  const int i = a.episode.first;
+  const std::string& setup = a.episode.setup;
+  EpisodeRequest req{"eval", setup, i, -1, episode_seed(a.episode.seed, a.episode.task, "eval", setup, std::to_string(i)), 0, params};
+  EpisodeScene scene;
+  if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
+  Controller controller;
+  std::unique_ptr<Expert> expert;
+  std::unique_ptr<Policy> policy;
+  if (a.plugin.empty()) {
+    expert = task->make_expert(scene);
+    controller = [&](const Observation& ob, Action* act) { *act = expert->act(ob); return Status::success(); };
+  } else {
+    const LoadedPlugin* p = reg.find(PluginKind::policy, a.plugin);
+    if (!p) throw std::runtime_error("no policy plugin '" + a.plugin + "'");
+    policy = p->descriptor->create_policy();
+    if (Status s = policy->load(a.checkpoint, parse_params(a.policy_params, p->descriptor->params, a.plugin), 1); !s)
+      throw std::runtime_error(s.message);
+    policy->reset(stream_seed(req.seed, "policy"));
+    controller = [&](const Observation& ob, Action* act) { return policy->act(ob, act); };
+  }
+  // one CSV row per control step: gripper positions, the executed action, joint angles, reward
+  std::ofstream csv(fs::path(a.out) / "steps.csv");
+  csv << "t,reward";
+  for (size_t e = 0; e < scene.scene.grippers.size(); ++e) csv << fmt::format(",x{0},y{0},z{0},vx{0},vy{0},vz{0},g{0}", e);
+  for (size_t h = 0; h < scene.scene.hinges.size(); ++h) csv << ",q" << h;
+  csv << "\r\n";
+  EpisodeOptions opt;
+  opt.on_step = [&](const Observation& ob, const Action& act, const WorldState& st) {
+    csv << ob.t << "," << task->reward(scene, st);
+    for (size_t e = 0; e < scene.scene.grippers.size(); ++e) {
+      for (int d = 0; d < 3; ++d) csv << "," << st.gripper_positions[3 * e + d];
+      for (int d = 0; d < 4; ++d) csv << "," << act.values[4 * e + d];
+    }
+    for (double q : st.joint_angles) csv << "," << q;
+    csv << "\r\n";
+  };
+  EpisodeOutcome o = run_episode(*task, *backend, observer, scene, controller, req.seed, opt);
+  nlohmann::json summary = {{"task", a.episode.task}, {"setup", setup}, {"episode", i}, {"reward", o.reward},
+                            {"steps", o.steps}, {"failure", o.failure}, {"wall_s", o.wall_s}, {"scene", scene.info}};
+  std::ofstream(fs::path(a.out) / "summary.json") << summary.dump(1) << "\n";
+  std::cout << fmt::format("{} {} episode {}: reward {:.4f}, {} steps{}; clouds, pictures and steps.csv in {}\n",
+                           a.episode.task, setup, i, o.reward, o.steps, o.failure.empty() ? "" : " (" + o.failure + ")", a.out);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -166,6 +372,41 @@ int main(int argc, char** argv) {
   add_study(report);
   report->add_option("--out", out_dir, "output directory (default: <results>/<study>/report)");
 
+  ExpertArgs ea;
+  auto* expert = app.add_subcommand("expert", "run the scripted expert of a task and print each episode's final reward");
+  expert->add_option("--task", ea.task, "task plugin")->required();
+  expert->add_option("--setup", ea.setup, "evaluation setup (default original)");
+  expert->add_option("--episodes", ea.episodes, "episodes (default 5)");
+  expert->add_option("--first", ea.first, "index of the first episode (default 0)");
+  expert->add_option("--backend", ea.backend, "backend plugin (default bullet)");
+  expert->add_option("--seed", ea.seed, "study seed (default 0)");
+  expert->add_option("--param", ea.params, "task parameter key=value (repeatable)");
+  expert->add_flag("--json", ea.json, "print JSON");
+
+  DataArgs da;
+  auto* data = app.add_subcommand("data", "write a task's demonstrations or pre-training samples to an HDF5 dataset");
+  data->add_option("--task", da.task, "task plugin")->required();
+  data->add_option("--kind", da.kind, "demos or pretrain (default demos)");
+  data->add_option("--count", da.count, "demonstrations, or pre-training episodes (default 50 / 200)");
+  data->add_option("--backend", da.backend, "backend plugin (default bullet)");
+  data->add_option("--seed", da.seed, "study seed (default 0)");
+  data->add_option("--param", da.params, "task parameter key=value (repeatable)");
+  data->add_option("--out", da.out, "output file (default <task>-<kind>.h5)");
+
+  RolloutArgs ra;
+  auto* rollout = app.add_subcommand("rollout", "run one episode, writing its point clouds (PCD) and a picture (PNG) per step");
+  rollout->add_option("--task", ra.episode.task, "task plugin")->required();
+  rollout->add_option("--setup", ra.episode.setup, "evaluation setup (default original)");
+  rollout->add_option("--episode", ra.episode.first, "episode index (default 0)");
+  rollout->add_option("--backend", ra.episode.backend, "backend plugin (default bullet)");
+  rollout->add_option("--seed", ra.episode.seed, "study seed (default 0)");
+  rollout->add_option("--param", ra.episode.params, "task parameter key=value (repeatable)");
+  rollout->add_option("--policy", ra.plugin, "policy plugin (default: the task's expert)");
+  rollout->add_option("--checkpoint", ra.checkpoint, "the policy's checkpoint");
+  rollout->add_option("--policy-param", ra.policy_params, "policy parameter key=value (repeatable)");
+  rollout->add_option("--out", ra.out, "output directory")->required();
+  rollout->add_flag("!--no-images", ra.images, "skip the PNG pictures");
+
   std::string spec;
   auto* exec = app.add_subcommand("exec-cell", "run one cell (the runner's child process)");
   exec->group("");  // internal
@@ -185,6 +426,9 @@ int main(int argc, char** argv) {
       for (const auto& w : written) std::cout << w << "\n";
       return rc;
     }
+    if (*expert) return cmd_expert(ea);
+    if (*data) return cmd_data(da);
+    if (*rollout) return cmd_rollout(ra);
     if (*exec) return exec_cell(spec);
   } catch (const StudyError& e) {
     std::cerr << "error: " << e.what() << "\nnothing was run.\n";

@@ -91,6 +91,7 @@ class Builder {
     c.seed = static_cast<int>(study_.seed);
     c.spec = task_spec(task);
     c.spec["backend"] = plugin_id(reg_, PluginKind::backend, study_.backend);
+    c.spec["backend_params"] = study_.backend_params;
     c.spec["kind"] = kind;
     c.spec["study_seed"] = study_.seed;
     c.spec["count"] = kind == "demos" ? study_.demos_for(task) : study_.pretrain_for(task);
@@ -137,6 +138,7 @@ class Builder {
     c.seed = seed;
     c.spec = task_spec(task);
     c.spec["backend"] = plugin_id(reg_, PluginKind::backend, study_.backend);
+    c.spec["backend_params"] = study_.backend_params;
     c.spec["setup"] = setup;
     c.spec["episodes"] = study_.episodes;
     c.spec["study_seed"] = study_.seed;

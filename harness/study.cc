@@ -242,7 +242,7 @@ std::string default_methods_file(const std::string& study_path) {
 namespace {
 
 const std::set<std::string> kStudyKeys = {"study", "title", "include", "profile", "backend", "seed", "seeds",
-                                          "episodes", "oracle", "methods_file", "data", "tasks_config",
+                                          "episodes", "oracle", "methods_file", "data", "tasks_config", "backend_config",
                                           "method_overrides", "limits", "artefacts", "tasks", "methods", "setups"};
 const std::set<std::string> kArtefactKeys = {"name", "title", "tasks", "methods", "setups", "paper"};
 const std::set<std::string> kMethodKeys = {"label", "plugin", "color", "recipe", "recipe_params", "params", "doc"};
@@ -415,6 +415,9 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   if (registry && !backend)
     c.fail(root["backend"], "backend",
            "no backend plugin '" + study.backend + "' (" + available(registry, PluginKind::backend) + ")");
+
+  if (const auto bc = root["backend_config"])
+    check_params(c, bc, "backend " + study.backend, study.profile, backend ? &backend->params : nullptr, &study.backend_params);
 
   // --- artefacts (with includes) ---
   std::vector<std::string> seen = {study.file};

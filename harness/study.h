@@ -58,6 +58,7 @@ struct Study {
   std::string title;
   Profile profile = Profile::quick;
   std::string backend;
+  ParamMap backend_params;     // backend_config, checked against the backend plugin
   uint64_t seed = 0;           // study seed: episode seeds derive from it
   std::vector<int> seeds;      // training seeds
   int episodes = 0;            // per evaluation cell

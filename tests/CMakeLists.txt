@@ -30,10 +30,13 @@ add_executable(equivbench_tests
   harness/study_test.cc
   harness/store_report_test.cc
   harness/episode_test.cc
-  harness/runner_test.cc)
+  harness/runner_test.cc
+  tasks/camera_test.cc
+  tasks/tasks_test.cc
+  backends/bullet_test.cc)
 target_link_libraries(equivbench_tests PRIVATE equivbench_core GTest::gtest_main)
 add_dependencies(equivbench_tests equivbench fixture_points fixture_reach fixture_needs_cloth fixture_faulty
-  bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc)
+  bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc bullet cloth_fold object_cover box_close)
 target_compile_definitions(equivbench_tests PRIVATE
   FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
   BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}"

@@ -167,6 +167,9 @@ struct EpisodeScene {
   SceneDesc scene;
   Camera camera;
   std::vector<int32_t> segments;  // labels kept in the observation cloud
+  int32_t n_points = 1024;         // points per observation (obs.n_points)
+  std::string sampler = "fps";     // "fps" (farthest point) or "random" (uniform without replacement)
+  bool voxel = true;               // voxel pre-filter, leaf 0.004 x camera distance
   int32_t horizon = 50;           // control steps T
   double control_dt = 0.2;        // seconds per control step
   std::array<double, 3> pivot{0, 0, 0};

@@ -1,0 +1,190 @@
+#include "datagen.h"
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "episode.h"
+#include "equivbench/dataset.h"
+#include "equivbench/random.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace equivbench {
+namespace {
+
+struct DataFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+void check(const Status& s) {
+  if (!s) throw DataFailure(s.message);
+}
+
+Attributes scene_attributes(const EpisodeRequest& req, const EpisodeScene& scene, const EpisodeOutcome& o) {
+  Attributes a;
+  for (const auto& [k, v] : scene.info) {
+    char* end = nullptr;
+    double d = std::strtod(v.c_str(), &end);
+    if (!v.empty() && *end == '\0') a.numbers[k] = d;
+    else a.texts[k] = v;
+  }
+  a.texts["kind"] = req.kind;
+  a.texts["setup"] = req.setup;
+  a.numbers["index"] = static_cast<double>(req.index);
+  a.texts["episode_seed"] = std::to_string(req.seed);
+  a.numbers["final_reward"] = o.reward;
+  a.numbers["noise_u"] = o.noise_u;
+  a.numbers["h"] = scene.scene.dt;
+  for (int i = 0; i < 3; ++i) {
+    a.numbers["camera_eye_" + std::to_string(i)] = scene.camera.eye[i];
+    a.numbers["camera_target_" + std::to_string(i)] = scene.camera.target[i];
+  }
+  a.numbers["camera_fov_deg"] = scene.camera.fov_deg;
+  return a;
+}
+
+}  // namespace
+
+Status generate_dataset(const DataRequest& r, const std::function<void(double, const std::string&)>& progress_fn,
+                        nlohmann::json* summary) try {
+  const auto start = std::chrono::steady_clock::now();
+  const PluginDescriptor& task_d = *r.task;
+  const PluginDescriptor& backend_d = *r.backend;
+  auto task = task_d.create_task();
+  const ParamMap& task_params = r.task_params;
+  auto backend = backend_d.create_backend(r.backend_params);
+  std::string why;
+  auto observer = make_observer(backend_d, &why);
+  if (!observer) throw DataFailure(why);
+  const std::string kind = r.kind;
+  const int count = r.count;
+  const uint64_t study_seed = r.study_seed;
+  const std::string task_name = task_d.name;
+  struct {
+    const std::function<void(double, const std::string&)>& fn;
+    void send(const Progress& p) { if (fn) fn(p.fraction, p.message); }
+  } progress{progress_fn};
+
+  Attributes file_attrs;
+  file_attrs.texts["task"] = task_name;
+  file_attrs.texts["kind"] = kind;
+  file_attrs.texts["backend"] = backend_d.name + " " + backend_d.version;
+  file_attrs.texts["env_args"] = json{{"task", task_name}, {"backend", backend_d.name}, {"params", task_params}}.dump();
+  file_attrs.numbers["study_seed"] = static_cast<double>(study_seed);
+  const std::string tmp = r.path + ".partial";
+  DatasetWriter writer;
+  check(writer.open(tmp, file_attrs));
+  const TaskInfo info = task->info();
+  int kept = 0, attempts = 0, discarded = 0;
+
+  if (kind == "demos") {
+    const int max_attempts = std::max(200, 4 * count);
+    for (int k = 0; kept < count; ++k) {
+      if (k >= max_attempts)
+        throw DataFailure("only " + std::to_string(kept) + " of " + std::to_string(count) + " demonstrations reached reward 0.9 in " +
+                          std::to_string(max_attempts) + " attempts");
+      EpisodeRequest req{"demo", "original", k, -1, episode_seed(study_seed, task_name, "demo", "original", std::to_string(k)), 0, task_params};
+      EpisodeScene scene;
+      check(task->make_episode(req, &scene));
+      auto expert = task->make_expert(scene);
+      EpisodeOptions opt;
+      opt.execution_noise = true;
+      opt.record = true;
+      opt.done = [&] { return expert->finished(); };
+      EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
+                                     [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); },
+                                     req.seed, opt);
+      ++attempts;
+      if (!o.failure.empty() || o.empty_cloud_events > 0 || o.reward < 0.9) {
+        ++discarded;
+        std::cout << "demo attempt " << k << " discarded: reward " << o.reward << " " << o.failure << std::endl;
+        continue;
+      }
+      o.record.attrs = scene_attributes(req, scene, o);
+      check(writer.write_demo(o.record));
+      ++kept;
+      progress.send({static_cast<double>(kept) / count, -1, "demo " + std::to_string(kept) + "/" + std::to_string(count)});
+    }
+  } else if (kind == "pretrain") {
+    const int G = std::max(1, info.pretrain_group_size);
+    const int groups = std::max(1, count / G);
+    for (int g = 0; g < groups; ++g) {
+      const uint64_t group_seed = episode_seed(study_seed, task_name, "pretrain", std::to_string(g), "group");
+      for (int m = 0; m < G; ++m) {
+        EpisodeRequest req{"pretrain", "original", g, m,
+                           episode_seed(study_seed, task_name, "pretrain", std::to_string(g), std::to_string(m)), group_seed,
+                           task_params};
+        EpisodeScene scene;
+        check(task->make_episode(req, &scene));
+        PretrainMember member;
+        std::vector<float> mesh;
+        if (info.pretrain_snapshots) {
+          check(backend->build(scene.scene));
+          Observation ob;
+          Rng rng(req.seed, "points");
+          check(observer->observe(*backend, scene, rng, &ob));
+          WorldState st;
+          backend->read_state(&st);
+          task->mesh_vertices(scene, st, &mesh);
+          member.points_xyz = ob.points;
+          member.mesh_xyz = mesh;
+          member.frames = 1;
+          member.points = ob.num_points();
+        } else {
+          auto expert = task->make_expert(scene);
+          EpisodeOptions opt;
+          opt.done = [&] { return expert->finished(); };
+          opt.on_step = [&](const Observation& ob, const Action&, const WorldState&) {
+            member.points_xyz.insert(member.points_xyz.end(), ob.points.begin(), ob.points.end());
+            member.points = ob.num_points();
+          };
+          // the mesh of the state each observation saw: record before stepping, via a wrapper
+          std::vector<float> frame_mesh;
+          EpisodeOutcome o = run_episode(
+              *task, *backend, *observer, scene,
+              [&](const Observation& ob, Action* a) {
+                WorldState st;
+                backend->read_state(&st);
+                task->mesh_vertices(scene, st, &frame_mesh);
+                member.mesh_xyz.insert(member.mesh_xyz.end(), frame_mesh.begin(), frame_mesh.end());
+                *a = expert->act(ob);
+                return Status::success();
+              },
+              req.seed, opt);
+          if (!o.failure.empty()) {
+            ++discarded;
+            std::cout << "pretrain group " << g << " member " << m << " discarded: " << o.failure << std::endl;
+            continue;
+          }
+          member.frames = o.steps;
+          mesh = frame_mesh;
+        }
+        member.vertices = static_cast<int>(mesh.size() / 3);
+        member.attrs = scene_attributes(req, scene, EpisodeOutcome{});
+        check(writer.write_member(g, m, member));
+        ++attempts;
+      }
+      ++kept;
+      progress.send({static_cast<double>(g + 1) / groups, -1, "group " + std::to_string(g + 1) + "/" + std::to_string(groups)});
+    }
+    if (auto tris = task->mesh_triangles(); !tris.empty()) check(writer.write_mesh_triangles(tris));
+  } else {
+    throw DataFailure("unknown data kind '" + kind + "'");
+  }
+  check(writer.close());
+  std::error_code ec;
+  fs::rename(tmp, r.path, ec);
+  if (ec) throw DataFailure(r.path + ": cannot rename into place: " + ec.message());
+  *summary = {{"kept", kept},
+              {"attempts", attempts},
+              {"discarded", discarded},
+              {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+  return Status::success();
+} catch (const DataFailure& e) {
+  return Status::error(e.what());
+}
+
+
+}  // namespace equivbench

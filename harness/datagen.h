@@ -1,0 +1,31 @@
+// The data stage: scripted demonstrations and pre-training samples of a task, streamed to an HDF5
+// dataset (tasks.md sections 6-7, docs/datasets.md). Used by the `data` cells and `equivbench data`.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "equivbench/interfaces.h"
+
+namespace equivbench {
+
+struct DataRequest {
+  const PluginDescriptor* task = nullptr;
+  const PluginDescriptor* backend = nullptr;
+  std::string kind;  // "demos" or "pretrain"
+  int count = 0;     // demonstrations kept, or pre-training episodes (samples) in groups
+  uint64_t study_seed = 0;
+  ParamMap task_params, backend_params;
+  std::string path;  // written under a temporary name, renamed when complete
+};
+
+// Demonstrations: attempts k = 0, 1, ... at the canonical scene with execution noise, kept when the
+// final reward is >= 0.9 with no failure or empty cloud; fails after max(200, 4 count) attempts.
+// Pre-training: count / G groups of G members driven to the same state (or set kinematically).
+// `summary` gets kept, attempts, discarded and the wall time.
+Status generate_dataset(const DataRequest& request, const std::function<void(double, const std::string&)>& progress,
+                        nlohmann::json* summary);
+
+}  // namespace equivbench

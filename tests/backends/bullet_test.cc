@@ -1,0 +1,159 @@
+// The Bullet backend: hinge angles, grasp pinning, the cloth's resting gap, blow-up detection.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "equivbench/geometry.h"
+#include "plugin_loader.h"
+
+using namespace equivbench;
+
+namespace {
+
+std::unique_ptr<Backend> bullet() {
+  static PluginRegistry* reg = [] {
+    auto* r = new PluginRegistry();
+    r->scan({MAIN_PLUGIN_DIR});
+    return r;
+  }();
+  const LoadedPlugin* p = reg->find(PluginKind::backend, "bullet");
+  if (!p) throw std::runtime_error("bullet backend not built");
+  return p->descriptor->create_backend({});
+}
+
+// A 21 x 21 cloth of side `side` lying at height z.
+ClothPatch flat_cloth(double side, double z) {
+  ClothPatch c;
+  c.nx = c.ny = 21;
+  for (int j = 0; j < 21; ++j)
+    for (int i = 0; i < 21; ++i) c.rest_positions.insert(c.rest_positions.end(), {-side / 2 + i * side / 20, -side / 2 + j * side / 20, z});
+  for (int j = 0; j < 20; ++j)
+    for (int i = 0; i < 20; ++i) {
+      const int a = 21 * j + i;
+      c.triangles.insert(c.triangles.end(), {a, a + 1, a + 22, a, a + 22, a + 21});
+    }
+  c.mass = 0.5;
+  return c;
+}
+
+TEST(BulletBackend, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
+  auto b = bullet();
+  SceneDesc s;
+  BoxBody flap;
+  flap.half_extents = {0.05, 0.06, 0.0025};
+  flap.pose.position = {-0.05, 0, 0.2};  // hinge line at x = 0, flap pointing -x at q = 0
+  flap.mass = 0.1;
+  s.boxes = {flap};
+  Hinge h;
+  h.body = 0;
+  h.pivot = {0, 0, 0.2};
+  h.axis = {0, 1, 0};
+  s.hinges = {h};
+  ASSERT_TRUE(b->build(s).ok);
+  for (double q : {0.0, 0.5, geo::kPi / 2, 2.5, geo::kPi}) {
+    ASSERT_TRUE(b->set_joint_angles({q}).ok);
+    WorldState st;
+    b->read_state(&st);
+    EXPECT_NEAR(st.joint_angles[0], q, 1e-5);
+    // the flap's centre lies at pivot + 0.05 (-cos q, 0, sin q)
+    EXPECT_NEAR(st.box_poses[0].position[0], -0.05 * std::cos(q), 1e-5);
+    EXPECT_NEAR(st.box_poses[0].position[2], 0.2 + 0.05 * std::sin(q), 1e-5);
+  }
+  // released at 45 degrees, gravity closes it back to the lower limit (0), not through it
+  ASSERT_TRUE(b->set_joint_angles({geo::kPi / 4}).ok);
+  ASSERT_TRUE(b->advance({}, 480).ok);
+  WorldState st;
+  b->read_state(&st);
+  EXPECT_NEAR(st.joint_angles[0], 0.0, 0.05);
+  // past vertical it falls the other way, to the upper limit (pi)
+  ASSERT_TRUE(b->set_joint_angles({geo::kPi / 2 + 0.3}).ok);
+  ASSERT_TRUE(b->advance({}, 480).ok);
+  b->read_state(&st);
+  EXPECT_NEAR(st.joint_angles[0], geo::kPi, 0.05);
+}
+
+TEST(BulletBackend, PinnedNodeFollowsItsGripperExactlyAndIsReleased) {
+  auto b = bullet();
+  SceneDesc s;
+  s.cloths = {flat_cloth(0.275, 0.005)};
+  GripperBody g;
+  g.position = {0.1375, 0.1375, 0.02};
+  g.pushes_rigid = false;
+  s.grippers = {g};
+  ASSERT_TRUE(b->build(s).ok);
+  ASSERT_TRUE(b->attach(0, 0, 440).ok);
+  WorldState st;
+  b->read_state(&st);
+  const double off[3] = {st.cloth_nodes[0][3 * 440] - 0.1375, st.cloth_nodes[0][3 * 440 + 1] - 0.1375,
+                         st.cloth_nodes[0][3 * 440 + 2] - 0.02};
+  ASSERT_TRUE(b->advance({{0.0, -0.2, 0.3}}, 96).ok);  // 0.4 s
+  b->read_state(&st);
+  EXPECT_EQ(st.held_node[0], 440);
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(st.cloth_nodes[0][3 * 440 + d], st.gripper_positions[d] + off[d], 1e-4);
+  EXPECT_NEAR(st.gripper_positions[2], 0.02 + 0.4 * 0.3, 1e-6);
+  ASSERT_TRUE(b->release(0).ok);
+  ASSERT_TRUE(b->advance({{0, 0, 0}}, 240).ok);
+  b->read_state(&st);
+  EXPECT_EQ(st.held_node[0], -1);
+  EXPECT_LT(st.cloth_nodes[0][3 * 440 + 2], 0.05);  // it fell back down
+}
+
+TEST(BulletBackend, FlatClothRestsOneMarginAboveTheFloor) {
+  auto b = bullet();
+  SceneDesc s;
+  s.cloths = {flat_cloth(0.275, 0.02)};
+  ASSERT_TRUE(b->build(s).ok);
+  ASSERT_TRUE(b->advance({}, 480).ok);
+  WorldState st;
+  b->read_state(&st);
+  double mean = 0;
+  for (size_t i = 2; i < st.cloth_nodes[0].size(); i += 3) mean += st.cloth_nodes[0][i] / 441;
+  // object_cover subtracts cloth.rest_gap (default 0.005 m, the margin): the measured value must agree
+  EXPECT_NEAR(mean, 0.005, 0.001) << "measured resting gap " << mean;
+}
+
+TEST(BulletBackend, BlowUpIsDetectedReportedAndTheWorldIsNeverSteppedAgain) {
+  auto b = bullet();
+  SceneDesc s;
+  s.cloths = {flat_cloth(0.275, 0.005)};
+  GripperBody g;
+  g.position = {0.1375, 0.1375, 0.02};
+  s.grippers = {g};
+  ASSERT_TRUE(b->build(s).ok);
+  ASSERT_TRUE(b->attach(0, 0, 440).ok);
+  Status st = b->advance({{0, 0, 500.0}}, 48);  // yanks a corner at 500 m/s
+  ASSERT_FALSE(st.ok);
+  WorldState w;
+  b->read_state(&w);
+  EXPECT_TRUE(w.failed);
+  EXPECT_FALSE(w.failure.empty());
+  Status again = b->advance({{0, 0, 0}}, 1);
+  EXPECT_FALSE(again.ok);
+  EXPECT_NE(again.message.find("never stepped again"), std::string::npos) << again.message;
+}
+
+TEST(BulletBackend, TrianglesCarryLabelsAndGrippersAreIcospheres) {
+  auto b = bullet();
+  SceneDesc s;
+  s.cloths = {flat_cloth(0.275, 0.005)};
+  BoxBody box;
+  box.label = kLabelBox;
+  s.boxes = {box};
+  GripperBody g;
+  s.grippers = {g, g};
+  ASSERT_TRUE(b->build(s).ok);
+  TriangleSoup soup;
+  b->triangles(&soup);
+  int cloth = 0, boxes = 0, grippers = 0;
+  for (int32_t l : soup.labels) {
+    cloth += l == kLabelCloth;
+    boxes += l == kLabelBox;
+    grippers += l == kLabelGripper;
+  }
+  EXPECT_EQ(cloth, 800);
+  EXPECT_EQ(boxes, 12);
+  EXPECT_EQ(grippers, 160);  // two 80-triangle icospheres; the floor is never rendered
+  EXPECT_EQ(soup.vertices.size(), soup.labels.size() * 9);
+}
+
+}  // namespace

@@ -1,0 +1,112 @@
+// The shared camera: rasterised depth against analytic depth, segmentation, sampling.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "camera.h"
+#include "equivbench/geometry.h"
+
+using namespace equivbench;
+
+namespace {
+
+// A square in the plane z = h, as two triangles.
+void append_plane(double half, double h, int32_t label, TriangleSoup* soup) {
+  const float v[6][3] = {{-float(half), -float(half), float(h)}, {float(half), -float(half), float(h)}, {float(half), float(half), float(h)},
+                         {-float(half), -float(half), float(h)}, {float(half), float(half), float(h)}, {-float(half), float(half), float(h)}};
+  for (const auto& p : v) soup->vertices.insert(soup->vertices.end(), p, p + 3);
+  soup->labels.insert(soup->labels.end(), {label, label});
+}
+
+// Depth along the optical axis of the ray through pixel (u, v) hitting the plane z = h.
+double analytic_plane_depth(const CameraModel& cam, int u, int v, double h) {
+  const double x = (u + 0.5 - cam.cx) / cam.focal, y = (v + 0.5 - cam.cy) / cam.focal;
+  const geo::Vec3 dir = geo::add(cam.forward, geo::add(geo::scale(cam.right, x), geo::scale(cam.down, y)));  // z = 1
+  const double t = (h - cam.eye[2]) / dir[2];
+  return t;  // the camera-frame z of the hit, since dir has unit forward component
+}
+
+TEST(Rasterizer, PlaneDepthMatchesAnalyticDepthWithinAMillimetre) {
+  Camera c = camera_from_spherical(0.3, -60.0 * geo::kPi / 180.0, 1.4, {0.05, -0.02, 0.1});
+  CameraModel cam(c);
+  TriangleSoup soup;
+  append_plane(2.0, 0.0, kLabelCloth, &soup);
+  DepthImage img;
+  rasterize(cam, soup, &img);
+  double worst = 0;
+  int hits = 0;
+  for (int v = 0; v < img.height; ++v)
+    for (int u = 0; u < img.width; ++u) {
+      const float z = img.depth[v * img.width + u];
+      ASSERT_TRUE(std::isfinite(z)) << "pixel " << u << "," << v << " missed a plane that fills the view";
+      worst = std::max(worst, std::abs(z - analytic_plane_depth(cam, u, v, 0.0)));
+      ++hits;
+    }
+  EXPECT_EQ(hits, 256 * 256);
+  EXPECT_LT(worst, 1e-3);
+}
+
+TEST(Rasterizer, BoxTopFaceDepthIsExactAndNearerSurfacesWin) {
+  // looking straight down on a box of height 0.2 standing on a plane
+  Camera c;
+  c.eye = {0, 0, 2};
+  c.target = {0, 0, 0};
+  c.up = {0, 1, 0};
+  CameraModel cam(c);
+  TriangleSoup soup;
+  append_plane(2.0, 0.0, kLabelNone + 7, &soup);
+  Pose p;
+  p.position = {0, 0, 0.1};
+  geo::append_box(p, {0.1, 0.1, 0.1}, kLabelBox, &soup);
+  DepthImage img;
+  rasterize(cam, soup, &img);
+  const int centre = 128 * 256 + 128;
+  EXPECT_EQ(img.labels[centre], kLabelBox);
+  EXPECT_NEAR(img.depth[centre], 1.8, 1e-4);  // the top face at z = 0.2
+  EXPECT_EQ(img.labels[5 * 256 + 5], 7);       // the plane around it
+  EXPECT_NEAR(img.depth[5 * 256 + 5], 2.0, 1e-4);
+}
+
+TEST(Rasterizer, SegmentationKeepsExactlyTheTaskObjects) {
+  Camera c = camera_from_spherical(0.0, -75.0 * geo::kPi / 180.0, 1.0, {0, 0, 0.1});
+  CameraModel cam(c);
+  TriangleSoup soup;
+  append_plane(0.2, 0.0, kLabelCloth, &soup);             // kept
+  geo::append_sphere({0, 0, 0.05}, 0.03, kLabelGripper, &soup);  // occludes, dropped
+  Pose p;
+  p.position = {0.3, 0, 0.05};
+  geo::append_box(p, {0.05, 0.05, 0.05}, kLabelBox, &soup);  // not in the segment set
+  DepthImage img;
+  rasterize(cam, soup, &img);
+  const auto pts = unproject_segments(cam, img, {kLabelCloth});
+  ASSERT_GT(pts.size(), 300u);
+  for (size_t i = 0; i < pts.size(); i += 3) {
+    EXPECT_NEAR(pts[i + 2], 0.0, 1e-3) << "a kept point is not on the cloth";
+    EXPECT_LE(std::abs(pts[i]), 0.2 + 1e-3);
+    EXPECT_GT(std::hypot(pts[i], pts[i + 1]), 0.0);  // the sphere occludes the centre, never adds to it
+  }
+  std::set<int32_t> labels(img.labels.begin(), img.labels.end());
+  EXPECT_TRUE(labels.count(kLabelGripper) && labels.count(kLabelBox));  // rendered, then dropped
+}
+
+TEST(Sampling, FarthestPointAndRandomAreSeededAndPadWhenShort) {
+  std::vector<float> pts;
+  for (int i = 0; i < 500; ++i) pts.insert(pts.end(), {float(i % 25), float(i / 25), 0.f});
+  Rng a(1, "points"), b(1, "points"), c(2, "points");
+  const auto fa = downsample(pts, 64, "fps", a), fb = downsample(pts, 64, "fps", b), fc = downsample(pts, 64, "fps", c);
+  EXPECT_EQ(fa, fb);
+  EXPECT_NE(fa, fc);
+  ASSERT_EQ(fa.size(), 64u * 3);
+  std::set<std::pair<float, float>> unique;
+  for (size_t i = 0; i < fa.size(); i += 3) unique.insert({fa[i], fa[i + 1]});
+  EXPECT_EQ(unique.size(), 64u);  // FPS never repeats while points remain
+  Rng r(3, "points");
+  const auto padded = downsample(std::vector<float>(pts.begin(), pts.begin() + 30), 16, "random", r);
+  EXPECT_EQ(padded.size(), 16u * 3);
+  Rng s(3, "points");
+  const auto few = downsample(std::vector<float>(pts.begin(), pts.begin() + 30), 20, "fps", s);
+  EXPECT_EQ(few.size(), 20u * 3);  // 10 points, filled up by repeats
+}
+
+}  // namespace

@@ -1,0 +1,232 @@
+// The three tasks on Bullet: experts reach their rewards in every setup, rewards match hand-computed
+// states, episodes are deterministic per seed, datasets have the documented shapes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "datagen.h"
+#include "episode.h"
+#include "equivbench/dataset.h"
+#include "equivbench/geometry.h"
+#include "plugin_loader.h"
+
+namespace fs = std::filesystem;
+using namespace equivbench;
+
+namespace {
+
+const PluginRegistry& registry() {
+  static PluginRegistry* reg = [] {
+    auto* r = new PluginRegistry();
+    r->scan({MAIN_PLUGIN_DIR});
+    return r;
+  }();
+  return *reg;
+}
+const PluginDescriptor& plugin(PluginKind kind, const std::string& name) {
+  const LoadedPlugin* p = registry().find(kind, name);
+  if (!p) throw std::runtime_error("plugin " + name + " not built");
+  return *p->descriptor;
+}
+
+EpisodeScene episode(const Task& task, const std::string& setup, int i, const std::string& kind = "eval") {
+  EpisodeRequest req{kind, setup, i, -1, episode_seed(0, "t", kind, setup, std::to_string(i)), 0, {}};
+  EpisodeScene scene;
+  Status s = task.make_episode(req, &scene);
+  if (!s) throw std::runtime_error(s.message);
+  return scene;
+}
+
+EpisodeOutcome run_expert(const Task& task, const EpisodeScene& scene, uint64_t seed, EpisodeOptions opt = {}) {
+  auto backend = plugin(PluginKind::backend, "bullet").create_backend({});
+  std::string why;
+  auto observer = make_observer(plugin(PluginKind::backend, "bullet"), &why);
+  auto expert = task.make_expert(scene);
+  return run_episode(task, *backend, *observer, scene,
+                     [&](const Observation& o, Action* a) { *a = expert->act(o); return Status::success(); }, seed, opt);
+}
+
+// --- the experts solve every setup (this is what shows the setups are sane) ---
+
+class ExpertReachesReward : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+
+TEST_P(ExpertReachesReward, AtLeast09OnAverageAnd08InEveryEpisode) {
+  const auto& [task_name, setup] = GetParam();
+  auto task = plugin(PluginKind::task, task_name).create_task();
+  const int episodes = 6;
+  double total = 0;
+  for (int i = 0; i < episodes; ++i) {
+    const EpisodeScene scene = episode(*task, setup, i);
+    EpisodeOutcome o = run_expert(*task, scene, 100 + i);
+    EXPECT_TRUE(o.failure.empty()) << task_name << " " << setup << " episode " << i << ": " << o.failure;
+    EXPECT_GE(o.reward, 0.8) << task_name << " " << setup << " episode " << i;
+    EXPECT_EQ(o.empty_cloud_events, 0);
+    total += o.reward;
+  }
+  EXPECT_GE(total / episodes, 0.9) << task_name << " " << setup;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTasksAllSetups, ExpertReachesReward,
+                         ::testing::Combine(::testing::Values("cloth_fold", "object_cover", "box_close"),
+                                            ::testing::Values("original", "rot", "scale", "rot_scale", "pos", "large")),
+                         [](const auto& info) { return std::get<0>(info.param) + "_" + std::get<1>(info.param); });
+
+// --- rewards on constructed states ---
+
+TEST(FoldReward, MatchesHandComputedValues) {
+  auto task = plugin(PluginKind::task, "cloth_fold").create_task();
+  const EpisodeScene scene = episode(*task, "scale", 2);
+  const double sy = std::stod(scene.info.at("scale_cloth_y"));
+  WorldState s;
+  s.cloth_nodes = {scene.scene.cloths[0].rest_positions};
+  auto& n = s.cloth_nodes[0];
+  auto move = [&](int to, int from, double dz) {
+    for (int d = 0; d < 3; ++d) n[3 * to + d] = scene.scene.cloths[0].rest_positions[3 * from + d];
+    n[3 * to + 2] += dz;
+  };
+  move(420, 0, 0.0);
+  move(440, 20, 0.0);  // perfectly folded: the +y corners on the -y corners
+  EXPECT_DOUBLE_EQ(task->reward(scene, s), 1.0);
+  move(420, 0, 0.015);
+  move(440, 20, 0.015);  // within the 2 cm tolerance
+  EXPECT_DOUBLE_EQ(task->reward(scene, s), 1.0);
+  move(420, 0, 0.07);
+  move(440, 20, 0.03);  // d = 0.05
+  EXPECT_NEAR(task->reward(scene, s), 1.0 - (0.05 - 0.02) / (0.275 * sy - 0.02), 1e-9);
+  s.cloth_nodes = {scene.scene.cloths[0].rest_positions};  // flat, unfolded: d = the side length
+  EXPECT_NEAR(task->reward(scene, s), std::max(0.0, 1.0 - (0.275 * sy - 0.02) / (0.275 * sy - 0.02)), 1e-6);
+}
+
+// A cloth state whose hull is the box [x0, x1] x [y0, y1] x [0, z1] (nodes on its corners).
+WorldState hull_state(double x0, double x1, double y0, double y1, double z1, double rest_gap) {
+  WorldState s;
+  std::vector<double> nodes;
+  for (int i = 0; i < 441; ++i) {
+    const int c = i % 8;
+    nodes.insert(nodes.end(), {c & 1 ? x1 : x0, c & 2 ? y1 : y0, (c & 4 ? z1 : 0.0) + rest_gap});
+  }
+  s.cloth_nodes = {nodes};
+  return s;
+}
+
+TEST(CoverReward, FullHalfAndNoCoverMatchHandComputedValues) {
+  auto task = plugin(PluginKind::task, "object_cover").create_task();
+  const EpisodeScene scene = episode(*task, "original", 0);  // box 0.10 x 0.07 x 0.05 at the origin
+  const double gap = std::stod(scene.info.at("rest_gap"));
+  EXPECT_DOUBLE_EQ(task->reward(scene, hull_state(-0.2, 0.2, -0.2, 0.2, 0.1, gap)), 1.0);
+  // a hull that ends at x = 0 holds exactly half the box; the grid's error is at most 1/(2n) = 0.025
+  EXPECT_NEAR(task->reward(scene, hull_state(-0.2, 0.0, -0.2, 0.2, 0.1, gap)), 0.5, 0.025);
+  // half the height: the rest gap is subtracted first, so exactly half of it
+  EXPECT_NEAR(task->reward(scene, hull_state(-0.2, 0.2, -0.2, 0.2, 0.025, gap)), 0.5, 0.025);
+  // a flat cloth on the floor: a degenerate hull scores 0
+  WorldState flat;
+  flat.cloth_nodes = {scene.scene.cloths[0].rest_positions};
+  EXPECT_DOUBLE_EQ(task->reward(scene, flat), 0.0);
+  // invariant under moving, turning and scaling the whole scene: the rot_scale box
+  const EpisodeScene turned = episode(*task, "rot_scale", 4);
+  const BoxBody& b = turned.scene.boxes[0];
+  WorldState around;
+  std::vector<double> nodes;
+  for (int i = 0; i < 441; ++i) {
+    const int c = i % 8;
+    const geo::Vec3 local{(c & 1 ? 2.0 : -2.0) * b.half_extents[0], (c & 2 ? 2.0 : -2.0) * b.half_extents[1],
+                          (c & 4 ? 2.0 : -1.0) * b.half_extents[2]};
+    const geo::Vec3 w = geo::transform(b.pose, local);
+    nodes.insert(nodes.end(), {w[0], w[1], std::max(0.0, w[2]) + gap});
+  }
+  around.cloth_nodes = {nodes};
+  EXPECT_DOUBLE_EQ(task->reward(turned, around), 1.0);
+}
+
+TEST(CloseReward, FlapsAtKnownAnglesGiveTheMeanAngleOverPi) {
+  auto task = plugin(PluginKind::task, "box_close").create_task();
+  const EpisodeScene scene = episode(*task, "original", 0);
+  WorldState s;
+  s.joint_angles = {geo::kPi, geo::kPi / 2, 0.0};
+  EXPECT_NEAR(task->reward(scene, s), 0.5, 1e-12);
+  s.joint_angles = {geo::kPi + 0.1, geo::kPi, -0.2};  // clamped to [0, pi]
+  EXPECT_NEAR(task->reward(scene, s), 2.0 / 3.0, 1e-12);
+  s.joint_angles = {geo::kPi, geo::kPi, geo::kPi};
+  EXPECT_DOUBLE_EQ(task->reward(scene, s), 1.0);
+}
+
+// --- determinism ---
+
+TEST(Episodes, SameSeedGivesBitIdenticalCloudsAndRewardsAndEpisodesDiffer) {
+  auto task = plugin(PluginKind::task, "object_cover").create_task();
+  EpisodeOptions opt;
+  opt.record = true;
+  const EpisodeScene scene = episode(*task, "rot_scale", 1);
+  const EpisodeOutcome a = run_expert(*task, scene, 7, opt), b = run_expert(*task, scene, 7, opt);
+  EXPECT_EQ(a.record.obs_points, b.record.obs_points);
+  EXPECT_EQ(a.reward, b.reward);
+  const EpisodeScene other = episode(*task, "rot_scale", 2);
+  EXPECT_NE(other.info.at("psi"), scene.info.at("psi"));
+  const EpisodeOutcome c = run_expert(*task, other, 7, opt);
+  EXPECT_NE(a.record.obs_points, c.record.obs_points);
+  // the observation has the configured size and lies around the scene
+  ASSERT_EQ(a.record.points, 1024);
+}
+
+TEST(Episodes, EvaluationSceneDependsOnlyOnSetupAndIndex) {
+  auto task = plugin(PluginKind::task, "box_close").create_task();
+  const EpisodeScene a = episode(*task, "large", 3), b = episode(*task, "large", 3);
+  EXPECT_EQ(a.info, b.info);
+  EXPECT_EQ(a.scene.boxes.size(), 8u);  // no contents at test time
+  const EpisodeScene demo = episode(*task, "original", 0, "demo");
+  EXPECT_EQ(demo.scene.boxes.size(), 8u + 3u);  // contents in demonstrations
+}
+
+// --- datasets ---
+
+TEST(Datasets, DemosAndPretrainSamplesHaveTheDocumentedSchema) {
+  const fs::path dir = fs::temp_directory_path() / ("eb_data_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const std::string task : {"cloth_fold", "box_close"}) {
+    DataRequest r;
+    r.task = &plugin(PluginKind::task, task);
+    r.backend = &plugin(PluginKind::backend, "bullet");
+    r.kind = "demos";
+    r.count = 2;
+    r.path = (dir / (task + "-demos.h5")).string();
+    nlohmann::json summary;
+    ASSERT_TRUE(generate_dataset(r, nullptr, &summary).ok) << task;
+    DatasetReader reader;
+    ASSERT_TRUE(reader.open(r.path).ok);
+    ASSERT_EQ(reader.num_demos(), 2);
+    DemoRecord d;
+    ASSERT_TRUE(reader.read_demo(1, &d).ok);
+    EXPECT_EQ(d.points, 1024);
+    EXPECT_EQ(d.effectors, 2);
+    EXPECT_GT(d.steps, 30);
+    EXPECT_LE(d.steps, task == "box_close" ? 100 : 50);  // the sketch length, not T
+    EXPECT_GE(d.attrs.numbers.at("final_reward"), 0.9);
+    EXPECT_EQ(d.obs_points.size(), size_t(d.steps) * 1024 * 3);
+    EXPECT_EQ(d.actions.size(), size_t(d.steps) * 8);
+    for (float v : d.actions) EXPECT_LE(std::abs(v), 1.0f);
+    EXPECT_TRUE(d.attrs.numbers.count("noise_u"));
+
+    r.kind = "pretrain";
+    r.count = 4;
+    r.path = (dir / (task + "-pretrain.h5")).string();
+    ASSERT_TRUE(generate_dataset(r, nullptr, &summary).ok) << task;
+    ASSERT_TRUE(reader.open(r.path).ok);
+    ASSERT_EQ(reader.num_groups(), 2);
+    PretrainMember m0, m1;
+    ASSERT_TRUE(reader.read_member(1, 0, &m0).ok);
+    ASSERT_TRUE(reader.read_member(1, 1, &m1).ok);
+    EXPECT_EQ(m0.vertices, task == "box_close" ? 784 : 441);
+    EXPECT_EQ(m0.frames, m1.frames);  // members share the script, so the frame count
+    EXPECT_EQ(m0.points, 1024);
+    EXPECT_NE(m0.attrs.numbers.at("scale_" + std::string(task == "box_close" ? "x" : "cloth_x")),
+              m1.attrs.numbers.at("scale_" + std::string(task == "box_close" ? "x" : "cloth_x")));  // different instances
+    if (task == "box_close") {
+      EXPECT_EQ(m0.frames, 1);
+      EXPECT_EQ(m0.attrs.numbers.at("q0_2"), m1.attrs.numbers.at("q0_2"));  // the same flap angles
+    }
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
