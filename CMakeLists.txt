@@ -47,6 +47,7 @@ add_subdirectory(harness)
 add_subdirectory(tasks)
 add_subdirectory(backends)
 add_subdirectory(policies)
+add_subdirectory(bench)
 
 if(EQUIVBENCH_BUILD_TESTS)
   enable_testing()

@@ -139,6 +139,78 @@ TEST(CoverReward, FullHalfAndNoCoverMatchHandComputedValues) {
   EXPECT_DOUBLE_EQ(task->reward(turned, around), 1.0);
 }
 
+// Exact volume fraction of the box [-h, h] (per axis) on the side n.x <= d of a plane, by the
+// inclusion-exclusion formula over the corners (all n_i != 0).
+double exact_cut_fraction(const geo::Vec3& h, geo::Vec3 n, double d) {
+  // move to the box [0, 2h] with a positive normal
+  for (int i = 0; i < 3; ++i) {
+    if (n[i] < 0) n[i] = -n[i];  // mirror the axis: the box is symmetric
+    d += n[i] * h[i];
+  }
+  double v = 0;
+  for (int c = 0; c < 8; ++c) {
+    double dot = 0;
+    int upper = 0;
+    for (int i = 0; i < 3; ++i)
+      if (c >> i & 1) {
+        dot += n[i] * 2 * h[i];
+        ++upper;
+      }
+    const double r = std::max(0.0, d - dot);
+    v += (upper % 2 ? -1 : 1) * r * r * r;
+  }
+  return v / (6 * n[0] * n[1] * n[2]) / (8 * h[0] * h[1] * h[2]);
+}
+
+TEST(CoverReward, GridErrorForPlanarCutsStaysWithinTheDocumentedBound) {
+  auto task = plugin(PluginKind::task, "object_cover").create_task();
+  const EpisodeScene scene = episode(*task, "original", 0);
+  const double gap = std::stod(scene.info.at("rest_gap"));
+  const geo::Vec3 h = scene.scene.boxes[0].half_extents;
+  const geo::Vec3 c = scene.scene.boxes[0].pose.position;
+  Rng rng(11, "test");
+  double worst = 0, sum = 0;
+  const int trials = 40;
+  for (int t = 0; t < trials; ++t) {
+    // a random plane through the box; the hull is a large box clipped by it
+    geo::Vec3 n = geo::normalized({rng.normal(), rng.normal(), rng.normal()});
+    for (double& x : n)
+      if (std::abs(x) < 0.05) x = x < 0 ? -0.05 : 0.05;
+    n = geo::normalized(n);
+    const geo::Vec3 p{rng.uniform(-h[0], h[0]), rng.uniform(-h[1], h[1]), rng.uniform(-h[2], h[2])};
+    const double d_local = geo::dot(n, p);
+    // vertices of a large box around the small one (its bottom on the floor, so that lowering by the
+    // gap moves nothing below z = 0) clipped by n.x <= d_local: kept corners and edge crossings
+    const double B = 0.3;
+    const geo::Vec3 lo{-B, -B, -c[2]}, hi{B, B, B};
+    std::vector<geo::Vec3> verts;
+    for (int k = 0; k < 8; ++k) {
+      const geo::Vec3 v{k & 1 ? hi[0] : lo[0], k & 2 ? hi[1] : lo[1], k & 4 ? hi[2] : lo[2]};
+      if (geo::dot(n, v) <= d_local) verts.push_back(v);
+      for (int axis = 0; axis < 3; ++axis) {
+        if (k >> axis & 1) continue;
+        geo::Vec3 w = v;
+        w[axis] = hi[axis];
+        const double a = geo::dot(n, v) - d_local, b = geo::dot(n, w) - d_local;
+        if ((a < 0) != (b < 0)) verts.push_back(geo::add(v, geo::scale(geo::sub(w, v), a / (a - b))));
+      }
+    }
+    WorldState s;
+    std::vector<double> nodes;
+    for (int i = 0; i < 441; ++i) {
+      const geo::Vec3& v = verts[i % verts.size()];
+      nodes.insert(nodes.end(), {c[0] + v[0], c[1] + v[1], c[2] + v[2] + gap});  // the reward lowers z by the gap
+    }
+    s.cloth_nodes = {nodes};
+    const double err = std::abs(task->reward(scene, s) - exact_cut_fraction(h, n, d_local));
+    worst = std::max(worst, err);
+    sum += err;
+  }
+  // docs/tasks.md: mean 0.0003, worst 0.016 for planar cuts; the bound is 1 / (2 n) = 0.025
+  EXPECT_LT(worst, 0.025);
+  EXPECT_LT(sum / trials, 0.005);
+}
+
 TEST(CloseReward, FlapsAtKnownAnglesGiveTheMeanAngleOverPi) {
   auto task = plugin(PluginKind::task, "box_close").create_task();
   const EpisodeScene scene = episode(*task, "original", 0);

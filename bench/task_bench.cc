@@ -1,0 +1,109 @@
+// Benchmarks of the simulation side: the camera pipeline and one control step of each task on each
+// backend. Run: build/bin/equivbench_bench (figures in docs/tasks.md).
+#include <benchmark/benchmark.h>
+
+#include "camera.h"
+#include "episode.h"
+#include "plugin_loader.h"
+
+using namespace equivbench;
+
+namespace {
+
+const PluginRegistry& registry() {
+  static PluginRegistry* reg = [] {
+    auto* r = new PluginRegistry();
+    r->scan_default();
+    return r;
+  }();
+  return *reg;
+}
+
+struct Episode {
+  std::unique_ptr<Task> task;
+  std::unique_ptr<Backend> backend;
+  EpisodeScene scene;
+  std::unique_ptr<Expert> expert;
+  const PluginDescriptor* backend_d = nullptr;
+  bool ok = false;
+  Episode(const std::string& task_name, const std::string& backend_name, const std::string& setup) {
+    const LoadedPlugin* t = registry().find(PluginKind::task, task_name);
+    const LoadedPlugin* b = registry().find(PluginKind::backend, backend_name);
+    if (!t || !b) return;
+    task = t->descriptor->create_task();
+    backend_d = b->descriptor;
+    backend = backend_d->create_backend({});
+    EpisodeRequest req{"eval", setup, 0, -1, episode_seed(0, task_name, "eval", setup, "0"), 0, {}};
+    ok = task->make_episode(req, &scene).ok && backend->build(scene.scene).ok;
+    expert = task->make_expert(scene);
+  }
+};
+
+// One observation: gather triangles, rasterise 256 x 256, unproject, voxel filter, FPS to 1024.
+void BM_Observation(benchmark::State& state, const char* task) {
+  Episode e(task, "bullet", "original");
+  if (!e.ok) return state.SkipWithError("plugins not found");
+  CameraPipeline camera;
+  Rng rng(1, "points");
+  Observation obs;
+  for (auto _ : state) {
+    camera.observe(*e.backend, e.scene, rng, &obs);
+    benchmark::DoNotOptimize(obs.points.data());
+  }
+  state.counters["raw_points"] = static_cast<double>(camera.last_raw_points().size() / 3);
+}
+BENCHMARK_CAPTURE(BM_Observation, cloth_fold, "cloth_fold")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Observation, object_cover, "object_cover")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Observation, box_close, "box_close")->Unit(benchmark::kMillisecond);
+
+// The rasteriser alone.
+void BM_Rasterize(benchmark::State& state) {
+  Episode e("object_cover", "bullet", "original");
+  if (!e.ok) return state.SkipWithError("plugins not found");
+  TriangleSoup soup;
+  e.backend->triangles(&soup);
+  CameraModel cam(e.scene.camera);
+  DepthImage img;
+  for (auto _ : state) {
+    rasterize(cam, soup, &img);
+    benchmark::DoNotOptimize(img.depth.data());
+  }
+  state.counters["triangles"] = static_cast<double>(soup.labels.size());
+}
+BENCHMARK(BM_Rasterize)->Unit(benchmark::kMillisecond);
+
+// One control step (0.2 s: all physics sub-steps) while the expert works, without observations.
+void BM_ControlStep(benchmark::State& state, const char* task, const char* backend) {
+  Episode e(task, backend, "original");
+  if (!e.ok) return state.SkipWithError("plugins not found");
+  WorldState s;
+  Observation obs;
+  const int substeps = static_cast<int>(std::lround(e.scene.control_dt / e.scene.scene.dt));
+  int t = 0;
+  for (auto _ : state) {
+    if (t++ == 30) {  // restart the episode before the sketch runs out
+      state.PauseTiming();
+      e.backend->build(e.scene.scene);
+      e.expert = e.task->make_expert(e.scene);
+      t = 0;
+      state.ResumeTiming();
+    }
+    e.backend->read_state(&s);
+    obs.ee_pos.assign(s.gripper_positions.begin(), s.gripper_positions.end());
+    obs.gripper.assign(2, 1.f);
+    Action a = e.expert->act(obs);
+    std::vector<std::array<double, 3>> v(2);
+    for (int g = 0; g < 2; ++g)
+      for (int d = 0; d < 3; ++d) v[g][d] = a.values[4 * g + d];
+    apply_grasp(*e.backend, s, {a.values[3] >= 0.5f, a.values[7] >= 0.5f});
+    e.backend->advance(v, substeps);
+  }
+  state.counters["substeps"] = substeps;
+}
+BENCHMARK_CAPTURE(BM_ControlStep, cloth_fold_bullet, "cloth_fold", "bullet")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ControlStep, object_cover_bullet, "object_cover", "bullet")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ControlStep, box_close_bullet, "box_close", "bullet")->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
