@@ -48,7 +48,11 @@ void mean_std(const std::vector<double>& v, double* mean, double* sd) {
   *sd = std::sqrt(ss / (v.size() - 1));
 }
 
-std::string num(double v, int digits = 3) { return fmt::format("{:.{}f}", v, digits); }
+std::string num(double v, int digits = 3) {
+  const double unit = std::pow(10.0, -digits);
+  if (std::abs(v) < 0.5 * unit) v = 0.0;  // never print "-0.000"
+  return fmt::format("{:.{}f}", v, digits);
+}
 
 std::string html_escape(const std::string& s) {
   std::string out;

@@ -161,8 +161,12 @@ bool resolve_param(Checker& c, const YAML::Node& node, const std::string& key, P
 void check_params(Checker& c, const YAML::Node& node, const std::string& owner, Profile profile,
                   const std::vector<ParamSpec>* specs, ParamMap* out) {
   if (!node) return;
+  if (node.IsSequence()) {  // a list of mappings, merged in order (shared blocks through YAML aliases)
+    for (const auto& part : node) check_params(c, part, owner, profile, specs, out);
+    return;
+  }
   if (!node.IsMap()) {
-    c.fail(node, owner, "expected a mapping of parameters");
+    c.fail(node, owner, "expected a mapping of parameters (or a list of them)");
     return;
   }
   for (const auto& kv : node) {

@@ -1,7 +1,39 @@
 # The paper's eight methods as named configurations of policy plugins (networks.md section 8).
 # A study names methods by these keys; `equivbench plugins` lists each plugin's accepted parameters.
-# A parameter value is a scalar, or a per-profile mapping {smoke: .., quick: .., paper: ..}.
+# A parameter value is a scalar, or a per-profile mapping {smoke: .., quick: .., paper: ..}; `params`
+# and `recipe_params` may be a list of mappings, merged in order.
 # Colours are fixed per method so that every figure uses the same one.
+#
+# Sizes per profile (networks.md section 11), shared through YAML anchors: only `methods` is read as
+# the catalogue, the other top-level keys hold the shared blocks.
+encoder_sizes: &encoder_sizes
+  encoder.hidden: {smoke: 8, quick: 16, paper: 32}
+  encoder.out_channels: {smoke: 8, quick: 16, paper: 32}
+  encoder.blocks: {smoke: 1, quick: 2, paper: 4}
+  encoder.knn: {smoke: 4, quick: 8, paper: 8}
+  encoder.points: {smoke: 64, quick: 256, paper: 1024}
+  twin.width: {smoke: 12, quick: 20, paper: 40}
+psi_recipe: &psi_recipe
+  encoder.hidden: {smoke: 8, quick: 16, paper: 32}
+  encoder.out_channels: {smoke: 8, quick: 16, paper: 32}
+  encoder.blocks: {smoke: 1, quick: 2, paper: 4}
+  encoder.knn: {smoke: 4, quick: 8, paper: 8}
+  encoder.points: {smoke: 64, quick: 256, paper: 1024}
+  twin.width: {smoke: 12, quick: 20, paper: 40}
+  decoder.hidden: {smoke: 16, quick: 64, paper: 128}
+  decoder.blocks: 1
+  decoder.out_dim: {smoke: 8, quick: 16, paper: 32}
+  nce.points: {smoke: 32, quick: 256, paper: 4096}
+  nce.tau: 0.07
+  pretrain.steps: {smoke: 5, quick: 300, paper: 20000}
+  pretrain.batch: {smoke: 2, quick: 8, paper: 16}
+  pretrain.lr: {smoke: 0.001, quick: 0.001, paper: 0.0003}
+frozen_heads: &frozen_heads
+  head.velocity_hidden: {smoke: 8, quick: 32, paper: 64}
+  head.gripper_hidden: {smoke: 8, quick: 16, paper: 32}
+  policy.steps: {smoke: 10, quick: 1000, paper: 20000}
+  policy.batch: {smoke: 4, quick: 16, paper: 32}
+  policy.lr: 0.001
 methods:
   equivact:
     label: EquivAct
@@ -9,6 +41,8 @@ methods:
     plugin: equivact
     color: "#d62728"
     recipe: vn_psi
+    recipe_params: *psi_recipe
+    params: *frozen_heads
   pointnet_bc:
     label: PointNet+BC
     doc: "PointNet encoder and MLP head trained end to end on the demonstrations"
@@ -36,15 +70,20 @@ methods:
     doc: "EquivAct's encoder from random initialisation, trained end to end with the heads"
     plugin: equivact
     color: "#ff7f0e"
+    params: [*encoder_sizes, *frozen_heads, {policy.train_encoder: true}]
   equivact_no_equiv:
     label: Ours w/o equivariance
     doc: "scalar twin encoder and scalar heads of similar size, pre-trained through the scalar decoder"
     plugin: equivact
     color: "#9467bd"
     recipe: twin_psi
+    recipe_params: *psi_recipe
+    params: *frozen_heads
   equivact_no_equiv_aug:
     label: Ours w/o equivariance + aug
     doc: "as w/o equivariance, with pose and scale augmentation of each pair member in pre-training"
     plugin: equivact
     color: "#c5b0d5"
     recipe: twin_psi_aug
+    recipe_params: *psi_recipe
+    params: *frozen_heads

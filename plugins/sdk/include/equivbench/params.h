@@ -55,7 +55,7 @@ inline const char* param_type_name(ParamType type) {
 // A read-only view of a ParamMap that falls back to the declared defaults.
 class Params {
  public:
-  Params(const ParamMap& values, const std::vector<ParamSpec>& specs) : values_(values), specs_(specs) {}
+  Params(ParamMap values, std::vector<ParamSpec> specs) : values_(std::move(values)), specs_(std::move(specs)) {}
 
   const std::string& text(const std::string& key) const {
     auto it = values_.find(key);
@@ -80,8 +80,9 @@ class Params {
     if constexpr (std::is_same_v<T, double>) return std::strtod(t.c_str(), nullptr);
     else return std::strtoll(t.c_str(), nullptr, 10);
   }
-  const ParamMap& values_;
-  const std::vector<ParamSpec>& specs_;
+  // copies: a view of temporaries would dangle, and these maps are small
+  ParamMap values_;
+  std::vector<ParamSpec> specs_;
 };
 
 }  // namespace equivbench

@@ -1,0 +1,531 @@
+// EquivAct (paper section IV; networks.md 3-6) and its three ablations as one policy plugin:
+//   equivact               VN SIM(3) encoder pre-trained with PointInfoNCE through the implicit decoder
+//                          (recipe vn_psi), frozen; VN velocity and gripper heads trained on the demos
+//   equivact_no_pretrain   the same encoder from random initialisation, trained end to end
+//   equivact_no_equiv      scalar twin encoder and decoder (recipe twin_psi), scalar heads
+//   equivact_no_equiv_aug  as above, pre-trained with pose + scale augmentation (recipe twin_psi_aug)
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "equivbench/interfaces.h"
+#include "equivbench/params.h"
+#include "train.h"
+#include "vn.h"
+
+namespace {
+
+using namespace equivbench;
+using namespace equivbench::nn;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+// --- parameters ------------------------------------------------------------------------------
+
+std::vector<ParamSpec> encoder_specs() {
+  return {
+      {"variant", ParamType::text, "vn", "vn (equivariant) or scalar (the twin, for the w/o-equivariance ablations)"},
+      {"encoder.hidden", ParamType::integer, "32", "VN hidden channels H"},
+      {"encoder.out_channels", ParamType::integer, "32", "VN latent channels C"},
+      {"encoder.blocks", ParamType::integer, "4", "VN-PointNet blocks L"},
+      {"encoder.knn", ParamType::integer, "8", "neighbours K of the edge input layer"},
+      {"encoder.points", ParamType::integer, "1024", "points N drawn from the observation for the encoder"},
+      {"twin.width", ParamType::integer, "40", "scalar twin width H_s = C_s (1.29 H)"},
+  };
+}
+
+std::vector<ParamSpec> policy_specs() {
+  auto s = encoder_specs();
+  const std::vector<ParamSpec> more = {
+      {"head.velocity_hidden", ParamType::integer, "64", "velocity branch width H_v"},
+      {"head.gripper_hidden", ParamType::integer, "32", "gripper branch width H_g"},
+      {"policy.steps", ParamType::integer, "20000", "policy training steps"},
+      {"policy.batch", ParamType::integer, "32", "frames per step"},
+      {"policy.lr", ParamType::number, "0.001", "policy learning rate"},
+      {"policy.train_encoder", ParamType::boolean, "false", "train the encoder end to end (Ours w/o pre-training)"},
+      {"policy.cache_features", ParamType::boolean, "true", "compute a frozen encoder's features once per frame"},
+      {"loss.sigma", ParamType::text, "auto", "Gaussian weight variance in the normalised frame, or auto"},
+      {"loss.grip_weight", ParamType::number, "0.05", "lambda of the gripper loss"},
+  };
+  s.insert(s.end(), more.begin(), more.end());
+  return s;
+}
+
+std::vector<ParamSpec> recipe_specs() {
+  auto s = encoder_specs();
+  const std::vector<ParamSpec> more = {
+      {"decoder.hidden", ParamType::integer, "128", "decoder width H_Psi"},
+      {"decoder.blocks", ParamType::integer, "1", "decoder residual blocks n_Psi"},
+      {"decoder.out_dim", ParamType::integer, "32", "contrastive feature width D"},
+      {"nce.tau", ParamType::number, "0.07", "PointInfoNCE temperature"},
+      {"nce.include_positive", ParamType::boolean, "false", "include the positive in the denominator (PointContrast's code)"},
+      {"nce.points", ParamType::integer, "4096", "corresponding vertices P per pair"},
+      {"pretrain.steps", ParamType::integer, "20000", "pre-training steps"},
+      {"pretrain.batch", ParamType::integer, "16", "pairs per step"},
+      {"pretrain.lr", ParamType::number, "0.0003", "pre-training learning rate"},
+      {"pretrain.holdout", ParamType::number, "0.1", "share of pairs held out for the correspondence accuracy"},
+  };
+  s.insert(s.end(), more.begin(), more.end());
+  return s;
+}
+
+json encoder_config(const Params& p) {
+  return {{"variant", p.text("variant")},        {"hidden", p.integer("encoder.hidden")},
+          {"out_channels", p.integer("encoder.out_channels")}, {"blocks", p.integer("encoder.blocks")},
+          {"knn", p.integer("encoder.knn")},     {"points", p.integer("encoder.points")},
+          {"twin_width", p.integer("twin.width")}};
+}
+
+// --- networks --------------------------------------------------------------------------------
+
+// The encoder of either variant behind one interface.
+struct Encoder : torch::nn::Module {
+  explicit Encoder(const json& cfg) : scalar(cfg.at("variant") == "scalar") {
+    if (scalar) {
+      twin = register_module("twin", ScalarEncoder(cfg.at("twin_width"), cfg.at("blocks"), cfg.at("knn")));
+    } else {
+      EncoderConfig c;
+      c.hidden = cfg.at("hidden");
+      c.out_channels = cfg.at("out_channels");
+      c.blocks = cfg.at("blocks");
+      c.knn = cfg.at("knn");
+      vn = register_module("vn", VNEncoder(c));
+    }
+  }
+  int64_t channels() const { return scalar ? twin->width : vn->cfg.out_channels; }
+  bool scalar;
+  VNEncoder vn{nullptr};
+  ScalarEncoder twin{nullptr};
+};
+
+struct PretrainNet : torch::nn::Module {
+  PretrainNet(const json& enc, const DecoderConfig& dec) {
+    encoder = register_module("encoder", std::make_shared<Encoder>(enc));
+    if (encoder->scalar) sdec = register_module("sdec", ScalarDecoder(encoder->channels(), dec));
+    else vdec = register_module("vdec", ImplicitDecoder(encoder->channels(), dec));
+  }
+  // z at query points [B, M, 3] of clouds [B, N, 3]
+  torch::Tensor features(const torch::Tensor& cloud, const torch::Tensor& queries) {
+    if (encoder->scalar) return sdec->forward(encoder->twin->forward(cloud), queries);
+    return vdec->forward(encoder->vn->forward(cloud), queries);
+  }
+  std::shared_ptr<Encoder> encoder;
+  ImplicitDecoder vdec{nullptr};
+  ScalarDecoder sdec{nullptr};
+};
+
+struct PolicyNet : torch::nn::Module {
+  PolicyNet(const json& enc, int64_t hv, int64_t hg) {
+    encoder = register_module("encoder", std::make_shared<Encoder>(enc));
+    const int64_t C = encoder->channels();
+    if (encoder->scalar) {
+      svel = register_module("svel", ScalarVelocityHead(C, hv));
+      sgrip = register_module("sgrip", ScalarGripperHead(2 * C + 6, hg));
+    } else {
+      vvel = register_module("vvel", VNVelocityHead(C, hv, 0.2));
+      vgrip = register_module("vgrip", VNGripperHead(C, hg, 0.2));
+    }
+  }
+  std::shared_ptr<Encoder> encoder;
+  VNVelocityHead vvel{nullptr};
+  VNGripperHead vgrip{nullptr};
+  ScalarVelocityHead svel{nullptr};
+  ScalarGripperHead sgrip{nullptr};
+};
+
+// What the heads need of a cloud, for either variant: per-point features, normalised points and the
+// frame (c, s) of the normalisation.
+struct Features {
+  torch::Tensor local;   // VN [B, C, 3, N] or scalar [B, C, N]
+  torch::Tensor global;  // VN Theta_R [B, C, 3] or scalar [B, C]
+  torch::Tensor x;       // points in the normalised frame [B, N, 3]
+  torch::Tensor world;   // points in the world [B, N, 3] (scalar variant)
+  torch::Tensor c, s;    // [B, 3], [B]
+};
+
+Features encode(Encoder& enc, const torch::Tensor& cloud) {
+  Features f;
+  f.world = cloud;
+  f.c = cloud.mean(1);
+  const auto centred = cloud - f.c.unsqueeze(1);
+  f.s = torch::clamp_min(safe_norm(centred, 2, false).mean(1), 1e-8);
+  if (enc.scalar) {
+    auto z = enc.twin->forward(cloud);
+    f.local = z.F;
+    f.global = z.global;
+    f.x = centred / f.s.view({-1, 1, 1});  // for the Gaussian weights and nearest points only
+  } else {
+    auto z = enc.vn->forward(cloud);
+    f.local = z.V;
+    f.global = z.R;
+    f.x = z.x_norm;
+  }
+  return f;
+}
+
+// Per end-effector: velocity in the head's units [B, E, 3] at the nearest point, gripper [B, E], and
+// the whole velocity map [B, 3, N].
+struct HeadOutput {
+  torch::Tensor map, velocity, gripper, nearest;
+};
+
+HeadOutput heads(PolicyNet& net, const Features& f, const torch::Tensor& ee_world) {
+  HeadOutput out;
+  const int64_t B = ee_world.size(0), E = ee_world.size(1);
+  const auto y = (ee_world - f.c.unsqueeze(1)) / f.s.view({-1, 1, 1});  // normalised [B, E, 3]
+  out.nearest = nearest_point(f.x, y);                                   // [B, E], SIM(3)-invariant
+  const auto batch = torch::arange(B).unsqueeze(1).expand({B, E});
+  if (net.encoder->scalar) {
+    out.map = net.svel->forward(f.local);                                 // [B, 3, N]
+    out.velocity = out.map.permute({0, 2, 1}).index({batch, out.nearest});  // [B, E, 3]
+    const auto Fk = f.local.permute({0, 2, 1}).index({batch, out.nearest});  // [B, E, C]
+    const auto xk = f.world.index({batch, out.nearest});                  // [B, E, 3]
+    const auto g = f.global.unsqueeze(1).expand({B, E, f.global.size(1)});
+    const auto in = torch::cat({Fk, g, ee_world, ee_world - xk}, 2).reshape({B * E, -1});
+    out.gripper = net.sgrip->forward(in).reshape({B, E});
+  } else {
+    out.map = net.vvel->forward(f.local);                                 // [B, 3, N]
+    out.velocity = out.map.permute({0, 2, 1}).index({batch, out.nearest});
+    const auto Vk = f.local.permute({0, 3, 1, 2}).index({batch, out.nearest});  // [B, E, C, 3]
+    const auto R = f.global.unsqueeze(1).expand({B, E, f.global.size(1), 3});
+    const auto xk = f.x.index({batch, out.nearest});
+    const auto in = torch::cat({Vk, R, y.unsqueeze(2), (y - xk).unsqueeze(2)}, 2).reshape({B * E, -1, 3});
+    out.gripper = net.vgrip->forward(in).reshape({B, E});
+  }
+  return out;
+}
+
+// --- the policy ------------------------------------------------------------------------------
+
+class EquivAct final : public Policy {
+ public:
+  Status pretrain(const TrainContext& ctx, std::string* checkpoint) override try {
+    const auto& specs = recipe_spec_list();
+    Params p(ctx.params, specs);
+    set_threads(ctx.threads);
+    torch::manual_seed(ctx.seed);
+    json enc = encoder_config(p);
+    if (ctx.recipe == "vn_psi") enc["variant"] = "vn";
+    else if (ctx.recipe == "twin_psi" || ctx.recipe == "twin_psi_aug") enc["variant"] = "scalar";
+    else return Status::error("equivact has no recipe '" + ctx.recipe + "'");
+    const bool augment = ctx.recipe == "twin_psi_aug";
+    DecoderConfig dec;
+    dec.hidden = p.integer("decoder.hidden");
+    dec.blocks = p.integer("decoder.blocks");
+    dec.out_dim = p.integer("decoder.out_dim");
+    PretrainData data;
+    if (Status s = load_pretrain(ctx.pretrain_datasets, &data); !s) return s;
+    PretrainNet net(enc, dec);
+    net.train();
+    // held-out pairs for the selection metric
+    Rng rng(ctx.seed, "pretrain");
+    std::vector<size_t> order(data.pairs.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    const size_t held = std::min(order.size() - 1, static_cast<size_t>(std::ceil(p.number("pretrain.holdout") * order.size())));
+    const std::vector<size_t> holdout(order.begin(), order.begin() + held), train(order.begin() + held, order.end());
+    const int64_t steps = p.integer("pretrain.steps"), batch = p.integer("pretrain.batch");
+    const int64_t npts = p.integer("encoder.points"), nverts = p.integer("nce.points");
+    const double tau = p.number("nce.tau");
+    const bool with_positive = p.boolean("nce.include_positive");
+    Trainer trainer(net.parameters(), p.number("pretrain.lr"), steps);
+    double first_loss = -1, last_loss = 0;
+    auto make_batch = [&](const std::vector<size_t>& pool, Rng& r, torch::Tensor* x1, torch::Tensor* x2, torch::Tensor* m1,
+                          torch::Tensor* m2) {
+      std::vector<torch::Tensor> a, b, c, d;
+      for (int64_t k = 0; k < batch; ++k) {
+        const auto& pair = data.pairs[pool[r.below(pool.size())]];
+        const int first = static_cast<int>(r.below(2));  // which member anchors
+        torch::Tensor p1 = data.points[pair.group][first][pair.frame], p2 = data.points[pair.group][1 - first][pair.frame];
+        torch::Tensor q1 = data.mesh[pair.group][first][pair.frame], q2 = data.mesh[pair.group][1 - first][pair.frame];
+        if (augment) {  // Siamese: each member its own pose + scale, its mesh with it
+          const SimTransform t1 = random_transform(r, true, true, true), t2 = random_transform(r, true, true, true);
+          p1 = t1.points(p1);
+          q1 = t1.points(q1);
+          p2 = t2.points(p2);
+          q2 = t2.points(q2);
+        }
+        const auto verts = sample_indices(q1.size(0), nverts, r);  // the same vertices in both views
+        a.push_back(sample_rows(p1, npts, r));
+        b.push_back(sample_rows(p2, npts, r));
+        c.push_back(q1.index_select(0, verts));
+        d.push_back(q2.index_select(0, verts));
+      }
+      *x1 = torch::stack(a);
+      *x2 = torch::stack(b);
+      *m1 = torch::stack(c);
+      *m2 = torch::stack(d);
+    };
+    auto batch_loss = [&](const torch::Tensor& x1, const torch::Tensor& x2, const torch::Tensor& m1, const torch::Tensor& m2) {
+      const auto z1 = net.features(x1, m1), z2 = net.features(x2, m2);
+      std::vector<torch::Tensor> losses;
+      for (int64_t k = 0; k < z1.size(0); ++k) losses.push_back(point_info_nce(z1[k], z2[k], tau, with_positive));
+      return torch::stack(losses).mean();
+    };
+    for (int64_t step = 0; step < steps; ++step) {
+      torch::Tensor x1, x2, m1, m2;
+      make_batch(train, rng, &x1, &x2, &m1, &m2);
+      const auto loss = batch_loss(x1, x2, m1, m2);
+      const double value = loss.item<double>();
+      trainer.step(loss);
+      if (Status s = trainer.status(); !s) return s;
+      if (first_loss < 0) first_loss = value;
+      last_loss = value;
+      report_progress(ctx, step, steps, value, "pre-training " + ctx.recipe);
+    }
+    // correspondence accuracy on held-out pairs
+    net.eval();
+    double accuracy = 0;
+    {
+      torch::NoGradGuard no_grad;
+      Rng eval_rng(ctx.seed, "pretrain_eval");
+      torch::Tensor x1, x2, m1, m2;
+      make_batch(holdout.empty() ? train : holdout, eval_rng, &x1, &x2, &m1, &m2);
+      const auto z1 = net.features(x1, m1), z2 = net.features(x2, m2);
+      for (int64_t k = 0; k < z1.size(0); ++k) accuracy += correspondence_accuracy(z1[k], z2[k]) / z1.size(0);
+    }
+    if (ctx.log)
+      ctx.log("pre-training " + ctx.recipe + ": loss " + std::to_string(first_loss) + " -> " + std::to_string(last_loss) +
+              ", held-out correspondence accuracy " + std::to_string(accuracy) + " (chance " +
+              std::to_string(1.0 / std::min<int64_t>(nverts, data.mesh[0][0].size(1))) + ")");
+    *checkpoint = (fs::path(ctx.out_dir) / "encoder.pt").string();
+    json config = {{"kind", "equivact_pretrain"},    {"recipe", ctx.recipe},         {"encoder", enc},
+                   {"decoder", {{"hidden", dec.hidden}, {"blocks", dec.blocks}, {"out_dim", dec.out_dim}}},
+                   {"first_loss", first_loss},       {"last_loss", last_loss},       {"holdout_accuracy", accuracy},
+                   {"skipped_steps", trainer.skipped()}, {"seed", ctx.seed}};
+    return save_checkpoint(*checkpoint, net, config);
+  } catch (const std::exception& e) {
+    return Status::error(std::string("equivact pre-training: ") + e.what());
+  }
+
+  Status train(const TrainContext& ctx, std::string* checkpoint) override try {
+    Params p(ctx.params, policy_specs());
+    set_threads(ctx.threads);
+    torch::manual_seed(ctx.seed);
+    const bool end_to_end = p.boolean("policy.train_encoder");
+    json enc = encoder_config(p);
+    std::shared_ptr<PretrainNet> pre;
+    if (!ctx.pretrained.empty()) {
+      json cfg;
+      if (Status s = read_checkpoint_config(ctx.pretrained, &cfg); !s) return s;
+      enc = cfg.at("encoder");
+      DecoderConfig dec;
+      dec.hidden = cfg["decoder"]["hidden"];
+      dec.blocks = cfg["decoder"]["blocks"];
+      dec.out_dim = cfg["decoder"]["out_dim"];
+      pre = std::make_shared<PretrainNet>(enc, dec);
+      if (Status s = load_checkpoint(ctx.pretrained, *pre); !s) return s;
+    } else if (!end_to_end) {
+      return Status::error("equivact: a frozen encoder needs a pre-training recipe (or policy.train_encoder: true)");
+    }
+    net_ = std::make_shared<PolicyNet>(enc, p.integer("head.velocity_hidden"), p.integer("head.gripper_hidden"));
+    if (pre) copy_encoder(*pre->encoder, *net_->encoder);
+    DemoFrames demos;
+    if (Status s = load_demo_frames(ctx.demo_datasets, &demos); !s) return s;
+    const int64_t F = demos.frames(), E = demos.ee.size(1);
+    const int64_t npts = enc.at("points");
+    const bool scalar = enc.at("variant") == "scalar";
+    Rng rng(ctx.seed, "policy_train");
+
+    // the frozen encoder's features are computed once per frame (fixed point draws per frame)
+    const bool cache = !end_to_end && p.boolean("policy.cache_features");
+    std::vector<torch::Tensor> sampled(F);
+    for (int64_t f = 0; f < F; ++f) {
+      Rng frame_rng(ctx.seed, "frame_" + std::to_string(f));
+      sampled[f] = sample_rows(demos.points[f], npts, frame_rng);
+    }
+    Features cached;
+    net_->encoder->eval();
+    if (cache) cached = encode_all(*net_->encoder, sampled);
+    // dataset constants: v_ref (RMS speed in the head's units) and sigma
+    torch::Tensor s_all, c_all, x_all;
+    {
+      torch::NoGradGuard no_grad;
+      const auto pts = torch::stack(sampled);
+      c_all = pts.mean(1);
+      s_all = torch::clamp_min(safe_norm(pts - c_all.unsqueeze(1), 2, false).mean(1), 1e-8);
+      x_all = (pts - c_all.unsqueeze(1)) / s_all.view({-1, 1, 1});
+    }
+    const auto vel = demos.actions.index({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(0, 3)});
+    const auto speed = safe_norm(vel, 2, false);  // [F, E]
+    v_ref_ = scalar ? std::sqrt((speed * speed).mean().item<double>())
+                    : std::sqrt(((speed / s_all.unsqueeze(1)) * (speed / s_all.unsqueeze(1))).mean().item<double>());
+    v_ref_ = std::max(v_ref_, 1e-6);
+    const auto y_all = (demos.ee - c_all.unsqueeze(1)) / s_all.view({-1, 1, 1});
+    const auto d_near = std::get<0>(torch::cdist(y_all, x_all).min(2));  // [F, E]
+    const double d90 = torch::quantile(d_near.flatten(), 0.9).item<double>();
+    const std::string sigma_text = p.text("loss.sigma");
+    sigma_ = sigma_text == "auto" ? std::max(0.05, d90 * d90) : std::stod(sigma_text);
+    const double grip_weight = p.number("loss.grip_weight");
+    const auto grip_target = (demos.actions.index({torch::indexing::Slice(), torch::indexing::Slice(), 3}) >= 0.5).to(torch::kFloat);
+
+    std::vector<torch::Tensor> params;
+    for (auto& kv : net_->named_parameters())
+      if (end_to_end || kv.key().rfind("encoder.", 0) != 0) params.push_back(kv.value());
+    if (end_to_end) net_->encoder->train();
+    const int64_t steps = p.integer("policy.steps"), batch = p.integer("policy.batch");
+    Trainer trainer(params, p.number("policy.lr"), steps);
+    double first = -1, last = 0;
+    for (int64_t step = 0; step < steps; ++step) {
+      std::vector<int64_t> idx(batch);
+      for (auto& i : idx) i = static_cast<int64_t>(rng.below(F));
+      const auto sel = torch::tensor(idx, torch::kLong);
+      Features f;
+      if (cache) {
+        f.local = cached.local.index_select(0, sel);
+        f.global = cached.global.index_select(0, sel);
+        f.x = cached.x.index_select(0, sel);
+        f.world = cached.world.index_select(0, sel);
+        f.c = cached.c.index_select(0, sel);
+        f.s = cached.s.index_select(0, sel);
+      } else {
+        std::vector<torch::Tensor> clouds;
+        for (int64_t i : idx) clouds.push_back(end_to_end ? sample_rows(demos.points[i], npts, rng) : sampled[i]);
+        f = encode(*net_->encoder, torch::stack(clouds));
+      }
+      const auto ee = demos.ee.index_select(0, sel);
+      const auto out = heads(*net_, f, ee);
+      // targets in the head's units: normalised frame for VN, world for the twin
+      auto target = vel.index_select(0, sel);  // [B, E, 3]
+      target = scalar ? target / v_ref_ : target / (f.s.view({-1, 1, 1}) * v_ref_);
+      const auto y = (ee - f.c.unsqueeze(1)) / f.s.view({-1, 1, 1});
+      const auto w = gaussian_weights(f.x, y, sigma_);  // [B, E, N]
+      const auto diff = out.map.unsqueeze(1) - target.unsqueeze(3);  // [B, E, 3, N]
+      const auto l_vel = (w * (diff * diff).sum(2)).sum(1).mean(1).mean();
+      const auto l_grip = ((out.gripper - grip_target.index_select(0, sel)).pow(2)).mean();
+      const auto loss = l_vel + grip_weight * l_grip;
+      const double value = loss.item<double>();
+      trainer.step(loss);
+      if (Status s = trainer.status(); !s) return s;
+      if (first < 0) first = value;
+      last = value;
+      report_progress(ctx, step, steps, value, "training heads");
+    }
+    net_->eval();
+    if (ctx.log) ctx.log("policy training: loss " + std::to_string(first) + " -> " + std::to_string(last));
+    *checkpoint = (fs::path(ctx.out_dir) / "policy.pt").string();
+    config_ = {{"kind", "equivact_policy"},
+               {"encoder", enc},
+               {"head", {{"velocity_hidden", p.integer("head.velocity_hidden")}, {"gripper_hidden", p.integer("head.gripper_hidden")}}},
+               {"v_ref", v_ref_},
+               {"sigma", sigma_},
+               {"r0", 1.0},
+               {"pretrained", ctx.pretrained},
+               {"first_loss", first},
+               {"last_loss", last},
+               {"frames", F},
+               {"effectors", E},
+               {"seed", ctx.seed}};
+    return save_checkpoint(*checkpoint, *net_, config_);
+  } catch (const std::exception& e) {
+    return Status::error(std::string("equivact training: ") + e.what());
+  }
+
+  Status load(const std::string& checkpoint, const ParamMap&, int threads) override {
+    json cfg;
+    if (Status s = read_checkpoint_config(checkpoint, &cfg); !s) return s;
+    if (cfg.value("kind", "") != "equivact_policy") return Status::error(checkpoint + ": not an equivact policy checkpoint");
+    try {
+      net_ = std::make_shared<PolicyNet>(cfg.at("encoder"), cfg["head"]["velocity_hidden"], cfg["head"]["gripper_hidden"]);
+      v_ref_ = cfg.at("v_ref");
+      sigma_ = cfg.at("sigma");
+    } catch (const std::exception& e) {
+      return Status::error(checkpoint + ": incomplete configuration: " + e.what());
+    }
+    if (Status s = load_checkpoint(checkpoint, *net_); !s) return s;
+    config_ = cfg;
+    net_->eval();
+    set_threads(threads);
+    return Status::success();
+  }
+
+  void reset(uint64_t seed) override { rng_ = Rng(seed); }
+
+  Status act(const Observation& obs, Action* action) override try {
+    if (!net_) return Status::error("equivact: act before load or train");
+    torch::NoGradGuard no_grad;
+    const int64_t N = obs.num_points(), E = obs.num_effectors();
+    if (N == 0) return Status::error("equivact: empty observation cloud");
+    auto cloud = torch::from_blob(const_cast<float*>(obs.points.data()), {N, 3}, torch::kFloat).clone();
+    cloud = sample_rows(cloud, config_["encoder"].at("points").get<int64_t>(), rng_).unsqueeze(0);
+    const auto ee = torch::from_blob(const_cast<float*>(obs.ee_pos.data()), {1, E, 3}, torch::kFloat).clone();
+    const Features f = encode(*net_->encoder, cloud);
+    const auto out = heads(*net_, f, ee);
+    // back to the world: v = Theta_s v_ref v_hat (VN) or v_ref v_hat (twin)
+    const auto v = net_->encoder->scalar ? out.velocity * v_ref_ : out.velocity * (f.s.view({-1, 1, 1}) * v_ref_);
+    action->values.assign(4 * E, 0.f);
+    for (int64_t e = 0; e < E; ++e) {
+      for (int d = 0; d < 3; ++d) action->values[4 * e + d] = v[0][e][d].item<float>();
+      action->values[4 * e + 3] = out.gripper[0][e].item<float>();
+    }
+    return Status::success();
+  } catch (const std::exception& e) {
+    return Status::error(std::string("equivact act: ") + e.what());
+  }
+
+  // For tests and `equivbench act`: the network and the constants of a loaded policy.
+  PolicyNet* net() { return net_.get(); }
+
+ private:
+  static const std::vector<ParamSpec>& recipe_spec_list() {
+    static const std::vector<ParamSpec> s = recipe_specs();
+    return s;
+  }
+
+  static void copy_encoder(Encoder& from, Encoder& to) {
+    torch::NoGradGuard no_grad;
+    auto src = from.named_parameters(), dst = to.named_parameters();
+    for (auto& kv : dst) kv.value().copy_(src[kv.key()]);
+    auto sb = from.named_buffers(), db = to.named_buffers();
+    for (auto& kv : db) kv.value().copy_(sb[kv.key()]);
+  }
+
+  static Features encode_all(Encoder& enc, const std::vector<torch::Tensor>& clouds) {
+    torch::NoGradGuard no_grad;
+    std::vector<Features> parts;
+    const size_t chunk = 64;
+    for (size_t i = 0; i < clouds.size(); i += chunk) {
+      std::vector<torch::Tensor> batch(clouds.begin() + i, clouds.begin() + std::min(clouds.size(), i + chunk));
+      parts.push_back(encode(enc, torch::stack(batch)));
+    }
+    Features all;
+    auto cat = [&](torch::Tensor Features::*field) {
+      std::vector<torch::Tensor> v;
+      for (auto& p : parts) v.push_back(p.*field);
+      return torch::cat(v);
+    };
+    all.local = cat(&Features::local);
+    all.global = cat(&Features::global);
+    all.x = cat(&Features::x);
+    all.world = cat(&Features::world);
+    all.c = cat(&Features::c);
+    all.s = cat(&Features::s);
+    return all;
+  }
+
+  std::shared_ptr<PolicyNet> net_;
+  json config_;
+  double v_ref_ = 1.0, sigma_ = 0.05;
+  Rng rng_{0};
+};
+
+PluginDescriptor describe() {
+  PluginDescriptor d;
+  d.kind = PluginKind::policy;
+  d.name = "equivact";
+  d.version = "1.0.0";
+  d.doc = "EquivAct: SIM(3)-equivariant VN encoder + PointInfoNCE pre-training + equivariant heads, and its ablations";
+  d.capabilities = {"equivariant", "pretrain"};
+  d.params = policy_specs();
+  const auto r = recipe_specs();
+  d.recipes = {{"vn_psi", "VN encoder + implicit decoder, PointInfoNCE at mesh vertices", r},
+               {"twin_psi", "scalar twin encoder + scalar decoder, PointInfoNCE at mesh vertices", r},
+               {"twin_psi_aug", "as twin_psi with independent pose + scale augmentation of each pair member", r}};
+  d.libraries = {std::string("libtorch ") + TORCH_VERSION};
+  d.create_policy = [] { return std::make_unique<EquivAct>(); };
+  return d;
+}
+
+}  // namespace
+
+EQUIVBENCH_PLUGIN(describe())

@@ -1,0 +1,86 @@
+// What every learned policy shares (networks.md 5, 8, 9): reading datasets into tensors, the
+// SIM(3) augmentations, the optimiser with warm-up and cosine decay, gradient clipping and
+// non-finite-step skipping, thread setup, and checkpoints that carry their configuration.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "equivbench/interfaces.h"
+#include "equivbench/random.h"
+
+namespace equivbench::nn {
+
+// Sets LibTorch's intra-op threads (it starts with one) and one inter-op thread.
+void set_threads(int threads);
+
+// All demonstration frames of some datasets, as tensors (float32, CPU).
+struct DemoFrames {
+  torch::Tensor points;   // [F, N, 3]
+  torch::Tensor ee;       // [F, E, 3]
+  torch::Tensor actions;  // [F, E, 4]: velocity, gripper command
+  torch::Tensor gripper;  // [F, E]: observed gripper state
+  std::vector<int> demo;  // demo index of each frame
+  int64_t frames() const { return points.defined() ? points.size(0) : 0; }
+};
+Status load_demo_frames(const std::vector<std::string>& paths, DemoFrames* out);
+
+// Pre-training pairs: two members of one group at the same frame.
+struct PretrainData {
+  std::vector<std::vector<torch::Tensor>> points;  // [group][member] -> [F, N, 3]
+  std::vector<std::vector<torch::Tensor>> mesh;    // [group][member] -> [F, V, 3]
+  struct Pair {
+    int group, frame;
+  };
+  std::vector<Pair> pairs;
+};
+Status load_pretrain(const std::vector<std::string>& paths, PretrainData* out);
+
+// x -> R_z S (x - p) + p + t on points; v -> R_z S v on vectors (networks.md 8).
+struct SimTransform {
+  torch::Tensor linear;  // [3, 3] = R_z S
+  torch::Tensor pivot, shift;  // [3]
+  torch::Tensor points(const torch::Tensor& x) const;  // [..., 3]
+  torch::Tensor vectors(const torch::Tensor& v) const;
+};
+SimTransform random_transform(Rng& rng, bool yaw, bool scale, bool translate, const std::array<double, 3>& pivot = {0, 0, 0});
+
+// n rows of x [N, 3] drawn uniformly without replacement (all of them when n >= N).
+torch::Tensor sample_rows(const torch::Tensor& x, int64_t n, Rng& rng);
+torch::Tensor sample_indices(int64_t total, int64_t n, Rng& rng);
+
+// Adam with 2% linear warm-up then cosine decay to 1% of lr, global gradient-norm clip, and
+// non-finite losses skipped (10 in a row abort with a message).
+class Trainer {
+ public:
+  Trainer(std::vector<torch::Tensor> params, double lr, int64_t steps, double clip = 4.0);
+  // One step on `loss`; returns false (and counts) when the loss is not finite.
+  bool step(const torch::Tensor& loss);
+  double lr_at(int64_t step) const;
+  int64_t skipped() const { return skipped_; }
+  Status status() const;
+
+ private:
+  std::vector<torch::Tensor> params_;
+  torch::optim::Adam adam_;
+  double lr_;
+  int64_t steps_, step_ = 0, skipped_ = 0, skipped_in_row_ = 0;
+  double clip_;
+};
+
+// A checkpoint: the module's tensors and the JSON configuration that made it, in one LibTorch
+// archive, written under a temporary name and renamed into place.
+Status save_checkpoint(const std::string& path, torch::nn::Module& module, const nlohmann::json& config);
+// Reads the configuration only (to build the right module), refusing truncated or foreign files.
+Status read_checkpoint_config(const std::string& path, nlohmann::json* config);
+Status load_checkpoint(const std::string& path, torch::nn::Module& module);
+
+// Progress every `every` steps through ctx.progress, with the loss.
+void report_progress(const TrainContext& ctx, int64_t step, int64_t steps, double loss, const std::string& what,
+                     double base = 0.0, double span = 1.0);
+
+}  // namespace equivbench::nn

@@ -1,0 +1,289 @@
+#include "vn.h"
+
+#include <cmath>
+
+namespace equivbench::nn {
+
+namespace F = torch::nn::functional;
+
+torch::Tensor safe_norm(const torch::Tensor& x, int64_t dim, bool keepdim) {
+  return torch::sqrt(torch::clamp_min((x * x).sum(dim, keepdim), kEps * kEps));
+}
+
+torch::Tensor safe_normalize(const torch::Tensor& x, int64_t dim) { return x / safe_norm(x, dim, true); }
+
+torch::Tensor knn(const torch::Tensor& x, int64_t k) {
+  // squared distances from one batched product; d_ii = -1 makes each point its own first neighbour
+  const auto sq = (x * x).sum(-1);
+  auto d = sq.unsqueeze(2) + sq.unsqueeze(1) - 2 * torch::bmm(x, x.transpose(1, 2));
+  const int64_t n = x.size(1);
+  d.diagonal(0, 1, 2).fill_(-1);
+  return std::get<1>(d.topk(std::min(k, n), -1, /*largest=*/false, /*sorted=*/true));
+}
+
+torch::Tensor gather_neighbours(const torch::Tensor& points, const torch::Tensor& idx) {
+  const int64_t B = points.size(0), N = idx.size(1), K = idx.size(2), D = points.size(2);
+  auto flat = idx.reshape({B, N * K, 1}).expand({B, N * K, D});
+  return points.gather(1, flat).reshape({B, N, K, D});
+}
+
+torch::Tensor vn_weight(int64_t out, int64_t in) {
+  const double bound = 1.0 / std::sqrt(static_cast<double>(in));
+  return torch::empty({out, in}).uniform_(-bound, bound);
+}
+
+VNLinearImpl::VNLinearImpl(int64_t in, int64_t out) { weight = register_parameter("weight", vn_weight(out, in)); }
+
+torch::Tensor VNLinearImpl::forward(const torch::Tensor& x) {
+  // one matrix product over [B, Cin, 3*N*K]: channels mix, xyz never does
+  auto sizes = x.sizes().vec();
+  auto flat = x.reshape({sizes[0], sizes[1], -1});
+  auto y = torch::matmul(weight.to(x.dtype()), flat);
+  sizes[1] = weight.size(0);
+  return y.reshape(sizes);
+}
+
+VNLeakyReLUImpl::VNLeakyReLUImpl(int64_t channels, double a, bool share) : alpha(a) {
+  direction = register_parameter("direction", vn_weight(share ? 1 : channels, channels));
+}
+
+torch::Tensor VNLeakyReLUImpl::forward(const torch::Tensor& q) {
+  auto sizes = q.sizes().vec();
+  auto k = torch::matmul(direction.to(q.dtype()), q.reshape({sizes[0], sizes[1], -1}));
+  auto ks = sizes;
+  ks[1] = direction.size(0);
+  const auto k_hat = safe_normalize(k.reshape(ks), 2);
+  const auto a = (q * k_hat).sum(2, true);
+  return q + (F::leaky_relu(a, F::LeakyReLUFuncOptions().negative_slope(alpha)) - a) * k_hat;
+}
+
+VNLinearLeakyReLUImpl::VNLinearLeakyReLUImpl(int64_t in, int64_t out, double alpha) {
+  linear = register_module("linear", VNLinear(in, out));
+  act = register_module("act", VNLeakyReLU(out, alpha));
+}
+
+VNInvariantImpl::VNInvariantImpl(int64_t channels) { linear = register_module("linear", VNLinear(channels, channels)); }
+
+torch::Tensor VNInvariantImpl::forward(const torch::Tensor& h) {
+  return (h * safe_normalize(linear->forward(h), 2)).sum(2);
+}
+
+VNEdgeInputImpl::VNEdgeInputImpl(int64_t hidden, double alpha) {
+  layer = register_module("layer", VNLinearLeakyReLU(3, hidden, alpha));
+}
+
+torch::Tensor VNEdgeInputImpl::forward(const torch::Tensor& x, const torch::Tensor& idx) {
+  const int64_t K = idx.size(2);
+  const auto xj = gather_neighbours(x, idx);                         // [B, N, K, 3]
+  const auto xi = x.unsqueeze(2).expand_as(xj);                      // [B, N, K, 3]
+  const auto xi_hat = safe_normalize(xi, 3);
+  const auto cross = torch::linalg_cross(xi_hat, xj, 3);
+  auto edge = torch::stack({cross, xj - xi, xi}, 1);                 // [B, 3, N, K, 3]
+  edge = edge.permute({0, 1, 4, 2, 3});                              // [B, 3, 3, N, K]
+  (void)K;
+  return layer->forward(edge).mean(4);
+}
+
+VNEncoderImpl::VNEncoderImpl(const EncoderConfig& c) : cfg(c) {
+  edge = register_module("edge", VNEdgeInput(c.hidden, c.alpha));
+  blocks_a = register_module("blocks_a", torch::nn::ModuleList());
+  blocks_b = register_module("blocks_b", torch::nn::ModuleList());
+  for (int64_t l = 0; l < c.blocks; ++l) {
+    blocks_a->push_back(VNLinearLeakyReLU(c.hidden, c.hidden, c.alpha));
+    blocks_b->push_back(VNLinearLeakyReLU(2 * c.hidden, c.hidden, c.alpha));
+  }
+  out = register_module("out", VNLinear(c.blocks * c.hidden, c.out_channels));
+  invariant = register_module("invariant", VNInvariant(c.out_channels));
+}
+
+Latent VNEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& idx_in) {
+  Latent z;
+  // centroid and mean radius factored out: only rotation remains below
+  z.c = points.mean(1);                                               // [B, 3]
+  const auto centred = points - z.c.unsqueeze(1);
+  z.s = torch::clamp_min(safe_norm(centred, 2, false).mean(1), 1e-8);  // [B]
+  z.x_norm = centred / z.s.view({-1, 1, 1});
+  z.idx = idx_in.defined() ? idx_in : knn(z.x_norm, cfg.knn);
+  auto y = edge->forward(z.x_norm, z.idx);                            // [B, H, 3, N]
+  std::vector<torch::Tensor> kept;
+  for (int64_t l = 0; l < cfg.blocks; ++l) {
+    y = blocks_a[l]->as<VNLinearLeakyReLU>()->forward(y);
+    const auto g = y.mean(3, true).expand_as(y);
+    y = blocks_b[l]->as<VNLinearLeakyReLU>()->forward(torch::cat({y, g}, 1));
+    kept.push_back(y);
+  }
+  auto V = out->forward(torch::cat(kept, 1));                         // [B, C, 3, N]
+  if (cfg.out_rms_norm) {
+    // one SIM(3)-invariant scalar per cloud: counters shrinking magnitudes, keeps equivariance
+    const auto rho = torch::sqrt(torch::clamp_min((V * V).sum(2).mean({1, 2}), kEps * kEps));
+    V = V / rho.view({-1, 1, 1, 1});
+  }
+  z.V = V;
+  z.R = V.mean(3);
+  z.inv = invariant->forward(z.R);
+  return z;
+}
+
+namespace {
+
+// Linear -> n pre-activation residual blocks (last Linear zero-initialised) -> ReLU -> Linear.
+void build_mlp(torch::nn::Module& m, int64_t in_dim, const DecoderConfig& cfg, torch::nn::Linear* in,
+               torch::nn::ModuleList* residual, torch::nn::Linear* out) {
+  *in = m.register_module("first", torch::nn::Linear(in_dim, cfg.hidden));
+  *residual = m.register_module("residual", torch::nn::ModuleList());
+  for (int64_t b = 0; b < cfg.blocks; ++b) {
+    auto first = torch::nn::Linear(cfg.hidden, cfg.hidden);
+    auto second = torch::nn::Linear(cfg.hidden, cfg.hidden);
+    torch::NoGradGuard no_grad;
+    second->weight.zero_();
+    second->bias.zero_();
+    (*residual)->push_back(first);
+    (*residual)->push_back(second);
+  }
+  *out = m.register_module("last", torch::nn::Linear(cfg.hidden, cfg.out_dim));  // not "in": a Python keyword breaks the archive
+}
+
+torch::Tensor run_mlp(torch::nn::Linear& in, torch::nn::ModuleList& residual, torch::nn::Linear& out,
+                      const torch::Tensor& x) {
+  auto h = in->forward(x);
+  for (size_t b = 0; b + 1 < residual->size(); b += 2) {
+    auto r = residual[b]->as<torch::nn::Linear>()->forward(torch::relu(h));
+    r = residual[b + 1]->as<torch::nn::Linear>()->forward(torch::relu(r));
+    h = h + r;
+  }
+  return safe_normalize(out->forward(torch::relu(h)), -1);
+}
+
+}  // namespace
+
+ImplicitDecoderImpl::ImplicitDecoderImpl(int64_t C, const DecoderConfig& cfg) { build_mlp(*this, 2 * C + 1, cfg, &in, &residual, &out); }
+
+torch::Tensor ImplicitDecoderImpl::forward(const Latent& z, const torch::Tensor& queries) {
+  const auto q = (queries - z.c.unsqueeze(1)) / z.s.view({-1, 1, 1});  // [B, M, 3]
+  const auto u = torch::bmm(q, z.R.transpose(1, 2));                   // <Theta_R,c, q>: [B, M, C]
+  const auto len = safe_norm(q, 2, true);                               // [B, M, 1]
+  const auto inv = z.inv.unsqueeze(1).expand({-1, q.size(1), -1});      // [B, M, C]
+  return run_mlp(in, residual, out, torch::cat({u, len, inv}, 2));
+}
+
+ScalarEncoderImpl::ScalarEncoderImpl(int64_t w, int64_t blocks, int64_t knn_k) : width(w), k(knn_k) {
+  edge = register_module("edge", torch::nn::Linear(6, w));
+  edge_bn = register_module("edge_bn", torch::nn::BatchNorm2d(w));
+  lin_a = register_module("lin_a", torch::nn::ModuleList());
+  lin_b = register_module("lin_b", torch::nn::ModuleList());
+  bn_a = register_module("bn_a", torch::nn::ModuleList());
+  bn_b = register_module("bn_b", torch::nn::ModuleList());
+  for (int64_t l = 0; l < blocks; ++l) {
+    lin_a->push_back(torch::nn::Linear(w, w));
+    bn_a->push_back(torch::nn::BatchNorm1d(w));
+    lin_b->push_back(torch::nn::Linear(2 * w, w));
+    bn_b->push_back(torch::nn::BatchNorm1d(w));
+  }
+  out = register_module("out", torch::nn::Linear(blocks * w, w));
+}
+
+ScalarLatent ScalarEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& idx_in) {
+  ScalarLatent z;
+  z.points = points;
+  z.idx = idx_in.defined() ? idx_in : knn(points, k);
+  const auto xj = gather_neighbours(points, z.idx);
+  const auto xi = points.unsqueeze(2).expand_as(xj);
+  auto e = edge->forward(torch::cat({xj - xi, xi}, 3));            // [B, N, K, W]
+  e = torch::relu(edge_bn->forward(e.permute({0, 3, 1, 2})));       // [B, W, N, K]
+  auto y = e.mean(3);                                               // [B, W, N]
+  std::vector<torch::Tensor> kept;
+  for (size_t l = 0; l < lin_a->size(); ++l) {
+    y = lin_a[l]->as<torch::nn::Linear>()->forward(y.transpose(1, 2)).transpose(1, 2);
+    y = torch::relu(bn_a[l]->as<torch::nn::BatchNorm1d>()->forward(y));
+    const auto g = y.mean(2, true).expand_as(y);
+    y = lin_b[l]->as<torch::nn::Linear>()->forward(torch::cat({y, g}, 1).transpose(1, 2)).transpose(1, 2);
+    y = torch::relu(bn_b[l]->as<torch::nn::BatchNorm1d>()->forward(y));
+    kept.push_back(y);
+  }
+  z.F = out->forward(torch::cat(kept, 1).transpose(1, 2)).transpose(1, 2);  // [B, Cs, N]
+  z.global = z.F.mean(2);
+  return z;
+}
+
+ScalarDecoderImpl::ScalarDecoderImpl(int64_t C, const DecoderConfig& cfg) { build_mlp(*this, C + 3, cfg, &in, &residual, &out); }
+
+torch::Tensor ScalarDecoderImpl::forward(const ScalarLatent& z, const torch::Tensor& queries) {
+  const auto g = z.global.unsqueeze(1).expand({-1, queries.size(1), -1});
+  return run_mlp(in, residual, out, torch::cat({g, queries}, 2));
+}
+
+torch::Tensor point_info_nce(const torch::Tensor& z1, const torch::Tensor& z2, double tau, bool include_positive) {
+  const auto logits = torch::matmul(z1, z2.t()) / tau;  // [P, P]
+  const auto positive = logits.diagonal();
+  torch::Tensor denom;
+  if (include_positive) {
+    denom = torch::logsumexp(logits, 1);
+  } else {
+    const auto mask = torch::eye(logits.size(0), torch::TensorOptions().dtype(torch::kBool).device(logits.device()));
+    denom = torch::logsumexp(logits.masked_fill(mask, -std::numeric_limits<double>::infinity()), 1);
+  }
+  return (denom - positive).mean();
+}
+
+double correspondence_accuracy(const torch::Tensor& z1, const torch::Tensor& z2) {
+  torch::NoGradGuard no_grad;
+  const auto best = torch::matmul(z1, z2.t()).argmax(1);
+  const auto truth = torch::arange(z1.size(0), best.options());
+  return (best == truth).to(torch::kDouble).mean().item<double>();
+}
+
+}  // namespace equivbench::nn
+
+namespace equivbench::nn {
+
+VNVelocityHeadImpl::VNVelocityHeadImpl(int64_t C, int64_t H, double alpha) {
+  a = register_module("a", VNLinearLeakyReLU(C, H, alpha));
+  b = register_module("b", VNLinearLeakyReLU(H, H, alpha));
+  out = register_module("out", VNLinear(H, 1));
+}
+
+torch::Tensor VNVelocityHeadImpl::forward(const torch::Tensor& V) { return out->forward(b->forward(a->forward(V))).squeeze(1); }
+
+VNGripperHeadImpl::VNGripperHeadImpl(int64_t C, int64_t H, double alpha) {
+  a = register_module("a", VNLinearLeakyReLU(2 * C + 2, H, alpha));
+  b = register_module("b", VNLinearLeakyReLU(H, H, alpha));
+  invariant = register_module("invariant", VNInvariant(H));
+  out = register_module("out", torch::nn::Linear(H, 1));
+}
+
+torch::Tensor VNGripperHeadImpl::forward(const torch::Tensor& x) {
+  return out->forward(invariant->forward(b->forward(a->forward(x)))).squeeze(1);
+}
+
+ScalarVelocityHeadImpl::ScalarVelocityHeadImpl(int64_t C, int64_t H) {
+  a = register_module("a", torch::nn::Linear(C, H));
+  b = register_module("b", torch::nn::Linear(H, H));
+  out = register_module("out", torch::nn::Linear(H, 3));
+}
+
+torch::Tensor ScalarVelocityHeadImpl::forward(const torch::Tensor& F) {
+  const auto x = F.transpose(1, 2);
+  return out->forward(torch::relu(b->forward(torch::relu(a->forward(x))))).transpose(1, 2);
+}
+
+ScalarGripperHeadImpl::ScalarGripperHeadImpl(int64_t in, int64_t H) {
+  a = register_module("a", torch::nn::Linear(in, H));
+  b = register_module("b", torch::nn::Linear(H, H));
+  out = register_module("out", torch::nn::Linear(H, 1));
+}
+
+torch::Tensor ScalarGripperHeadImpl::forward(const torch::Tensor& x) {
+  return out->forward(torch::relu(b->forward(torch::relu(a->forward(x))))).squeeze(1);
+}
+
+torch::Tensor gaussian_weights(const torch::Tensor& x, const torch::Tensor& y, double sigma) {
+  const auto d2 = ((y.unsqueeze(2) - x.unsqueeze(1)) * (y.unsqueeze(2) - x.unsqueeze(1))).sum(-1);  // [B, E, N]
+  return torch::exp(-d2 / (2 * sigma));
+}
+
+torch::Tensor nearest_point(const torch::Tensor& x, const torch::Tensor& y) {
+  const auto d2 = ((y.unsqueeze(2) - x.unsqueeze(1)) * (y.unsqueeze(2) - x.unsqueeze(1))).sum(-1);
+  return d2.argmin(2);
+}
+
+}  // namespace equivbench::nn
