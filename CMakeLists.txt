@@ -41,6 +41,9 @@ find_package(SQLite3 REQUIRED)
 # cannot use CMake's FindHDF5 (it needs the C language)
 pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET hdf5-serial)
 find_package(Threads REQUIRED)
+if(EQUIVBENCH_WITH_TORCH)
+  find_package(Torch REQUIRED)  # here: its imported targets must be visible to tests/ too
+endif()
 
 add_subdirectory(plugins)
 add_subdirectory(harness)

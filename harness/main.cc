@@ -245,6 +245,62 @@ int cmd_data(const DataArgs& a) {
   return 0;
 }
 
+struct ActArgs {
+  std::string checkpoint, cloud, eef, gripper, plugin = "equivact";
+  std::vector<std::string> params;
+  bool json = false;
+};
+
+std::vector<float> parse_floats(const std::string& text, const char* what) {
+  std::vector<float> out;
+  std::string item;
+  for (char c : text + ";") {
+    if (c == ',' || c == ';') {
+      if (item.empty()) continue;
+      char* end = nullptr;
+      out.push_back(std::strtof(item.c_str(), &end));
+      if (*end != '\0') throw std::runtime_error(std::string(what) + ": '" + item + "' is not a number");
+      item.clear();
+    } else if (c != ' ') {
+      item += c;
+    }
+  }
+  return out;
+}
+
+int cmd_act(const ActArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  const LoadedPlugin* p = reg.find(PluginKind::policy, a.plugin);
+  if (!p) throw std::runtime_error("no policy plugin '" + a.plugin + "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
+  auto policy = p->descriptor->create_policy();
+  if (Status s = policy->load(a.checkpoint, parse_params(a.params, p->descriptor->params, a.plugin), 1); !s)
+    throw std::runtime_error(s.message);
+  Observation obs;
+  if (Status s = load_cloud(a.cloud, &obs.points); !s) throw std::runtime_error(s.message);
+  obs.ee_pos = parse_floats(a.eef, "--eef");
+  if (obs.ee_pos.empty() || obs.ee_pos.size() % 3 != 0) throw std::runtime_error("--eef: expected x,y,z[;x,y,z]");
+  obs.gripper = a.gripper.empty() ? std::vector<float>(obs.ee_pos.size() / 3, 0.f) : parse_floats(a.gripper, "--gripper");
+  if (obs.gripper.size() != obs.ee_pos.size() / 3) throw std::runtime_error("--gripper: one value per end-effector");
+  policy->reset(0);
+  Action act;
+  if (Status s = policy->act(obs, &act); !s) throw std::runtime_error(s.message);
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t e = 0; e < obs.gripper.size(); ++e)
+    out.push_back({{"velocity", {act.values[4 * e], act.values[4 * e + 1], act.values[4 * e + 2]}},
+                   {"gripper", act.values[4 * e + 3]},
+                   {"closed", act.values[4 * e + 3] >= 0.5f}});
+  if (a.json) {
+    std::cout << out.dump(1) << "\n";
+  } else {
+    for (size_t e = 0; e < out.size(); ++e)
+      std::cout << fmt::format("end-effector {}: velocity ({:+.4f}, {:+.4f}, {:+.4f}) m/s, gripper {:.3f} ({})\n", e,
+                               act.values[4 * e], act.values[4 * e + 1], act.values[4 * e + 2], act.values[4 * e + 3],
+                               act.values[4 * e + 3] >= 0.5f ? "close" : "open");
+  }
+  return 0;
+}
+
 struct RolloutArgs {
   ExpertArgs episode;  // task, setup, backend, seed, params; `first` is the episode index
   std::string out, plugin, checkpoint;
@@ -393,6 +449,16 @@ int main(int argc, char** argv) {
   data->add_option("--param", da.params, "task parameter key=value (repeatable)");
   data->add_option("--out", da.out, "output file (default <task>-<kind>.h5)");
 
+  ActArgs aa;
+  auto* actc = app.add_subcommand("act", "print the action a trained policy takes for one observation read from files");
+  actc->add_option("--checkpoint", aa.checkpoint, "policy checkpoint")->required();
+  actc->add_option("--cloud", aa.cloud, "segmented point cloud, .pcd or .ply, world frame")->required();
+  actc->add_option("--eef", aa.eef, "end-effector positions x,y,z[;x,y,z]")->required();
+  actc->add_option("--gripper", aa.gripper, "gripper states g[,g] (default open)");
+  actc->add_option("--policy", aa.plugin, "policy plugin (default equivact)");
+  actc->add_option("--param", aa.params, "policy parameter key=value (repeatable)");
+  actc->add_flag("--json", aa.json, "print JSON");
+
   RolloutArgs ra;
   auto* rollout = app.add_subcommand("rollout", "run one episode, writing its point clouds (PCD) and a picture (PNG) per step");
   rollout->add_option("--task", ra.episode.task, "task plugin")->required();
@@ -427,6 +493,7 @@ int main(int argc, char** argv) {
       return rc;
     }
     if (*expert) return cmd_expert(ea);
+    if (*actc) return cmd_act(aa);
     if (*data) return cmd_data(da);
     if (*rollout) return cmd_rollout(ra);
     if (*exec) return exec_cell(spec);

@@ -1,7 +1,6 @@
 # Policy plugins. All networks live once in policies/nn (LibTorch), linked statically into each
 # plugin; no LibTorch type crosses the plugin ABI.
 if(EQUIVBENCH_WITH_TORCH)
-  find_package(Torch REQUIRED)
   add_library(equivbench_nn STATIC nn/vn.cc nn/train.cc)
   target_include_directories(equivbench_nn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/nn)
   target_link_libraries(equivbench_nn PUBLIC equivbench_sdk equivbench_dataset nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})

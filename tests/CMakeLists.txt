@@ -33,10 +33,14 @@ add_executable(equivbench_tests
   harness/runner_test.cc
   tasks/camera_test.cc
   tasks/tasks_test.cc
-  backends/bullet_test.cc)
+  backends/bullet_test.cc
+  policies/equivact_test.cc)
 target_link_libraries(equivbench_tests PRIVATE equivbench_core GTest::gtest_main)
 add_dependencies(equivbench_tests equivbench fixture_points fixture_reach fixture_needs_cloth fixture_faulty
   bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc bullet cloth_fold object_cover box_close)
+if(EQUIVBENCH_WITH_TORCH)
+  add_dependencies(equivbench_tests equivact)
+endif()
 target_compile_definitions(equivbench_tests PRIVATE
   FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
   BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}"
@@ -51,3 +55,10 @@ add_test(NAME sdk.out_of_tree_plugin
   COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk/out_of_tree_plugin.sh
           ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}/plugins/example)
 set_tests_properties(sdk.out_of_tree_plugin PROPERTIES TIMEOUT 600)
+
+# the networks' own tests need LibTorch: a separate binary keeps the main suite quick to build
+if(EQUIVBENCH_WITH_TORCH)
+  add_executable(equivbench_nn_tests policies/nn/vn_test.cc)
+  target_link_libraries(equivbench_nn_tests PRIVATE equivbench_nn GTest::gtest_main)
+  gtest_discover_tests(equivbench_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()

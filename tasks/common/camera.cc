@@ -2,6 +2,7 @@
 
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -174,6 +175,20 @@ Status save_pcd(const std::string& path, const std::vector<float>& points) {
   for (size_t i = 0; i < cloud.size(); ++i) cloud[i] = pcl::PointXYZ(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
   if (cloud.empty()) cloud.push_back(pcl::PointXYZ(0, 0, 0));  // PCL refuses to write an empty cloud
   if (pcl::io::savePCDFileBinary(path, cloud) != 0) return Status::error(path + ": cannot write PCD");
+  return Status::success();
+}
+
+Status load_cloud(const std::string& path, std::vector<float>* points) {
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  const auto dot = path.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+  int rc = -1;
+  if (ext == ".pcd") rc = pcl::io::loadPCDFile(path, cloud);
+  else if (ext == ".ply") rc = pcl::io::loadPLYFile(path, cloud);
+  else return Status::error(path + ": expected a .pcd or .ply file");
+  if (rc != 0) return Status::error(path + ": cannot read the point cloud");
+  points->clear();
+  for (const auto& p : cloud) points->insert(points->end(), {p.x, p.y, p.z});
   return Status::success();
 }
 

@@ -50,6 +50,9 @@ std::vector<float> voxel_filter(const std::vector<float>& points, double leaf);
 // Writes points (n*3) as a binary PCD file (opens in pcl_viewer and CloudCompare).
 Status save_pcd(const std::string& path, const std::vector<float>& points);
 
+// Reads a cloud from a .pcd or .ply file (xyz only).
+Status load_cloud(const std::string& path, std::vector<float>* points);
+
 // The whole pipeline for one observation of a simulated scene.
 class CameraPipeline {
  public:
