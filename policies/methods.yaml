@@ -34,6 +34,34 @@ frozen_heads: &frozen_heads
   policy.steps: {smoke: 10, quick: 1000, paper: 20000}
   policy.batch: {smoke: 4, quick: 16, paper: 32}
   policy.lr: 0.001
+pointnet_sizes: &pointnet_sizes
+  pointnet.a: {smoke: 32, quick: 32, paper: 64}
+  pointnet.b: {smoke: 64, quick: 64, paper: 128}
+  pointnet.global: {smoke: 256, quick: 256, paper: 1024}
+  pointnet.tnets: {smoke: false, quick: false, paper: true}
+  head.h1: {smoke: 128, quick: 128, paper: 512}
+  head.h2: {smoke: 128, quick: 128, paper: 256}
+  policy.points: {smoke: 64, quick: 256, paper: 1024}
+  policy.steps: {smoke: 10, quick: 1000, paper: 20000}
+  policy.batch: {smoke: 4, quick: 16, paper: 32}
+  policy.lr: 0.001
+point_recipe: &point_recipe
+  twin.width: {smoke: 12, quick: 20, paper: 40}
+  encoder.blocks: {smoke: 1, quick: 2, paper: 4}
+  encoder.knn: {smoke: 4, quick: 8, paper: 8}
+  encoder.points: {smoke: 64, quick: 256, paper: 1024}
+  proj.dim: {smoke: 8, quick: 16, paper: 32}
+  nce.points: {smoke: 32, quick: 256, paper: 4096}
+  nce.tau: 0.07
+  pretrain.steps: {smoke: 5, quick: 300, paper: 20000}
+  pretrain.batch: {smoke: 2, quick: 8, paper: 16}
+  pretrain.lr: {smoke: 0.001, quick: 0.001, paper: 0.0003}
+contrast_heads: &contrast_heads
+  head.h1: {smoke: 128, quick: 128, paper: 512}
+  head.h2: {smoke: 128, quick: 128, paper: 256}
+  policy.steps: {smoke: 10, quick: 1000, paper: 20000}
+  policy.batch: {smoke: 4, quick: 16, paper: 32}
+  policy.lr: 0.001
 methods:
   equivact:
     label: EquivAct
@@ -48,23 +76,29 @@ methods:
     doc: "PointNet encoder and MLP head trained end to end on the demonstrations"
     plugin: pointnet_bc
     color: "#1f77b4"
+    params: *pointnet_sizes
   pointnet_bc_aug:
     label: PointNet+BC_aug
     doc: "PointNet+BC on demonstrations augmented by yaw, non-uniform scale and translation"
     plugin: pointnet_bc
     color: "#aec7e8"
+    params: [*pointnet_sizes, {augment: true}]
   pointcontrast_bc:
     label: PointContrast+BC
     doc: "scalar twin backbone pre-trained with point-level PointInfoNCE; frozen; MLP head"
     plugin: pointcontrast_bc
     color: "#2ca02c"
     recipe: twin_point
+    recipe_params: *point_recipe
+    params: *contrast_heads
   pointcontrast_aug_bc:
     label: PointContrast_aug+BC
     doc: "PointContrast+BC with independent pose augmentation of each pair member in pre-training"
     plugin: pointcontrast_bc
     color: "#98df8a"
     recipe: twin_point_aug
+    recipe_params: *point_recipe
+    params: *contrast_heads
   equivact_no_pretrain:
     label: Ours w/o pre-training
     doc: "EquivAct's encoder from random initialisation, trained end to end with the heads"

@@ -208,3 +208,31 @@ void report_progress(const TrainContext& ctx, int64_t step, int64_t steps, doubl
 }
 
 }  // namespace equivbench::nn
+
+#include "bc_common.h"
+
+namespace equivbench::nn {
+
+Status count_pretrain_clouds(const std::vector<std::string>& paths, int64_t* count) {
+  *count = 0;
+  for (const auto& path : paths) {
+    DatasetReader reader;
+    if (Status s = reader.open(path); !s) return s;
+    for (int g = 0; g < reader.num_groups(); ++g)
+      for (int m = 0; m < reader.group_size(g); ++m) {
+        PretrainMember rec;
+        if (Status s = reader.read_member(g, m, &rec); !s) return s;
+        *count += rec.frames;
+      }
+  }
+  return Status::success();
+}
+
+void observation_tensors(const Observation& obs, int64_t n, Rng& rng, torch::Tensor* cloud, torch::Tensor* ee) {
+  const int64_t N = obs.num_points(), E = obs.num_effectors();
+  auto pts = torch::from_blob(const_cast<float*>(obs.points.data()), {N, 3}, torch::kFloat).clone();
+  *cloud = sample_rows(pts, n, rng).unsqueeze(0);
+  *ee = torch::from_blob(const_cast<float*>(obs.ee_pos.data()), {1, E, 3}, torch::kFloat).clone();
+}
+
+}  // namespace equivbench::nn

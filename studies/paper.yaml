@@ -1,0 +1,14 @@
+# Closest to the paper: its data sizes (200 pre-training episodes per cloth task, 20k box snapshots,
+# 50 demonstrations), three seeds, 50 episodes per cell. Hours on one machine: see docs/cluster.md.
+study: paper
+title: "EquivBench paper study: Fig. 5, Fig. 6 and Table I at the paper profile"
+profile: paper
+backend: bullet
+seeds: [0, 1, 2]
+episodes: 50
+data:
+  demos: 50
+  pretrain: 200
+  tasks:
+    box_close: {pretrain: 20000}
+include: [fig5-baselines.yaml, fig6-ablations.yaml, table1-real-protocol.yaml]
