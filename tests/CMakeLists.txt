@@ -34,12 +34,13 @@ add_executable(equivbench_tests
   tasks/camera_test.cc
   tasks/tasks_test.cc
   backends/bullet_test.cc
-  policies/equivact_test.cc)
+  policies/equivact_test.cc
+  policies/baselines_test.cc)
 target_link_libraries(equivbench_tests PRIVATE equivbench_core GTest::gtest_main)
 add_dependencies(equivbench_tests equivbench fixture_points fixture_reach fixture_needs_cloth fixture_faulty
   bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc bullet cloth_fold object_cover box_close)
 if(EQUIVBENCH_WITH_TORCH)
-  add_dependencies(equivbench_tests equivact)
+  add_dependencies(equivbench_tests equivact pointnet_bc pointcontrast_bc)
 endif()
 target_compile_definitions(equivbench_tests PRIVATE
   FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"

@@ -1,91 +1,36 @@
 // The EquivAct plugin through its interface: pre-training learns correspondences, the policy learns
 // its demonstrations, the trained policy is SIM(3)-equivariant, the ablation without equivariance
 // measurably is not, and a damaged checkpoint is refused.
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <filesystem>
 #include <fstream>
-#include <regex>
 
-#include "datagen.h"
-#include "equivbench/dataset.h"
-#include "equivbench/geometry.h"
-#include "equivbench/random.h"
-#include "plugin_loader.h"
+#include "policy_fixture.h"
 
 namespace fs = std::filesystem;
 using namespace equivbench;
+using namespace equivbench::testing;
 
 namespace {
 
-const PluginRegistry& registry() {
-  static PluginRegistry* reg = [] {
-    auto* r = new PluginRegistry();
-    r->scan({MAIN_PLUGIN_DIR});
-    return r;
-  }();
-  return *reg;
-}
+const PluginDescriptor* find(PluginKind kind, const char* name) { return find_plugin(kind, name); }
 
-const PluginDescriptor* find(PluginKind kind, const char* name) {
-  const LoadedPlugin* p = registry().find(kind, name);
-  return p ? p->descriptor : nullptr;
-}
-
-// Small cloth_fold datasets and one pre-trained encoder per recipe, shared by the tests.
-class EquivActPlugin : public ::testing::Test {
+// One pre-trained encoder per recipe and trained policies, on the shared small datasets.
+class EquivActPlugin : public PolicyDatasets {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("eb_equivact_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-    DataRequest r;
-    r.task = find(PluginKind::task, "cloth_fold");
-    r.backend = find(PluginKind::backend, "bullet");
-    r.task_params = {{"obs.n_points", "256"}};
-    nlohmann::json summary;
-    r.kind = "demos";
-    r.count = 3;
-    r.path = (dir_ / "demos.h5").string();
-    ASSERT_TRUE(generate_dataset(r, nullptr, &summary).ok);
-    r.kind = "pretrain";
-    r.count = 4;
-    r.path = (dir_ / "pretrain.h5").string();
-    ASSERT_TRUE(generate_dataset(r, nullptr, &summary).ok);
-  }
-  static void TearDownTestSuite() { fs::remove_all(dir_); }
-
   static ParamMap sizes() {
     return {{"encoder.hidden", "16"}, {"encoder.out_channels", "16"}, {"encoder.blocks", "2"},
             {"encoder.knn", "8"},     {"encoder.points", "128"},      {"twin.width", "20"}};
   }
-  static TrainContext context(const std::string& name, ParamMap params) {
-    TrainContext ctx;
-    ctx.task = "cloth_fold";
-    ctx.demo_datasets = {(dir_ / "demos.h5").string()};
-    ctx.pretrain_datasets = {(dir_ / "pretrain.h5").string()};
-    ctx.out_dir = (dir_ / name).string();
-    fs::create_directories(ctx.out_dir);
-    ctx.params = std::move(params);
-    ctx.seed = 3;
-    ctx.threads = 1;  // ctest runs two tests at once on two cores
-    ctx.log = [name](const std::string& line) { std::cout << "[" << name << "] " << line << std::endl; };
-    return ctx;
-  }
-  // Pre-trains a recipe; returns the checkpoint path and the log line.
+  // Pre-trains a recipe; returns the checkpoint path and the log.
   static std::string pretrained(const std::string& recipe, std::string* log = nullptr) {
     auto policy = find(PluginKind::policy, "equivact")->create_policy();
     ParamMap p = sizes();
     p.insert({{"decoder.hidden", "64"}, {"decoder.out_dim", "16"}, {"nce.points", "128"}, {"pretrain.steps", "150"},
               {"pretrain.batch", "4"}, {"pretrain.lr", "0.002"}, {"nce.tau", "0.1"}});
-    TrainContext ctx = context("pre_" + recipe, p);
+    TrainContext ctx = context("pre_" + recipe, p, log);
     ctx.recipe = recipe;
-    std::string lines;
-    ctx.log = [&lines](const std::string& l) { lines += l; };
     std::string ckpt;
     Status s = policy->pretrain(ctx, &ckpt);
     EXPECT_TRUE(s.ok) << s.message;
-    if (log) *log = lines;
     return ckpt;
   }
   static std::string trained(const std::string& name, const std::string& encoder, ParamMap extra) {
@@ -93,16 +38,14 @@ class EquivActPlugin : public ::testing::Test {
     ParamMap p = sizes();
     p.insert({{"head.velocity_hidden", "32"}, {"head.gripper_hidden", "16"}, {"policy.steps", "1000"}, {"policy.batch", "16"}});
     for (auto& kv : extra) p[kv.first] = kv.second;
-    TrainContext ctx = context(name, p);
+    TrainContext ctx = context(name, p, nullptr);
     ctx.pretrained = encoder;
     std::string ckpt;
     Status s = policy->train(ctx, &ckpt);
     EXPECT_TRUE(s.ok) << s.message;
     return ckpt;
   }
-  static fs::path dir_;
 };
-fs::path EquivActPlugin::dir_;
 
 TEST_F(EquivActPlugin, PretrainingLowersTheLossAndRetrievesCorrespondencesAboveChance) {
   if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
@@ -116,59 +59,12 @@ TEST_F(EquivActPlugin, PretrainingLowersTheLossAndRetrievesCorrespondencesAboveC
   EXPECT_GT(accuracy, 5 * chance) << log;  // a measured retrieval accuracy, not a print
 }
 
-// Action of a policy on (cloud, ee) after reset(seed).
-Action act(Policy& p, const std::vector<float>& cloud, const std::vector<float>& ee) {
-  Observation o;
-  o.points = cloud;
-  o.ee_pos = ee;
-  o.gripper = {1, 1};
-  p.reset(42);
-  Action a;
-  EXPECT_TRUE(p.act(o, &a).ok);
-  return a;
-}
-
-struct Frame {
-  std::vector<float> cloud, ee, action;
-};
-std::vector<Frame> demo_frames(const std::string& path) {
-  DatasetReader r;
-  EXPECT_TRUE(r.open(path).ok);
-  std::vector<Frame> out;
-  for (int d = 0; d < r.num_demos(); ++d) {
-    DemoRecord rec;
-    EXPECT_TRUE(r.read_demo(d, &rec).ok);
-    for (int t = 0; t < rec.steps; t += 3) {
-      Frame f;
-      f.cloud.assign(rec.obs_points.begin() + t * rec.points * 3, rec.obs_points.begin() + (t + 1) * rec.points * 3);
-      f.ee.assign(rec.obs_ee_pos.begin() + t * 6, rec.obs_ee_pos.begin() + (t + 1) * 6);
-      f.action.assign(rec.actions.begin() + t * 8, rec.actions.begin() + (t + 1) * 8);
-      out.push_back(f);
-    }
-  }
-  return out;
-}
-
-// Relative velocity error of a policy against the demonstrated actions on training frames.
-double velocity_error(Policy& p, const std::vector<Frame>& frames) {
-  double err = 0, norm = 0;
-  for (const auto& f : frames) {
-    const Action a = act(p, f.cloud, f.ee);
-    for (int e = 0; e < 2; ++e)
-      for (int d = 0; d < 3; ++d) {
-        err += std::pow(a.values[4 * e + d] - f.action[4 * e + d], 2);
-        norm += std::pow(f.action[4 * e + d], 2);
-      }
-  }
-  return std::sqrt(err / norm);
-}
-
 TEST_F(EquivActPlugin, PolicyReproducesTheDemonstratedActionsAndIsSim3Equivariant) {
   if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
   const std::string ckpt = trained("policy_vn", pretrained("vn_psi"), {});
   auto policy = find(PluginKind::policy, "equivact")->create_policy();
   ASSERT_TRUE(policy->load(ckpt, {}, 2).ok);
-  const auto frames = demo_frames((dir_ / "demos.h5").string());
+  const auto frames = demo_frames(demos());
   // an untrained policy is far from the demos; the trained one close
   const std::string untrained = trained("policy_untrained", pretrained("vn_psi"), {{"policy.steps", "1"}});
   auto before = find(PluginKind::policy, "equivact")->create_policy();
@@ -196,15 +92,8 @@ TEST_F(EquivActPlugin, PolicyReproducesTheDemonstratedActionsAndIsSim3Equivarian
     const double s = rng.uniform(0.5, 2.0);
     const geo::Quat q = geo::quat_axis_angle({rng.normal(), rng.normal(), rng.normal()}, rng.uniform(0, 2 * geo::kPi));
     const geo::Vec3 t{rng.normal(), rng.normal(), rng.normal()};
-    auto map = [&](const std::vector<float>& pts) {
-      std::vector<float> out;
-      for (size_t i = 0; i < pts.size(); i += 3) {
-        const geo::Vec3 w = geo::add(geo::scale(geo::rotate(q, {pts[i], pts[i + 1], pts[i + 2]}), s), t);
-        out.insert(out.end(), {float(w[0]), float(w[1]), float(w[2])});
-      }
-      return out;
-    };
-    const Action a = act(*policy, f.cloud, f.ee), b = act(*policy, map(f.cloud), map(f.ee));
+    const Action a = act(*policy, f.cloud, f.ee);
+    const Action b = act(*policy, transform_points(f.cloud, s, q, t), transform_points(f.ee, s, q, t));
     double num = 0, den = 0;
     for (int e = 0; e < 2; ++e) {
       const geo::Vec3 want = geo::scale(geo::rotate(q, {a.values[4 * e], a.values[4 * e + 1], a.values[4 * e + 2]}), s);
@@ -228,26 +117,8 @@ TEST_F(EquivActPlugin, AblationWithoutEquivarianceIsMeasurablyNotEquivariant) {
   const std::string ckpt = trained("policy_twin", pretrained("twin_psi"), {});
   auto policy = find(PluginKind::policy, "equivact")->create_policy();
   ASSERT_TRUE(policy->load(ckpt, {}, 2).ok);
-  const auto frames = demo_frames((dir_ / "demos.h5").string());
-  const geo::Quat yaw = geo::quat_yaw(geo::kPi / 2);
-  double worst = 0;
-  for (int trial = 0; trial < 5; ++trial) {
-    const Frame& f = frames[trial * frames.size() / 5];
-    auto map = [&](const std::vector<float>& pts) {
-      std::vector<float> out;
-      for (size_t i = 0; i < pts.size(); i += 3) {
-        const geo::Vec3 w = geo::rotate(yaw, {pts[i], pts[i + 1], pts[i + 2]});
-        out.insert(out.end(), {float(w[0]), float(w[1]), float(w[2])});
-      }
-      return out;
-    };
-    const Action a = act(*policy, f.cloud, f.ee), b = act(*policy, map(f.cloud), map(f.ee));
-    for (int e = 0; e < 2; ++e) {
-      const geo::Vec3 want = geo::rotate(yaw, {a.values[4 * e], a.values[4 * e + 1], a.values[4 * e + 2]});
-      const double num = geo::norm(geo::sub({b.values[4 * e], b.values[4 * e + 1], b.values[4 * e + 2]}, want));
-      worst = std::max(worst, num / std::max(1e-9, geo::norm(want)));
-    }
-  }
+  const auto frames = demo_frames(demos());
+  const double worst = yaw_equivariance_error(*policy, frames);
   EXPECT_GT(worst, 1e-2);
 }
 
@@ -272,7 +143,7 @@ TEST_F(EquivActPlugin, WithoutPretrainingTrainsEndToEndAndDamagedCheckpointsAreR
   // a frozen encoder without a recipe is a configuration error, not a crash
   auto fresh = find(PluginKind::policy, "equivact")->create_policy();
   std::string out;
-  s = fresh->train(context("no_encoder", sizes()), &out);
+  s = fresh->train(context("no_encoder", sizes(), nullptr), &out);
   EXPECT_FALSE(s.ok);
   EXPECT_NE(s.message.find("pre-training recipe"), std::string::npos) << s.message;
 }
