@@ -2,3 +2,6 @@
 if(EQUIVBENCH_WITH_BULLET)
   add_subdirectory(bullet)
 endif()
+if(EQUIVBENCH_WITH_ODE)
+  add_subdirectory(ode)
+endif()

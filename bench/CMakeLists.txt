@@ -2,3 +2,7 @@
 find_package(benchmark REQUIRED)
 add_executable(equivbench_bench task_bench.cc)
 target_link_libraries(equivbench_bench PRIVATE equivbench_core benchmark::benchmark)
+if(EQUIVBENCH_WITH_TORCH)
+  add_executable(equivbench_nn_bench nn_bench.cc)
+  target_link_libraries(equivbench_nn_bench PRIVATE equivbench_nn benchmark::benchmark)
+endif()

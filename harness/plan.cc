@@ -28,11 +28,12 @@ bool parse_stage(const std::string& text, Stage* s) {
 
 std::string Cell::label() const {
   std::string out = std::string(stage_name(stage)) + " " + task;
-  if (stage == Stage::data) return out + "/" + kind;
-  if (stage == Stage::pretrain) return out + "/" + spec.value("recipe", "") + " seed " + std::to_string(seed);
+  const std::string on = backend.empty() || backend == "bullet" ? "" : " on " + backend;
+  if (stage == Stage::data) return out + "/" + kind + on;
+  if (stage == Stage::pretrain) return out + "/" + spec.value("recipe", "") + " seed " + std::to_string(seed) + on;
   out += "/" + method;
   if (stage == Stage::eval) out += "/" + setup;
-  return out + " seed " + std::to_string(seed);
+  return out + " seed " + std::to_string(seed) + on;
 }
 
 size_t Plan::count(Stage s) const {
@@ -83,27 +84,29 @@ class Builder {
             {"task_params", it == study_.task_params.end() ? ParamMap{} : it->second}};
   }
 
-  std::string data_cell(const std::string& task, const std::string& kind) {
+  std::string data_cell(const std::string& task, const std::string& kind, const std::string& backend) {
     Cell c;
     c.stage = Stage::data;
     c.task = task;
     c.kind = kind;
+    c.backend = backend;
     c.seed = static_cast<int>(study_.seed);
     c.spec = task_spec(task);
-    c.spec["backend"] = plugin_id(reg_, PluginKind::backend, study_.backend);
-    c.spec["backend_params"] = study_.backend_params;
+    c.spec["backend"] = plugin_id(reg_, PluginKind::backend, backend);
+    c.spec["backend_params"] = backend == study_.backend ? study_.backend_params : ParamMap{};
     c.spec["kind"] = kind;
     c.spec["study_seed"] = study_.seed;
     c.spec["count"] = kind == "demos" ? study_.demos_for(task) : study_.pretrain_for(task);
     return add(std::move(c));
   }
 
-  std::string pretrain_cell(const std::string& task, const MethodDef& m, int seed) {
+  std::string pretrain_cell(const std::string& task, const MethodDef& m, int seed, const std::string& backend) {
     Cell c;
     c.stage = Stage::pretrain;
     c.task = task;
     c.seed = seed;
-    c.inputs = {data_cell(task, "pretrain")};
+    c.backend = backend;
+    c.inputs = {data_cell(task, "pretrain", backend)};
     c.spec = {{"policy", plugin_id(reg_, PluginKind::policy, m.plugin)},
               {"recipe", m.recipe},
               {"params", m.recipe_params},
@@ -112,16 +115,17 @@ class Builder {
     return add(std::move(c));
   }
 
-  std::string train_cell(const std::string& task, const MethodDef& m, int seed) {
+  std::string train_cell(const std::string& task, const MethodDef& m, int seed, const std::string& backend) {
     Cell c;
     c.stage = Stage::train;
     c.task = task;
     c.method = m.name;
     c.seed = seed;
-    c.inputs = {data_cell(task, "demos")};
+    c.backend = backend;
+    c.inputs = {data_cell(task, "demos", backend)};
     // methods that use the pre-training data as a count (or to augment) read it too
-    c.inputs.push_back(data_cell(task, "pretrain"));
-    if (!m.recipe.empty()) c.inputs.push_back(pretrain_cell(task, m, seed));
+    c.inputs.push_back(data_cell(task, "pretrain", backend));
+    if (!m.recipe.empty()) c.inputs.push_back(pretrain_cell(task, m, seed, backend));
     c.spec = {{"policy", plugin_id(reg_, PluginKind::policy, m.plugin)},
               {"params", m.params},
               {"seed", seed},
@@ -129,23 +133,24 @@ class Builder {
     return add(std::move(c));
   }
 
-  void eval_cell(const std::string& task, const MethodDef& m, const std::string& setup, int seed) {
+  void eval_cell(const std::string& task, const MethodDef& m, const std::string& setup, int seed, const std::string& backend) {
     Cell c;
     c.stage = Stage::eval;
     c.task = task;
     c.method = m.name;
     c.setup = setup;
     c.seed = seed;
+    c.backend = backend;
     c.spec = task_spec(task);
-    c.spec["backend"] = plugin_id(reg_, PluginKind::backend, study_.backend);
-    c.spec["backend_params"] = study_.backend_params;
+    c.spec["backend"] = plugin_id(reg_, PluginKind::backend, backend);
+    c.spec["backend_params"] = backend == study_.backend ? study_.backend_params : ParamMap{};
     c.spec["setup"] = setup;
     c.spec["episodes"] = study_.episodes;
     c.spec["study_seed"] = study_.seed;
     if (m.oracle) {
       c.spec["oracle"] = true;
     } else {
-      c.inputs = {train_cell(task, m, seed)};
+      c.inputs = {train_cell(task, m, seed, backend)};
       c.spec["policy"] = plugin_id(reg_, PluginKind::policy, m.plugin);
       c.spec["params"] = m.params;
       c.spec["seed"] = seed;
@@ -175,7 +180,7 @@ Plan make_plan(const Study& study, const PluginRegistry& registry) {
         const MethodDef& m = study.methods.at(name);
         const std::vector<int> seeds = m.oracle ? std::vector<int>{0} : study.seeds;
         for (const auto& setup : a.setups)
-          for (int seed : seeds) b.eval_cell(task, m, setup, seed);
+          for (int seed : seeds) b.eval_cell(task, m, setup, seed, a.backend);
       }
   }
   Plan plan = b.finish();

@@ -23,6 +23,7 @@ struct Cell {
   std::string key;  // 32 hex digits
   Stage stage = Stage::data;
   std::string task, method, setup, kind;  // kind: demos | pretrain (data cells)
+  std::string backend;                    // data and eval cells, and what they feed
   int seed = 0;
   std::vector<std::string> inputs;  // keys of the cells this one reads
   nlohmann::json spec;

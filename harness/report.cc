@@ -182,16 +182,149 @@ std::string cell_text(const CellStats& s, bool bold, bool html) {
   return html ? v + "<br><small>" + extra + "</small>" : v + " <sub>" + extra + "</sub>";
 }
 
+// Mean over tasks of one (artefact, method, setup), and the mean of the per-task 95% half-widths.
+struct Summary {
+  double mean = 0, ci = 0;
+  int tasks = 0;
+};
+Summary summarise(const ReportData& d, const std::string& artefact, const std::string& method, const std::string& setup) {
+  Summary s;
+  auto a = d.stats.find(artefact);
+  if (a == d.stats.end()) return s;
+  for (const auto& [task, by_method] : a->second) {
+    auto m = by_method.find(method);
+    if (m == by_method.end()) continue;
+    auto st = m->second.find(setup);
+    if (st == m->second.end() || st->second.n == 0) continue;
+    s.mean += st->second.mean;
+    s.ci += st->second.ci95;
+    ++s.tasks;
+  }
+  if (s.tasks) {
+    s.mean /= s.tasks;
+    s.ci /= s.tasks;
+  }
+  return s;
+}
+
+std::string show(const Summary& s) { return s.tasks ? num(s.mean) + " ± " + num(s.ci) : "—"; }
+
+// The paper's five claims (section V), each checked against this run with the numbers behind it.
+// The thresholds are stated in each sentence.
+std::vector<std::string> claims(const Study& study, const ReportData& d) {
+  std::vector<std::string> out;
+  auto has = [&](const char* artefact) { return d.stats.count(artefact) > 0; };
+  auto verdict = [](bool ok) { return ok ? std::string("**supported**") : std::string("**not supported**"); };
+  const std::vector<std::string> shifted = {"rot", "scale", "rot_scale"};
+  if (has("fig5")) {
+    const std::vector<std::string> methods = {"equivact", "pointnet_bc", "pointnet_bc_aug", "pointcontrast_bc",
+                                              "pointcontrast_aug_bc"};
+    bool ok = true;
+    std::string nums;
+    for (const auto& m : methods) {
+      const Summary o = summarise(d, "fig5", m, "original");
+      ok &= o.tasks > 0 && o.mean >= 0.6;
+      nums += label_of(study, m) + " " + show(o) + "; ";
+    }
+    out.push_back("(a) All methods do well in Original (mean over tasks >= 0.6 for each): " + verdict(ok) + ". " + nums);
+    bool drops = true, aug_low = true;
+    nums.clear();
+    const Summary pn_o = summarise(d, "fig5", "pointnet_bc", "original");
+    for (const auto& s : shifted) {
+      const Summary pn = summarise(d, "fig5", "pointnet_bc", s), aug = summarise(d, "fig5", "pointnet_bc_aug", s);
+      const Summary eq = summarise(d, "fig5", "equivact", s);
+      drops &= pn.tasks && pn.mean < pn_o.mean - 0.2;
+      aug_low &= aug.tasks && eq.tasks && aug.mean < eq.mean - 0.1;
+      nums += setup_label(s) + ": PointNet+BC " + show(pn) + ", _aug " + show(aug) + ", EquivAct " + show(eq) + "; ";
+    }
+    out.push_back("(b) PointNet+BC drops sharply under Rot, Scale and Rot+Scale (each more than 0.2 below its Original " +
+                  show(pn_o) + ") and augmentation does not recover it (PointNet+BC_aug more than 0.1 below EquivAct): " +
+                  verdict(drops && aug_low) + (drops && !aug_low ? " (the drop is, the second part is not)" : "") + ". " + nums);
+    const Summary pc_o = summarise(d, "fig5", "pointcontrast_bc", "original");
+    const Summary pc_r = summarise(d, "fig5", "pointcontrast_bc", "rot");
+    const Summary pc_s = summarise(d, "fig5", "pointcontrast_bc", "scale");
+    const bool holds_rot = pc_r.tasks && pc_r.mean >= pc_o.mean - 0.1;
+    const bool drops_scale = pc_s.tasks && pc_s.mean < pc_o.mean - 0.2;
+    out.push_back("(c) PointContrast+BC holds under Rot (within 0.1 of Original) but not under Scale (more than 0.2 below): " +
+                  verdict(holds_rot && drops_scale) + ". Original " + show(pc_o) + ", Rot " + show(pc_r) + ", Scale " +
+                  show(pc_s) + ".");
+    const Summary eq_o = summarise(d, "fig5", "equivact", "original");
+    bool holds = eq_o.tasks > 0;
+    nums = "Original " + show(eq_o);
+    for (const auto& s : shifted) {
+      const Summary e = summarise(d, "fig5", "equivact", s);
+      holds &= e.tasks && e.mean >= eq_o.mean - 0.1;
+      nums += ", " + setup_label(s) + " " + show(e);
+    }
+    out.push_back("(d) EquivAct holds in all setups (each within 0.1 of its Original): " + verdict(holds) + ". " + nums + ".");
+  }
+  if (has("fig6")) {
+    const std::vector<std::string> all = {"original", "rot", "scale", "rot_scale"};
+    auto overall = [&](const std::string& m) {
+      double sum = 0;
+      int n = 0;
+      for (const auto& s : all) {
+        const Summary x = summarise(d, "fig6", m, s);
+        if (x.tasks) {
+          sum += x.mean;
+          ++n;
+        }
+      }
+      return n ? sum / n : -1.0;
+    };
+    const double eq = overall("equivact");
+    bool hurts = eq >= 0;
+    std::string nums = "EquivAct " + num(eq);
+    for (const std::string m : {"equivact_no_pretrain", "equivact_no_equiv", "equivact_no_equiv_aug"}) {
+      const double v = overall(m);
+      hurts &= v >= 0 && v < eq;
+      nums += ", " + label_of(study, m) + " " + num(v);
+    }
+    bool rot_worst = true;
+    std::string rot_nums;
+    for (const std::string task : {"object_cover", "box_close"}) {
+      const auto& by_task = d.stats.at("fig6");
+      auto a = by_task.find(task);
+      if (a == by_task.end()) {
+        rot_worst = false;
+        continue;
+      }
+      std::string worst;
+      double worst_drop = -1e9;
+      for (const auto& s : all) {
+        const auto& e = a->second.at("equivact").at(s);
+        const auto& n = a->second.at("equivact_no_equiv").at(s);
+        if (!e.n || !n.n) continue;
+        if (e.mean - n.mean > worst_drop) {
+          worst_drop = e.mean - n.mean;
+          worst = s;
+        }
+      }
+      rot_worst &= worst == "rot" || worst == "rot_scale";
+      rot_nums += " " + task + ": the largest drop of w/o equivariance is under " + (worst.empty() ? "—" : setup_label(worst)) +
+                  " (" + num(worst_drop) + ");";
+    }
+    out.push_back("(e) Removing pre-training or equivariance hurts (mean over tasks and setups below EquivAct's), most under "
+                  "rotation for covering and closing: " + verdict(hurts && rot_worst) +
+                  (hurts && !rot_worst ? " (it hurts, but not most under rotation)" : "") + ". Means: " + nums + ";" + rot_nums);
+  }
+  return out;
+}
+
 }  // namespace
 
 ReportData collect_report(const Study& study, const ResultsStore& store) {
   ReportData data;
   data.context = store.first_context();
-  // index eval cells by (task, method, setup, seed)
-  std::map<std::tuple<std::string, std::string, std::string, int>, CellRow> evals;
-  for (const auto& c : store.cells())
-    if (c.stage == "eval") evals[{c.task, c.method, c.setup, c.seed}] = c;
-  std::map<std::tuple<std::string, std::string, std::string, int>, bool> row_done;
+  // index eval cells by (backend, task, method, setup, seed)
+  using Key = std::tuple<std::string, std::string, std::string, std::string, int>;
+  std::map<Key, CellRow> evals;
+  for (const auto& c : store.cells()) {
+    if (c.stage != "eval") continue;
+    const std::string backend = c.spec.contains("backend") ? c.spec["backend"].value("name", "") : "";
+    evals[{backend, c.task, c.method, c.setup, c.seed}] = c;
+  }
+  std::map<Key, bool> row_done;
   for (const auto& a : study.artefacts) {
     const auto methods = rows_of(study, a);
     for (const auto& task : a.tasks)
@@ -201,18 +334,27 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
         for (const auto& setup : a.setups) {
           CellStats st;
           std::vector<double> pooled;  // all scored episodes (used when there is one seed)
+          double wall_sum = 0;
+          int wall_n = 0;
           for (int seed : seeds) {
-            SeedRow row{task, m, setup, seed};
+            SeedRow row{a.backend, task, m, setup, seed};
             st.expected += study.episodes;
-            auto it = evals.find({task, m, setup, seed});
+            auto it = evals.find({a.backend, task, m, setup, seed});
             std::vector<double> rewards;
             if (it != evals.end()) {
               row.cell_key = it->second.key;
               row.status = it->second.status;
+              double seed_wall = 0;
               for (const auto& e : store.episodes(it->second.key)) {
                 if (!e.failure.empty() || !e.reward) ++row.failed;
                 if (e.reward) rewards.push_back(*e.reward);  // physics failures are scored 0, and counted
+                if (e.reward && e.wall_s) {
+                  seed_wall += *e.wall_s;
+                  wall_sum += *e.wall_s;
+                  ++wall_n;
+                }
               }
+              if (!rewards.empty()) row.wall_s = seed_wall / rewards.size();
               row.failed += std::max(0, study.episodes - static_cast<int>(store.episodes(it->second.key).size()));
             } else {
               row.status = "missing";
@@ -229,11 +371,12 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
             }
             st.failed += row.failed;
             st.episodes += row.episodes;
-            if (!row_done[{task, m, setup, seed}]) {
+            if (!row_done[{a.backend, task, m, setup, seed}]) {
               data.rows.push_back(row);
-              row_done[{task, m, setup, seed}] = true;
+              row_done[{a.backend, task, m, setup, seed}] = true;
             }
           }
+          st.wall_s = wall_n ? wall_sum / wall_n : 0.0;
           // over seeds when there are several; over episodes when one seed is all there is
           const std::vector<double>& sample = seeds.size() > 1 ? st.seed_means : pooled;
           st.unit = seeds.size() > 1 ? "seeds" : "episodes";
@@ -284,6 +427,7 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
     const auto rows = rows_of(study, a);
     const auto& by_task = data.stats.at(a.name);
     md << "## " << (a.title.empty() ? a.name : a.title) << "\n\n";
+    if (a.backend != study.backend) md << "Backend: `" << a.backend << "`.\n\n";
     html << "<h2>" << html_escape(a.title.empty() ? a.name : a.title) << "</h2>\n<table>\n<tr><th rowspan=\"2\">method</th>";
     // header: column groups tasks, sub-columns setups
     md << "| method |";
@@ -312,11 +456,41 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
           const bool bold = m != "oracle" && st.n > 0 && best && st.mean == *best;
           md << " " << cell_text(st, bold, false) << " |";
           html << "<td>" << cell_text(st, bold, true) << "</td>";
-          tables.push_back({{"artefact", a.name}, {"task", task}, {"method", m}, {"setup", s}, {"n", st.n},
+          tables.push_back({{"artefact", a.name}, {"backend", a.backend}, {"task", task}, {"method", m}, {"setup", s}, {"n", st.n},
                             {"unit", st.unit}, {"mean", st.n ? json(st.mean) : json(nullptr)}, {"std", st.std},
                             {"ci95", st.ci95}, {"episodes", st.episodes}, {"failed", st.failed},
-                            {"expected", st.expected}, {"seed_means", st.seed_means}});
+                            {"expected", st.expected}, {"seed_means", st.seed_means}, {"wall_s", st.wall_s}});
         }
+      }
+      md << "\n";
+      html << "</tr>\n";
+    }
+    html << "</table>\n";
+    // cost: mean wall time per episode, method x task (over setups and seeds)
+    md << "\nWall time per episode (s, policy and simulation):\n\n| method |";
+    html << "<p>Wall time per episode (s, policy and simulation):</p><table><tr><th>method</th>";
+    for (const auto& task : a.tasks) {
+      md << " " << task << " |";
+      html << "<th>" << html_escape(task) << "</th>";
+    }
+    md << "\n|---|";
+    for (size_t t = 0; t < a.tasks.size(); ++t) md << "---|";
+    md << "\n";
+    html << "</tr>\n";
+    for (const auto& m : rows) {
+      md << "| " << label_of(study, m) << " |";
+      html << "<tr><td class=\"m\">" << html_escape(label_of(study, m)) << "</td>";
+      for (const auto& task : a.tasks) {
+        double sum = 0;
+        int n = 0;
+        for (const auto& [setup, st] : by_task.at(task).at(m))
+          if (st.wall_s > 0) {
+            sum += st.wall_s;
+            ++n;
+          }
+        const std::string v = n ? num(sum / n, 2) : "—";
+        md << " " << v << " |";
+        html << "<td>" << v << "</td>";
       }
       md << "\n";
       html << "</tr>\n";
@@ -351,6 +525,24 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
       html << "<figure>" << svg << "</figure>\n";  // inline: the HTML stands alone
     }
   }
+  // the paper's claims, one by one, against this run
+  const auto checked = claims(study, data);
+  if (!checked.empty()) {
+    md << "## The paper's claims against this run\n\n";
+    html << "<h2>The paper's claims against this run</h2>\n<ul>\n";
+    for (const auto& c : checked) {
+      md << "- " << c << "\n";
+      std::string h = html_escape(c);
+      for (bool open = true;; open = !open) {  // **x** -> <b>x</b>
+        const size_t p = h.find("**");
+        if (p == std::string::npos) break;
+        h.replace(p, 2, open ? "<b>" : "</b>");
+      }
+      html << "<li>" << h << "</li>\n";
+    }
+    md << "\n";
+    html << "</ul>\n";
+  }
   html << "</body></html>\n";
   put("report.md", md.str());
   put("report.html", html.str());
@@ -358,9 +550,9 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
   // results.json: a context block with a schema version; readers ignore unknown fields
   json rows = json::array();
   for (const auto& r : data.rows)
-    rows.push_back({{"task", r.task}, {"method", r.method}, {"setup", r.setup}, {"seed", r.seed},
+    rows.push_back({{"backend", r.backend}, {"task", r.task}, {"method", r.method}, {"setup", r.setup}, {"seed", r.seed},
                     {"episodes", r.episodes}, {"failed", r.failed}, {"mean", r.mean ? json(*r.mean) : json(nullptr)},
-                    {"std", r.std}, {"cell", r.cell_key}, {"status", r.status}});
+                    {"std", r.std}, {"wall_s", r.wall_s}, {"cell", r.cell_key}, {"status", r.status}});
   json out = {{"schema_version", 1},
               {"context", ctx},
               {"study", {{"name", study.name}, {"profile", profile_name(study.profile)}, {"backend", study.backend},
@@ -370,11 +562,11 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
   put("results.json", out.dump(1) + "\n");
 
   // results.csv (RFC 4180: CRLF line ends, quoted fields where needed), one row per cell and seed
-  std::string csv = "task,method,setup,seed,episodes,failed,mean,std,status,cell\r\n";
+  std::string csv = "backend,task,method,setup,seed,episodes,failed,mean,std,wall_s,status,cell\r\n";
   for (const auto& r : data.rows)
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{}\r\n", csv_field(r.task), csv_field(r.method), csv_field(r.setup),
-                       r.seed, r.episodes, r.failed, r.mean ? fmt::format("{:.17g}", *r.mean) : "",
-                       fmt::format("{:.17g}", r.std), csv_field(r.status), r.cell_key);
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\r\n", csv_field(r.backend), csv_field(r.task), csv_field(r.method),
+                       csv_field(r.setup), r.seed, r.episodes, r.failed, r.mean ? fmt::format("{:.17g}", *r.mean) : "",
+                       fmt::format("{:.17g}", r.std), fmt::format("{:.6g}", r.wall_s), csv_field(r.status), r.cell_key);
   put("results.csv", csv);
   return written;
 }

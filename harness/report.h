@@ -24,15 +24,17 @@ struct CellStats {
   int failed = 0;        // failed (physics, policy) or missing episodes
   int expected = 0;
   std::vector<double> seed_means;  // per seed, in seed order
+  double wall_s = 0;               // mean wall time per scored episode
 };
 
 // One row per (task, method, setup, seed): what results.csv holds.
 struct SeedRow {
-  std::string task, method, setup;
+  std::string backend, task, method, setup;
   int seed = 0;
   int episodes = 0, failed = 0;
   std::optional<double> mean;
   double std = 0;
+  double wall_s = 0;  // mean wall time per scored episode
   std::string cell_key, status;
 };
 

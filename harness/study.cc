@@ -248,7 +248,7 @@ namespace {
 const std::set<std::string> kStudyKeys = {"study", "title", "include", "profile", "backend", "seed", "seeds",
                                           "episodes", "oracle", "methods_file", "data", "tasks_config", "backend_config",
                                           "method_overrides", "limits", "artefacts", "tasks", "methods", "setups"};
-const std::set<std::string> kArtefactKeys = {"name", "title", "tasks", "methods", "setups", "paper"};
+const std::set<std::string> kArtefactKeys = {"name", "title", "backend", "tasks", "methods", "setups", "paper"};
 const std::set<std::string> kMethodKeys = {"label", "plugin", "color", "recipe", "recipe_params", "params", "doc"};
 const std::set<std::string> kStages = {"data", "pretrain", "train", "eval"};
 
@@ -301,6 +301,7 @@ void parse_artefacts(Checker& c, const YAML::Node& root, const std::string& stud
       if (!node["name"]) c.fail(node, "name", "every artefact needs a name");
       else c.scalar(node["name"], "name", &a.name);
       if (node["title"]) c.scalar(node["title"], "title", &a.title);
+      if (node["backend"]) c.scalar(node["backend"], "backend", &a.backend);
       read_lists(node, &a);
       if (node["paper"]) {
         // method -> task -> setup -> number
@@ -428,6 +429,14 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   parse_artefacts(c, root, study.name, &study.artefacts, &seen, 0);
   if (study.artefacts.empty()) c.fail(root, "artefacts", "the study names no artefact (tasks x methods x setups)");
 
+  // --- backends: --backend overrides every artefact's; else the artefact's, else the study's ---
+  for (auto& a : study.artefacts) {
+    if (!backend_override.empty() || a.backend.empty()) a.backend = study.backend;
+    if (registry && a.backend != study.backend && !find_plugin(registry, PluginKind::backend, a.backend))
+      c.fail(root["artefacts"], a.name, "artefact '" + a.name + "' names backend '" + a.backend + "' (" +
+                                            available(registry, PluginKind::backend) + ")");
+  }
+
   // --- tasks ---
   std::map<std::string, const PluginDescriptor*> tasks;
   for (const auto& a : study.artefacts) {
@@ -447,12 +456,16 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
     // can the backend run it?
     auto instance = t->create_task();
     TaskInfo info = instance->info();
-    if (backend) {
+    std::set<std::string> checked;  // each backend that runs this task can run it
+    for (const auto& a : study.artefacts) {
+      if (std::find(a.tasks.begin(), a.tasks.end(), task) == a.tasks.end() || !checked.insert(a.backend).second) continue;
+      const PluginDescriptor* b = find_plugin(registry, PluginKind::backend, a.backend);
+      if (!b) continue;
       for (const auto& cap : info.requires_caps)
-        if (std::find(backend->capabilities.begin(), backend->capabilities.end(), cap) == backend->capabilities.end())
-          c.fail(root["backend"], task,
-                 "backend '" + study.backend + "' cannot run task '" + task + "': it lacks the '" + cap +
-                     "' capability (it has: " + join(backend->capabilities, ", ") + ")");
+        if (std::find(b->capabilities.begin(), b->capabilities.end(), cap) == b->capabilities.end())
+          c.fail(a.backend == study.backend ? root["backend"] : root["artefacts"], task,
+                 "backend '" + a.backend + "' cannot run task '" + task + "': it lacks the '" + cap +
+                     "' capability (it has: " + join(b->capabilities, ", ") + ")");
     }
     for (const auto& a : study.artefacts)
       if (std::find(a.tasks.begin(), a.tasks.end(), task) != a.tasks.end())

@@ -43,6 +43,7 @@ struct MethodDef {
 struct Artefact {
   std::string name;   // "fig5", "fig6", "table1", ...
   std::string title;
+  std::string backend;  // resolved: the artefact's own, or the study's (--backend overrides both)
   std::vector<std::string> tasks, methods, setups;
   nlohmann::json paper;  // method -> task -> setup -> value reported in the paper (optional)
 };

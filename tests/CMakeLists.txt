@@ -33,12 +33,15 @@ add_executable(equivbench_tests
   harness/runner_test.cc
   tasks/camera_test.cc
   tasks/tasks_test.cc
-  backends/bullet_test.cc
+  backends/engine_test.cc
   policies/equivact_test.cc
   policies/baselines_test.cc)
 target_link_libraries(equivbench_tests PRIVATE equivbench_core GTest::gtest_main)
 add_dependencies(equivbench_tests equivbench fixture_points fixture_reach fixture_needs_cloth fixture_faulty
   bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc bullet cloth_fold object_cover box_close)
+if(EQUIVBENCH_WITH_ODE)
+  add_dependencies(equivbench_tests ode)
+endif()
 if(EQUIVBENCH_WITH_TORCH)
   add_dependencies(equivbench_tests equivact pointnet_bc pointcontrast_bc)
 endif()
@@ -62,4 +65,11 @@ if(EQUIVBENCH_WITH_TORCH)
   add_executable(equivbench_nn_tests policies/nn/vn_test.cc)
   target_link_libraries(equivbench_nn_tests PRIVATE equivbench_nn GTest::gtest_main)
   gtest_discover_tests(equivbench_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
+# The smoke profile of every shipped study, end to end (issue: the paper's comparisons)
+if(EQUIVBENCH_WITH_TORCH AND EQUIVBENCH_WITH_BULLET)
+  add_test(NAME studies.smoke_end_to_end
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/smoke_study.sh $<TARGET_FILE:equivbench> ${PROJECT_SOURCE_DIR}/studies)
+  set_tests_properties(studies.smoke_end_to_end PROPERTIES TIMEOUT 1200)
 endif()

@@ -319,7 +319,7 @@ class EquivAct final : public Policy {
       return Status::error("equivact: a frozen encoder needs a pre-training recipe (or policy.train_encoder: true)");
     }
     net_ = std::make_shared<PolicyNet>(enc, p.integer("head.velocity_hidden"), p.integer("head.gripper_hidden"));
-    if (pre) copy_encoder(*pre->encoder, *net_->encoder);
+    if (pre) copy_module_state(*pre->encoder, *net_->encoder);
     DemoFrames demos;
     if (Status s = load_demo_frames(ctx.demo_datasets, &demos); !s) return s;
     const int64_t F = demos.frames(), E = demos.ee.size(1);
@@ -470,14 +470,6 @@ class EquivAct final : public Policy {
   static const std::vector<ParamSpec>& recipe_spec_list() {
     static const std::vector<ParamSpec> s = recipe_specs();
     return s;
-  }
-
-  static void copy_encoder(Encoder& from, Encoder& to) {
-    torch::NoGradGuard no_grad;
-    auto src = from.named_parameters(), dst = to.named_parameters();
-    for (auto& kv : dst) kv.value().copy_(src[kv.key()]);
-    auto sb = from.named_buffers(), db = to.named_buffers();
-    for (auto& kv : db) kv.value().copy_(sb[kv.key()]);
   }
 
   static Features encode_all(Encoder& enc, const std::vector<torch::Tensor>& clouds) {

@@ -18,4 +18,7 @@ Status count_pretrain_clouds(const std::vector<std::string>& paths, int64_t* cou
 // Observation tensors for act(): the cloud sampled to n points [1, n, 3] and ee [1, E, 3].
 void observation_tensors(const Observation& obs, int64_t n, Rng& rng, torch::Tensor* cloud, torch::Tensor* ee);
 
+// Predictions [1, E, 4] (velocity / v_ref, gripper) -> an Action in world units.
+void write_bc_action(const torch::Tensor& prediction, double v_ref, Action* action);
+
 }  // namespace equivbench::nn

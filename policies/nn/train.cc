@@ -228,6 +228,24 @@ Status count_pretrain_clouds(const std::vector<std::string>& paths, int64_t* cou
   return Status::success();
 }
 
+void write_bc_action(const torch::Tensor& prediction, double v_ref, Action* action) {
+  const int64_t E = prediction.size(1);
+  const auto p = prediction[0].to(torch::kDouble).contiguous();
+  action->values.assign(4 * E, 0.f);
+  for (int64_t e = 0; e < E; ++e) {
+    for (int d = 0; d < 3; ++d) action->values[4 * e + d] = static_cast<float>(p[e][d].item<double>() * v_ref);
+    action->values[4 * e + 3] = static_cast<float>(p[e][3].item<double>());
+  }
+}
+
+void copy_module_state(torch::nn::Module& from, torch::nn::Module& to) {
+  torch::NoGradGuard no_grad;
+  auto src = from.named_parameters(), dst = to.named_parameters();
+  for (auto& kv : dst) kv.value().copy_(src[kv.key()]);
+  auto sb = from.named_buffers(), db = to.named_buffers();
+  for (auto& kv : db) kv.value().copy_(sb[kv.key()]);
+}
+
 void observation_tensors(const Observation& obs, int64_t n, Rng& rng, torch::Tensor* cloud, torch::Tensor* ee) {
   const int64_t N = obs.num_points(), E = obs.num_effectors();
   auto pts = torch::from_blob(const_cast<float*>(obs.points.data()), {N, 3}, torch::kFloat).clone();

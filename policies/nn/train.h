@@ -79,6 +79,9 @@ Status save_checkpoint(const std::string& path, torch::nn::Module& module, const
 Status read_checkpoint_config(const std::string& path, nlohmann::json* config);
 Status load_checkpoint(const std::string& path, torch::nn::Module& module);
 
+// Copies parameters and buffers (BN statistics) of one module into another of the same shape.
+void copy_module_state(torch::nn::Module& from, torch::nn::Module& to);
+
 // Progress every `every` steps through ctx.progress, with the loss.
 void report_progress(const TrainContext& ctx, int64_t step, int64_t steps, double loss, const std::string& what,
                      double base = 0.0, double span = 1.0);

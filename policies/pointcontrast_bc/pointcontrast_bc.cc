@@ -212,13 +212,7 @@ class PointContrastBc final : public Policy {
     const int64_t F = demos.frames(), E = demos.ee.size(1), npts = pcfg.at("points");
     net_ = std::make_shared<PolicyNet>(pcfg.at("width"), pcfg.at("blocks"), pcfg.at("knn"), p.integer("head.h1"),
                                        p.integer("head.h2"), E);
-    {
-      torch::NoGradGuard no_grad;  // the pre-trained backbone, frozen with its BN statistics
-      auto src = pre.backbone->named_parameters(), dst = net_->backbone->named_parameters();
-      for (auto& kv : dst) kv.value().copy_(src[kv.key()]);
-      auto sb = pre.backbone->named_buffers(), db = net_->backbone->named_buffers();
-      for (auto& kv : db) kv.value().copy_(sb[kv.key()]);
-    }
+    copy_module_state(*pre.backbone, *net_->backbone);  // frozen, with its BN statistics
     net_->backbone->eval();
     // frozen features: computed once per frame (fixed point draws per frame)
     torch::Tensor pooled;
@@ -289,12 +283,7 @@ class PointContrastBc final : public Policy {
     torch::Tensor cloud, ee;
     observation_tensors(obs, config_.at("points").get<int64_t>(), rng_, &cloud, &ee);
     const auto pred = net_->head->forward(torch::cat({net_->pooled(cloud), proprio(ee)}, 1));
-    const int64_t E = obs.num_effectors();
-    action->values.assign(4 * E, 0.f);
-    for (int64_t e = 0; e < E; ++e) {
-      for (int d = 0; d < 3; ++d) action->values[4 * e + d] = static_cast<float>(pred[0][e][d].item<double>() * v_ref_);
-      action->values[4 * e + 3] = pred[0][e][3].item<float>();
-    }
+    write_bc_action(pred, v_ref_, action);
     return Status::success();
   } catch (const std::exception& e) {
     return Status::error(std::string("pointcontrast_bc act: ") + e.what());

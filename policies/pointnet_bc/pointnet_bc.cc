@@ -155,12 +155,7 @@ class PointNetBc final : public Policy {
     torch::Tensor cloud, ee;
     observation_tensors(obs, config_.at("points").get<int64_t>(), rng_, &cloud, &ee);
     const auto pred = net_->forward(cloud, ee, nullptr);
-    const int64_t E = obs.num_effectors();
-    action->values.assign(4 * E, 0.f);
-    for (int64_t e = 0; e < E; ++e) {
-      for (int d = 0; d < 3; ++d) action->values[4 * e + d] = static_cast<float>(pred[0][e][d].item<double>() * v_ref_);
-      action->values[4 * e + 3] = pred[0][e][3].item<float>();
-    }
+    write_bc_action(pred, v_ref_, action);
     return Status::success();
   } catch (const std::exception& e) {
     return Status::error(std::string("pointnet_bc act: ") + e.what());

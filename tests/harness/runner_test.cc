@@ -27,6 +27,26 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
+// A CSV text with one named column removed.
+std::string without_column(const std::string& csv, const std::string& name) {
+  std::istringstream in(csv);
+  std::string line, out;
+  int drop = -1;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string field;
+    while (std::getline(ss, field, ',')) f.push_back(field);
+    if (drop < 0)
+      for (size_t i = 0; i < f.size(); ++i)
+        if (f[i] == name) drop = static_cast<int>(i);
+    for (size_t i = 0; i < f.size(); ++i)
+      if (static_cast<int>(i) != drop) out += f[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
 class Runner : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -160,7 +180,9 @@ TEST_F(Runner, SigkillMidMatrixThenResumeEqualsAnUninterruptedRun) {
   ASSERT_EQ(slurp(log).find("report:"), std::string::npos) << "the run finished before it was killed";
 
   ASSERT_EQ(run("fixture.yaml", killed, root_ / "killed2.log", {"-j", "1"}), 0) << slurp(root_ / "killed2.log");
-  EXPECT_EQ(slurp(straight / "fixture" / "report" / "results.csv"), slurp(killed / "fixture" / "report" / "results.csv"));
+  // the same results; only the measured wall times may differ
+  EXPECT_EQ(without_column(slurp(straight / "fixture" / "report" / "results.csv"), "wall_s"),
+            without_column(slurp(killed / "fixture" / "report" / "results.csv"), "wall_s"));
   ResultsStore a((straight / "fixture" / "results.sqlite").string()), b((killed / "fixture" / "results.sqlite").string());
   EXPECT_EQ(a.count_episode_rows(), b.count_episode_rows());  // no duplicate rows
   auto ca = a.cells(), cb = b.cells();

@@ -58,7 +58,7 @@ struct SyntheticResults {
           c.setup = setup;
           c.seed = seed;
           c.run_id = run;
-          c.spec = {{"k", k}};
+          c.spec = {{"k", k}, {"backend", {{"name", "fixture_points"}, {"version", "1.0.0"}}}};
           std::vector<EpisodeRow> eps;
           const bool failed = method == "faulty_ok" && setup == "rot" && seed == 0;
           c.status = failed ? "failed" : "done";
@@ -179,7 +179,7 @@ TEST(Report, JsonAndCsvParseBackToTheStoredNumbers) {
   std::istringstream csv(slurp(out / "results.csv"));
   std::string line;
   std::getline(csv, line);
-  EXPECT_EQ(line, "task,method,setup,seed,episodes,failed,mean,std,status,cell\r");
+  EXPECT_EQ(line, "backend,task,method,setup,seed,episodes,failed,mean,std,wall_s,status,cell\r");
   int rows = 0;
   while (std::getline(csv, line)) {
     ASSERT_FALSE(line.empty());
@@ -190,14 +190,15 @@ TEST(Report, JsonAndCsvParseBackToTheStoredNumbers) {
     std::string field;
     while (std::getline(ss, field, ',')) f.push_back(field);
     if (line.back() == ',') f.push_back("");
-    ASSERT_EQ(f.size(), 10u) << line;
-    auto it = r.rewards.find({f[1], f[2], std::stoi(f[3])});
+    ASSERT_EQ(f.size(), 12u) << line;
+    EXPECT_EQ(f[0], "fixture_points");
+    auto it = r.rewards.find({f[2], f[3], std::stoi(f[4])});
     if (it != r.rewards.end()) {
       double mean = 0;
       for (double v : it->second) mean += v;
-      EXPECT_DOUBLE_EQ(std::stod(f[6]), mean / it->second.size());
+      EXPECT_DOUBLE_EQ(std::stod(f[7]), mean / it->second.size());
     } else {
-      EXPECT_EQ(f[6], "");
+      EXPECT_EQ(f[7], "");
     }
     ++rows;
   }

@@ -18,7 +18,7 @@ class EquivActPlugin : public PolicyDatasets {
  protected:
   static ParamMap sizes() {
     return {{"encoder.hidden", "16"}, {"encoder.out_channels", "16"}, {"encoder.blocks", "2"},
-            {"encoder.knn", "8"},     {"encoder.points", "128"},      {"twin.width", "20"}};
+            {"encoder.knn", "8"},     {"encoder.points", "256"},      {"twin.width", "20"}};
   }
   // Pre-trains a recipe; returns the checkpoint path and the log.
   static std::string pretrained(const std::string& recipe, std::string* log = nullptr) {
@@ -72,9 +72,9 @@ TEST_F(EquivActPlugin, PolicyReproducesTheDemonstratedActionsAndIsSim3Equivarian
   const double err_before = velocity_error(*before, frames), err_after = velocity_error(*policy, frames);
   std::cout << "relative velocity error on training frames, frozen encoder: untrained " << err_before << ", trained "
             << err_after << std::endl;
-  // measured: 0.94 -> 0.81 with 150 pre-training steps (the frozen features limit the fit; docs/policies.md)
+  // measured: 0.84 -> 0.71 with 150 pre-training steps (the frozen features limit the fit; docs/policies.md)
   EXPECT_LT(err_after, 0.92 * err_before);
-  // trained end to end (Ours w/o pre-training) the same heads fit the demonstrations better: 0.94 -> 0.69
+  // trained end to end (Ours w/o pre-training) the same heads fit the demonstrations better: 0.84 -> 0.50
   const std::string e2e =
       trained("policy_e2e_fit", "", {{"policy.train_encoder", "true"}, {"policy.steps", "500"}, {"policy.batch", "8"}});
   auto fitted = find(PluginKind::policy, "equivact")->create_policy();

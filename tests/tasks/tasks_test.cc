@@ -38,39 +38,61 @@ EpisodeScene episode(const Task& task, const std::string& setup, int i, const st
   return scene;
 }
 
-EpisodeOutcome run_expert(const Task& task, const EpisodeScene& scene, uint64_t seed, EpisodeOptions opt = {}) {
-  auto backend = plugin(PluginKind::backend, "bullet").create_backend({});
+EpisodeOutcome run_expert(const Task& task, const EpisodeScene& scene, uint64_t seed, EpisodeOptions opt = {},
+                          const std::string& engine = "bullet") {
+  auto backend = plugin(PluginKind::backend, engine).create_backend({});
   std::string why;
-  auto observer = make_observer(plugin(PluginKind::backend, "bullet"), &why);
+  auto observer = make_observer(plugin(PluginKind::backend, engine), &why);
   auto expert = task.make_expert(scene);
   return run_episode(task, *backend, *observer, scene,
                      [&](const Observation& o, Action* a) { *a = expert->act(o); return Status::success(); }, seed, opt);
 }
 
-// --- the experts solve every setup (this is what shows the setups are sane) ---
+// --- the experts solve every setup on every engine (this is what shows the setups are sane) ---
 
-class ExpertReachesReward : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+class ExpertReachesReward : public ::testing::TestWithParam<std::tuple<std::string, std::string, std::string>> {};
 
 TEST_P(ExpertReachesReward, AtLeast09OnAverageAnd08InEveryEpisode) {
-  const auto& [task_name, setup] = GetParam();
+  const auto& [engine, task_name, setup] = GetParam();
+  if (!registry().find(PluginKind::backend, engine)) GTEST_SKIP() << engine << " backend not built";
   auto task = plugin(PluginKind::task, task_name).create_task();
-  const int episodes = 6;
+  // ODE's sphere cloth costs about 3 s an episode: fewer episodes there
+  const int episodes = engine == "ode" && task_name != "box_close" ? 3 : 6;
   double total = 0;
   for (int i = 0; i < episodes; ++i) {
     const EpisodeScene scene = episode(*task, setup, i);
-    EpisodeOutcome o = run_expert(*task, scene, 100 + i);
-    EXPECT_TRUE(o.failure.empty()) << task_name << " " << setup << " episode " << i << ": " << o.failure;
-    EXPECT_GE(o.reward, 0.8) << task_name << " " << setup << " episode " << i;
+    EpisodeOutcome o = run_expert(*task, scene, 100 + i, {}, engine);
+    EXPECT_TRUE(o.failure.empty()) << engine << " " << task_name << " " << setup << " episode " << i << ": " << o.failure;
+    EXPECT_GE(o.reward, 0.8) << engine << " " << task_name << " " << setup << " episode " << i;
     EXPECT_EQ(o.empty_cloud_events, 0);
     total += o.reward;
   }
-  EXPECT_GE(total / episodes, 0.9) << task_name << " " << setup;
+  EXPECT_GE(total / episodes, 0.9) << engine << " " << task_name << " " << setup;
 }
 
-INSTANTIATE_TEST_SUITE_P(AllTasksAllSetups, ExpertReachesReward,
-                         ::testing::Combine(::testing::Values("cloth_fold", "object_cover", "box_close"),
+INSTANTIATE_TEST_SUITE_P(AllEnginesTasksSetups, ExpertReachesReward,
+                         ::testing::Combine(::testing::Values("bullet", "ode"),
+                                            ::testing::Values("cloth_fold", "object_cover", "box_close"),
                                             ::testing::Values("original", "rot", "scale", "rot_scale", "pos", "large")),
-                         [](const auto& info) { return std::get<0>(info.param) + "_" + std::get<1>(info.param); });
+                         [](const auto& info) {
+                           return std::get<0>(info.param) + "_" + std::get<1>(info.param) + "_" + std::get<2>(info.param);
+                         });
+
+TEST(Episodes, DeterministicPerSeedOnEveryEngine) {
+  for (const std::string engine : {"bullet", "ode"}) {
+    if (!registry().find(PluginKind::backend, engine)) continue;
+    for (const std::string task_name : {"object_cover", "box_close"}) {
+      auto task = plugin(PluginKind::task, task_name).create_task();
+      EpisodeOptions opt;
+      opt.record = true;
+      const EpisodeScene scene = episode(*task, "rot", 2);
+      const EpisodeOutcome a = run_expert(*task, scene, 9, opt, engine), b = run_expert(*task, scene, 9, opt, engine);
+      EXPECT_EQ(a.record.obs_points, b.record.obs_points) << engine << " " << task_name;
+      EXPECT_EQ(a.final_state.cloth_nodes, b.final_state.cloth_nodes) << engine << " " << task_name;
+      EXPECT_EQ(a.final_state.joint_angles, b.final_state.joint_angles) << engine << " " << task_name;
+    }
+  }
+}
 
 // --- rewards on constructed states ---
 

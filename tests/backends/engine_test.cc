@@ -1,4 +1,5 @@
-// The Bullet backend: hinge angles, grasp pinning, the cloth's resting gap, blow-up detection.
+// Every simulation backend: hinge angles, grasp pinning, the cloth's resting gap, blow-up detection,
+// labelled triangles.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,16 +11,25 @@ using namespace equivbench;
 
 namespace {
 
-std::unique_ptr<Backend> bullet() {
+const PluginRegistry& registry() {
   static PluginRegistry* reg = [] {
     auto* r = new PluginRegistry();
     r->scan({MAIN_PLUGIN_DIR});
     return r;
   }();
-  const LoadedPlugin* p = reg->find(PluginKind::backend, "bullet");
-  if (!p) throw std::runtime_error("bullet backend not built");
-  return p->descriptor->create_backend({});
+  return *reg;
 }
+
+// Every simulation backend must pass the same tests.
+class Engine : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    if (!registry().find(PluginKind::backend, GetParam())) GTEST_SKIP() << GetParam() << " backend not built";
+  }
+  std::unique_ptr<Backend> backend() const {
+    return registry().find(PluginKind::backend, GetParam())->descriptor->create_backend({});
+  }
+};
 
 // A 21 x 21 cloth of side `side` lying at height z.
 ClothPatch flat_cloth(double side, double z) {
@@ -36,8 +46,8 @@ ClothPatch flat_cloth(double side, double z) {
   return c;
 }
 
-TEST(BulletBackend, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
-  auto b = bullet();
+TEST_P(Engine, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
+  auto b = backend();
   SceneDesc s;
   BoxBody flap;
   flap.half_extents = {0.05, 0.06, 0.0025};
@@ -72,8 +82,8 @@ TEST(BulletBackend, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
   EXPECT_NEAR(st.joint_angles[0], geo::kPi, 0.05);
 }
 
-TEST(BulletBackend, PinnedNodeFollowsItsGripperExactlyAndIsReleased) {
-  auto b = bullet();
+TEST_P(Engine, PinnedNodeFollowsItsGripperExactlyAndIsReleased) {
+  auto b = backend();
   SceneDesc s;
   s.cloths = {flat_cloth(0.275, 0.005)};
   GripperBody g;
@@ -98,8 +108,8 @@ TEST(BulletBackend, PinnedNodeFollowsItsGripperExactlyAndIsReleased) {
   EXPECT_LT(st.cloth_nodes[0][3 * 440 + 2], 0.05);  // it fell back down
 }
 
-TEST(BulletBackend, FlatClothRestsOneMarginAboveTheFloor) {
-  auto b = bullet();
+TEST_P(Engine, FlatClothRestsOneMarginAboveTheFloor) {
+  auto b = backend();
   SceneDesc s;
   s.cloths = {flat_cloth(0.275, 0.02)};
   ASSERT_TRUE(b->build(s).ok);
@@ -112,8 +122,8 @@ TEST(BulletBackend, FlatClothRestsOneMarginAboveTheFloor) {
   EXPECT_NEAR(mean, 0.005, 0.001) << "measured resting gap " << mean;
 }
 
-TEST(BulletBackend, BlowUpIsDetectedReportedAndTheWorldIsNeverSteppedAgain) {
-  auto b = bullet();
+TEST_P(Engine, BlowUpIsDetectedReportedAndTheWorldIsNeverSteppedAgain) {
+  auto b = backend();
   SceneDesc s;
   s.cloths = {flat_cloth(0.275, 0.005)};
   GripperBody g;
@@ -132,8 +142,8 @@ TEST(BulletBackend, BlowUpIsDetectedReportedAndTheWorldIsNeverSteppedAgain) {
   EXPECT_NE(again.message.find("never stepped again"), std::string::npos) << again.message;
 }
 
-TEST(BulletBackend, TrianglesCarryLabelsAndGrippersAreIcospheres) {
-  auto b = bullet();
+TEST_P(Engine, TrianglesCarryLabelsAndGrippersAreIcospheres) {
+  auto b = backend();
   SceneDesc s;
   s.cloths = {flat_cloth(0.275, 0.005)};
   BoxBody box;
@@ -157,3 +167,6 @@ TEST(BulletBackend, TrianglesCarryLabelsAndGrippersAreIcospheres) {
 }
 
 }  // namespace
+
+INSTANTIATE_TEST_SUITE_P(Backends, Engine, ::testing::Values("bullet", "ode"),
+                         [](const auto& info) { return info.param; });

@@ -1,0 +1,135 @@
+// Benchmarks of the networks (networks.md 11): a pre-training step, a policy training step and act
+// latency, with the forward FLOP count and the achieved GFLOP/s beside the machine's matrix-multiply
+// peak. Run: build/bin/equivbench_nn_bench (figures in docs/policies.md).
+#include <benchmark/benchmark.h>
+
+#include "pointnet.h"
+#include "train.h"
+#include "vn.h"
+
+using namespace equivbench::nn;
+
+namespace {
+
+// Forward multiply-accumulates of the VN encoder per cloud: every VN-Linear is Cin x Cout x 3 x (points
+// it touches); the edge layer runs on N x K edges; directions (k = U q) cost as much again.
+double encoder_macs(const EncoderConfig& c, int64_t N) {
+  const double H = c.hidden, C = c.out_channels, K = c.knn, L = c.blocks;
+  double macs = (3 * H + H * H) * 3 * N * K;              // edge VN-LLR(3 -> H) on every edge
+  macs += L * ((H * H + H * H) + (2 * H * H + H * H)) * 3 * N;  // two VN-LLR per block
+  macs += (L * H * C) * 3 * N + C * C * 3;                // output VN-Linear, invariant layer
+  return macs;
+}
+double decoder_macs(const DecoderConfig& d, int64_t C, int64_t M) {
+  return M * ((2.0 * C + 1) * d.hidden + d.blocks * 2.0 * d.hidden * d.hidden + d.hidden * d.out_dim + 3.0 * C);
+}
+
+void BM_MatmulPeak(benchmark::State& state) {
+  torch::set_num_threads(2);
+  const int64_t n = state.range(0);
+  const auto a = torch::randn({n, n}), b = torch::randn({n, n});
+  for (auto _ : state) benchmark::DoNotOptimize(torch::matmul(a, b).data_ptr());
+  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+}
+BENCHMARK(BM_MatmulPeak)->Arg(1024)->Unit(benchmark::kMillisecond);
+
+// One pre-training step: batch of pairs, both views through encoder and decoder, PointInfoNCE, Adam.
+void BM_PretrainStep(benchmark::State& state) {
+  torch::set_num_threads(2);
+  const int64_t B = state.range(0), N = state.range(1), W = state.range(2), M = 441;
+  EncoderConfig ec;
+  ec.hidden = ec.out_channels = W;
+  ec.blocks = W >= 32 ? 4 : 2;
+  DecoderConfig dc;
+  dc.hidden = W >= 32 ? 128 : 64;
+  dc.out_dim = W >= 32 ? 32 : 16;
+  VNEncoder enc(ec);
+  ImplicitDecoder dec(W, dc);
+  std::vector<torch::Tensor> params = enc->parameters();
+  for (auto& p : dec->parameters()) params.push_back(p);
+  Trainer trainer(params, 1e-3, 1000);
+  const auto x1 = torch::randn({B, N, 3}), x2 = torch::randn({B, N, 3}), q1 = torch::randn({B, M, 3}), q2 = torch::randn({B, M, 3});
+  for (auto _ : state) {
+    const auto z1 = dec->forward(enc->forward(x1), q1), z2 = dec->forward(enc->forward(x2), q2);
+    std::vector<torch::Tensor> losses;
+    for (int64_t k = 0; k < B; ++k) losses.push_back(point_info_nce(z1[k], z2[k], 0.07, false));
+    trainer.step(torch::stack(losses).mean());
+  }
+  const double fwd = 2.0 * B * (encoder_macs(ec, N) + decoder_macs(dc, W, M));  // two views
+  state.counters["fwd_GMAC"] = fwd / 1e9;
+  // forward + backward ~ 3x the forward FLOPs
+  state.counters["GFLOP/s"] = benchmark::Counter(3 * 2 * fwd, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+}
+BENCHMARK(BM_PretrainStep)->Args({32, 512, 32})->Args({8, 256, 16})->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// One policy step on cached features: velocity and gripper heads, Gaussian-weighted loss, Adam.
+void BM_PolicyStep(benchmark::State& state) {
+  torch::set_num_threads(2);
+  const int64_t B = 32, N = 1024, C = 32, E = 2;
+  VNVelocityHead vel(C, 64, 0.2);
+  VNGripperHead grip(C, 32, 0.2);
+  std::vector<torch::Tensor> params = vel->parameters();
+  for (auto& p : grip->parameters()) params.push_back(p);
+  Trainer trainer(params, 1e-3, 1000);
+  const auto V = torch::randn({B, C, 3, N}), x = torch::randn({B, N, 3}), y = torch::randn({B, E, 3}), target = torch::randn({B, E, 3});
+  const auto channels = torch::randn({B * E, 2 * C + 2, 3});
+  for (auto _ : state) {
+    const auto map = vel->forward(V);
+    const auto w = gaussian_weights(x, y, 0.05);
+    const auto diff = map.unsqueeze(1) - target.unsqueeze(3);
+    const auto loss = (w * (diff * diff).sum(2)).sum(1).mean() + 0.05 * grip->forward(channels).pow(2).mean();
+    trainer.step(loss);
+  }
+}
+BENCHMARK(BM_PolicyStep)->Unit(benchmark::kMillisecond);
+
+// act(): encoder and heads on one cloud of 1024 points, 2 threads.
+void BM_Act(benchmark::State& state) {
+  torch::set_num_threads(2);
+  EncoderConfig ec;
+  VNEncoder enc(ec);
+  VNVelocityHead vel(32, 64, 0.2);
+  VNGripperHead grip(32, 32, 0.2);
+  enc->eval();
+  torch::NoGradGuard no_grad;
+  const auto x = torch::randn({1, 1024, 3});
+  const auto ch = torch::randn({2, 66, 3});
+  for (auto _ : state) {
+    const auto z = enc->forward(x);
+    benchmark::DoNotOptimize(vel->forward(z.V).data_ptr());
+    benchmark::DoNotOptimize(grip->forward(ch).data_ptr());
+  }
+  state.counters["fwd_GMAC"] = encoder_macs(ec, 1024) / 1e9;
+}
+BENCHMARK(BM_Act)->Unit(benchmark::kMillisecond);
+
+// The baselines: a PointNet+BC step (small widths, batch 32, 1024 points) and its act.
+void BM_PointNetStep(benchmark::State& state) {
+  torch::set_num_threads(2);
+  PointNetConfig pc;
+  PointNet net(pc);
+  BcHead head(pc.global + 6, 128, 128, 2);
+  std::vector<torch::Tensor> params = net->parameters();
+  for (auto& p : head->parameters()) params.push_back(p);
+  Trainer trainer(params, 1e-3, 1000);
+  const auto x = torch::randn({32, 1024, 3}), ee = torch::randn({32, 6}), act = torch::randn({32, 2, 4});
+  for (auto _ : state) trainer.step(bc_loss(head->forward(torch::cat({net->forward(x), ee}, 1)), act, 1.0, 0.05));
+}
+BENCHMARK(BM_PointNetStep)->Unit(benchmark::kMillisecond);
+
+void BM_PointNetAct(benchmark::State& state) {
+  torch::set_num_threads(2);
+  PointNetConfig pc;
+  PointNet net(pc);
+  BcHead head(pc.global + 6, 128, 128, 2);
+  net->eval();
+  head->eval();
+  torch::NoGradGuard no_grad;
+  const auto x = torch::randn({1, 1024, 3}), ee = torch::randn({1, 6});
+  for (auto _ : state) benchmark::DoNotOptimize(head->forward(torch::cat({net->forward(x), ee}, 1)).data_ptr());
+}
+BENCHMARK(BM_PointNetAct)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
