@@ -104,31 +104,65 @@ void BM_Act(benchmark::State& state) {
 BENCHMARK(BM_Act)->Unit(benchmark::kMillisecond);
 
 // The baselines: a PointNet+BC step (small widths, batch 32, 1024 points) and its act.
+// range(0): 0 = small widths (quick), 1 = full widths with T-Nets (paper); range(1): points
+PointNetConfig pointnet_size(int64_t full) {
+  PointNetConfig pc;
+  if (full) {
+    pc.a = 64;
+    pc.b = 128;
+    pc.global = 1024;
+    pc.tnets = true;
+  }
+  return pc;
+}
+
 void BM_PointNetStep(benchmark::State& state) {
   torch::set_num_threads(2);
-  PointNetConfig pc;
+  const PointNetConfig pc = pointnet_size(state.range(0));
+  const int64_t N = state.range(1);
   PointNet net(pc);
-  BcHead head(pc.global + 6, 128, 128, 2);
+  BcHead head(pc.global + 6, state.range(0) ? 512 : 128, state.range(0) ? 256 : 128, 2);
   std::vector<torch::Tensor> params = net->parameters();
   for (auto& p : head->parameters()) params.push_back(p);
   Trainer trainer(params, 1e-3, 1000);
-  const auto x = torch::randn({32, 1024, 3}), ee = torch::randn({32, 6}), act = torch::randn({32, 2, 4});
+  const auto x = torch::randn({32, N, 3}), ee = torch::randn({32, 6}), act = torch::randn({32, 2, 4});
   for (auto _ : state) trainer.step(bc_loss(head->forward(torch::cat({net->forward(x), ee}, 1)), act, 1.0, 0.05));
 }
-BENCHMARK(BM_PointNetStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointNetStep)->Args({0, 256})->Args({1, 1024})->Unit(benchmark::kMillisecond);
 
 void BM_PointNetAct(benchmark::State& state) {
   torch::set_num_threads(2);
-  PointNetConfig pc;
+  const PointNetConfig pc = pointnet_size(state.range(0));
   PointNet net(pc);
-  BcHead head(pc.global + 6, 128, 128, 2);
+  BcHead head(pc.global + 6, state.range(0) ? 512 : 128, state.range(0) ? 256 : 128, 2);
   net->eval();
   head->eval();
   torch::NoGradGuard no_grad;
   const auto x = torch::randn({1, 1024, 3}), ee = torch::randn({1, 6});
   for (auto _ : state) benchmark::DoNotOptimize(head->forward(torch::cat({net->forward(x), ee}, 1)).data_ptr());
 }
-BENCHMARK(BM_PointNetAct)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointNetAct)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The PointContrast baseline's backbone: the scalar twin, a pre-training forward + backward on a
+// batch of 16 clouds, and its act latency.
+void BM_TwinStep(benchmark::State& state) {
+  torch::set_num_threads(2);
+  const int64_t W = state.range(0), N = state.range(1);
+  ScalarEncoder twin(W, W >= 40 ? 4 : 2, 8);
+  torch::nn::Linear proj(W, W >= 40 ? 32 : 16);
+  std::vector<torch::Tensor> params = twin->parameters();
+  for (auto& p : proj->parameters()) params.push_back(p);
+  Trainer trainer(params, 1e-3, 1000);
+  const auto x1 = torch::randn({16, N, 3}), x2 = torch::randn({16, N, 3});
+  for (auto _ : state) {
+    const auto z1 = safe_normalize(proj->forward(twin->forward(x1).F.transpose(1, 2)), 2);
+    const auto z2 = safe_normalize(proj->forward(twin->forward(x2).F.transpose(1, 2)), 2);
+    std::vector<torch::Tensor> losses;
+    for (int64_t k = 0; k < 16; ++k) losses.push_back(point_info_nce(z1[k].slice(0, 0, 256), z2[k].slice(0, 0, 256), 0.07, false));
+    trainer.step(torch::stack(losses).mean());
+  }
+}
+BENCHMARK(BM_TwinStep)->Args({20, 256})->Args({40, 1024})->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 
