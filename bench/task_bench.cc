@@ -103,6 +103,9 @@ void BM_ControlStep(benchmark::State& state, const char* task, const char* backe
 BENCHMARK_CAPTURE(BM_ControlStep, cloth_fold_bullet, "cloth_fold", "bullet")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ControlStep, object_cover_bullet, "object_cover", "bullet")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ControlStep, box_close_bullet, "box_close", "bullet")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ControlStep, cloth_fold_ode, "cloth_fold", "ode")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ControlStep, object_cover_ode, "object_cover", "ode")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ControlStep, box_close_ode, "box_close", "ode")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
