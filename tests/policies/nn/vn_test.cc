@@ -223,13 +223,13 @@ TEST(Numerics, DegenerateInputsGiveFiniteValuesAndGradients) {
   dc.hidden = 16;
   dc.out_dim = 8;
   ImplicitDecoder dec(16, dc);
+  // a point exactly at the centroid: a symmetric cloud (pairs x, -x) plus the origin
+  const auto half = random_cloud(1, 32, torch::kFloat);
   std::vector<Tensor> clouds = {
-      torch::zeros({1, 64, 3}),                                  // every point identical (and at the centroid)
-      torch::cat({torch::zeros({1, 1, 3}), random_cloud(1, 63, torch::kFloat)}, 1) - 0,  // a point at the origin
-      random_cloud(1, 32, torch::kFloat).repeat({1, 2, 1}),       // duplicate points
+      torch::zeros({1, 64, 3}),                                          // every point identical
+      torch::cat({torch::zeros({1, 1, 3}), half, -half}, 1),            // one point at the centroid
+      random_cloud(1, 32, torch::kFloat).repeat({1, 2, 1}),              // duplicate points
   };
-  clouds[1] = clouds[1] - clouds[1].mean(1, true) + torch::zeros({1, 64, 3});  // the first point is not exactly there
-  clouds[1].select(1, 0).copy_(clouds[1].mean(1).squeeze(0) * 0 + clouds[1].mean(1).squeeze(0));
   for (auto& x : clouds) {
     x = x.clone().requires_grad_(true);
     const auto z = enc->forward(x);
