@@ -306,12 +306,8 @@ class BulletBackend final : public Backend {
   }
 
   void place_at(const HingeInfo& h, double q) {
-    const geo::Quat r = geo::quat_axis_angle(h.axis, q);
-    Pose p;
-    p.position = geo::add(h.pivot, geo::rotate(r, geo::sub(h.pose0.position, h.pivot)));
-    p.rotation = geo::quat_mul(r, h.pose0.rotation);
     btRigidBody* b = box_bodies_[h.body];
-    const btTransform t = bt(p);
+    const btTransform t = bt(geo::hinge_pose(h.pivot, h.axis, h.pose0, q));
     b->setWorldTransform(t);
     b->getMotionState()->setWorldTransform(t);
     b->setLinearVelocity(btVector3(0, 0, 0));
@@ -319,13 +315,8 @@ class BulletBackend final : public Backend {
     b->activate(true);
   }
 
-  // q from the body's rotation relative to its q = 0 pose, in [-pi/2, 3pi/2)
   double joint_angle(const HingeInfo& h) const {
-    const geo::Quat now = quat(box_bodies_[h.body]->getWorldTransform().getRotation());
-    const geo::Quat rel = geo::quat_mul(now, geo::quat_conj(h.pose0.rotation));
-    double q = geo::twist_angle(rel, h.axis);
-    if (q < -geo::kPi / 2) q += 2 * geo::kPi;
-    return q;
+    return geo::hinge_angle(quat(box_bodies_[h.body]->getWorldTransform().getRotation()), h.pose0.rotation, h.axis);
   }
 
   Status build_cloth(const ClothPatch& patch) {

@@ -254,12 +254,10 @@ class OdeBackend final : public Backend {
   }
 
   void place_at(const HingeInfo& h, double q) {
-    const geo::Quat r = geo::quat_axis_angle(h.axis, q);
-    const Vec3 pos = geo::add(h.pivot, geo::rotate(r, geo::sub(h.pose0.position, h.pivot)));
-    const geo::Quat rot = geo::quat_mul(r, h.pose0.rotation);
+    const Pose p = geo::hinge_pose(h.pivot, h.axis, h.pose0, q);
     dBodyID b = box_bodies_[h.body];
-    dBodySetPosition(b, pos[0], pos[1], pos[2]);
-    dQuaternion dq = {rot[0], rot[1], rot[2], rot[3]};
+    dBodySetPosition(b, p.position[0], p.position[1], p.position[2]);
+    dQuaternion dq = {p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]};
     dBodySetQuaternion(b, dq);
     dBodySetLinearVel(b, 0, 0, 0);
     dBodySetAngularVel(b, 0, 0, 0);
@@ -267,10 +265,7 @@ class OdeBackend final : public Backend {
 
   double joint_angle(const HingeInfo& h) const {
     const dReal* q = dBodyGetQuaternion(box_bodies_[h.body]);
-    const geo::Quat rel = geo::quat_mul({q[0], q[1], q[2], q[3]}, geo::quat_conj(h.pose0.rotation));
-    double a = geo::twist_angle(rel, h.axis);
-    if (a < -geo::kPi / 2) a += 2 * geo::kPi;
-    return a;
+    return geo::hinge_angle({q[0], q[1], q[2], q[3]}, h.pose0.rotation, h.axis);
   }
 
   void build_cloth(const ClothPatch& c) {

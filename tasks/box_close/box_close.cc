@@ -63,11 +63,9 @@ Vec3 b_to_w(const Placement& pl, const BoxGeometry& g, const Vec3& b) { return p
 // Pose of a flap (0 left, 1 right, 2 lid) at angle q, in B.
 Pose flap_pose_b(const BoxGeometry& g, int flap, double q) {
   const auto [pivot, axis] = g.hinges()[flap];
-  const geo::Quat r = geo::quat_axis_angle(axis, q);
-  Pose p;
-  p.position = geo::add(pivot, geo::rotate(r, geo::sub(g.centres()[kLeftFlap + flap], pivot)));
-  p.rotation = r;
-  return p;
+  Pose at_zero;
+  at_zero.position = g.centres()[kLeftFlap + flap];
+  return geo::hinge_pose(pivot, axis, at_zero, q);
 }
 
 // Penetration depth of two oriented boxes: the smallest overlap over the 15 separating axes

@@ -53,6 +53,23 @@ inline double twist_angle(const Quat& q, const Vec3& axis) {
 }
 inline Vec3 transform(const Pose& p, const Vec3& local) { return add(rotate(p.rotation, local), p.position); }
 
+// A hinged body's pose at joint angle q: `pose0` (its pose at q = 0) turned by q about `axis` through
+// `pivot` (the Hinge convention of interfaces.h). Every backend places flaps with this.
+inline Pose hinge_pose(const Vec3& pivot, const Vec3& axis, const Pose& pose0, double q) {
+  const Quat r = quat_axis_angle(axis, q);
+  Pose p;
+  p.position = add(pivot, rotate(r, sub(pose0.position, pivot)));
+  p.rotation = quat_mul(r, pose0.rotation);
+  return p;
+}
+
+// The joint angle of a hinged body from its rotation, in [-pi/2, 3pi/2) so that [0, pi] never wraps.
+inline double hinge_angle(const Quat& rotation, const Quat& rotation0, const Vec3& axis) {
+  double q = twist_angle(quat_mul(rotation, quat_conj(rotation0)), axis);
+  if (q < -kPi / 2) q += 2 * kPi;
+  return q;
+}
+
 // Appends the 12 triangles of a cuboid to `soup`.
 inline void append_box(const Pose& pose, const Vec3& half, int32_t label, TriangleSoup* soup) {
   Vec3 c[8];
