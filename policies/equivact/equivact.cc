@@ -423,8 +423,7 @@ class EquivAct final : public Policy {
 
   Status load(const std::string& checkpoint, const ParamMap&, int threads) override {
     json cfg;
-    if (Status s = read_checkpoint_config(checkpoint, &cfg); !s) return s;
-    if (cfg.value("kind", "") != "equivact_policy") return Status::error(checkpoint + ": not an equivact policy checkpoint");
+    if (Status s = read_checkpoint_of_kind(checkpoint, "equivact_policy", &cfg); !s) return s;
     try {
       net_ = std::make_shared<PolicyNet>(cfg.at("encoder"), cfg["head"]["velocity_hidden"], cfg["head"]["gripper_hidden"]);
       v_ref_ = cfg.at("v_ref");

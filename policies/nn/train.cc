@@ -186,6 +186,13 @@ Status read_checkpoint_config(const std::string& path, nlohmann::json* config) {
   return Status::success();
 }
 
+Status read_checkpoint_of_kind(const std::string& path, const std::string& kind, nlohmann::json* config) {
+  if (Status s = read_checkpoint_config(path, config); !s) return s;
+  if (config->value("kind", "") != kind)
+    return Status::error(path + ": not a " + kind + " checkpoint (it holds '" + config->value("kind", "?") + "')");
+  return Status::success();
+}
+
 Status load_checkpoint(const std::string& path, torch::nn::Module& module) {
   try {
     torch::serialize::InputArchive archive;

@@ -78,6 +78,8 @@ Status save_checkpoint(const std::string& path, torch::nn::Module& module, const
 // Reads the configuration only (to build the right module), refusing truncated or foreign files.
 Status read_checkpoint_config(const std::string& path, nlohmann::json* config);
 Status load_checkpoint(const std::string& path, torch::nn::Module& module);
+// read_checkpoint_config, refusing a checkpoint whose "kind" is not `kind` (another plugin's).
+Status read_checkpoint_of_kind(const std::string& path, const std::string& kind, nlohmann::json* config);
 
 // Copies parameters and buffers (BN statistics) of one module into another of the same shape.
 void copy_module_state(torch::nn::Module& from, torch::nn::Module& to);

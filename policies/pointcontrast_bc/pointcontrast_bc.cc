@@ -258,8 +258,7 @@ class PointContrastBc final : public Policy {
 
   Status load(const std::string& checkpoint, const ParamMap&, int threads) override {
     json cfg;
-    if (Status s = read_checkpoint_config(checkpoint, &cfg); !s) return s;
-    if (cfg.value("kind", "") != "pointcontrast_bc") return Status::error(checkpoint + ": not a pointcontrast_bc checkpoint");
+    if (Status s = read_checkpoint_of_kind(checkpoint, "pointcontrast_bc", &cfg); !s) return s;
     try {
       net_ = std::make_shared<PolicyNet>(cfg.at("width"), cfg.at("blocks"), cfg.at("knn"), cfg["head"]["h1"], cfg["head"]["h2"],
                                          cfg.at("effectors"));

@@ -131,8 +131,7 @@ class PointNetBc final : public Policy {
 
   Status load(const std::string& checkpoint, const ParamMap&, int threads) override {
     json cfg;
-    if (Status s = read_checkpoint_config(checkpoint, &cfg); !s) return s;
-    if (cfg.value("kind", "") != "pointnet_bc") return Status::error(checkpoint + ": not a pointnet_bc checkpoint");
+    if (Status s = read_checkpoint_of_kind(checkpoint, "pointnet_bc", &cfg); !s) return s;
     try {
       net_ = std::make_shared<Net>(pointnet_config(cfg.at("pointnet")), cfg["head"]["h1"], cfg["head"]["h2"], cfg.at("effectors"));
       v_ref_ = cfg.at("v_ref");
