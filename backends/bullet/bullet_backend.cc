@@ -196,15 +196,7 @@ class BulletBackend final : public Backend {
 
   void read_state(WorldState* s) const override {
     *s = WorldState();
-    for (const btSoftBody* c : cloths_) {
-      std::vector<double> nodes;
-      nodes.reserve(3 * c->m_nodes.size());
-      for (int i = 0; i < c->m_nodes.size(); ++i) {
-        const btVector3& x = c->m_nodes[i].m_x;
-        nodes.insert(nodes.end(), {x.x(), x.y(), x.z()});
-      }
-      s->cloth_nodes.push_back(std::move(nodes));
-    }
+    for (const btSoftBody* c : cloths_) s->cloth_nodes.push_back(node_positions(*c));
     for (const btRigidBody* b : box_bodies_) {
       const btTransform& t = b->getWorldTransform();
       Pose p;
@@ -235,19 +227,23 @@ class BulletBackend final : public Backend {
       p.rotation = quat(t.getRotation());
       geo::append_box(p, scene_.boxes[i].half_extents, scene_.boxes[i].label, soup);
     }
-    for (size_t c = 0; c < cloths_.size(); ++c) {
-      std::vector<double> nodes;
-      for (int i = 0; i < cloths_[c]->m_nodes.size(); ++i) {
-        const btVector3& x = cloths_[c]->m_nodes[i].m_x;
-        nodes.insert(nodes.end(), {x.x(), x.y(), x.z()});
-      }
-      geo::append_cloth(nodes, scene_.cloths[c].triangles, scene_.cloths[c].label, soup);
-    }
+    for (size_t c = 0; c < cloths_.size(); ++c)
+      geo::append_cloth(node_positions(*cloths_[c]), scene_.cloths[c].triangles, scene_.cloths[c].label, soup);
     for (size_t g = 0; g < gripper_pos_.size(); ++g)
       geo::append_sphere(gripper_pos_[g], scene_.grippers[g].radius, kLabelGripper, soup);
   }
 
  private:
+  static std::vector<double> node_positions(const btSoftBody& c) {
+    std::vector<double> nodes;
+    nodes.reserve(3 * c.m_nodes.size());
+    for (int i = 0; i < c.m_nodes.size(); ++i) {
+      const btVector3& x = c.m_nodes[i].m_x;
+      nodes.insert(nodes.end(), {x.x(), x.y(), x.z()});
+    }
+    return nodes;
+  }
+
   btRigidBody* add_rigid(std::unique_ptr<btCollisionShape> shape, const btTransform& t, double mass, double friction,
                          double restitution, int group, int mask) {
     btVector3 inertia(0, 0, 0);

@@ -162,14 +162,7 @@ class OdeBackend final : public Backend {
 
   void read_state(WorldState* s) const override {
     *s = WorldState();
-    if (!nodes_.empty()) {
-      std::vector<double> xyz;
-      for (dBodyID b : nodes_) {
-        const dReal* p = dBodyGetPosition(b);
-        xyz.insert(xyz.end(), {p[0], p[1], p[2]});
-      }
-      s->cloth_nodes.push_back(std::move(xyz));
-    }
+    if (!nodes_.empty()) s->cloth_nodes.push_back(node_positions());
     for (dGeomID g : box_geoms_) s->box_poses.push_back(pose_of(g));
     for (const auto& h : hinges_) s->joint_angles.push_back(joint_angle(h));
     for (const Vec3& p : gripper_pos_) s->gripper_positions.insert(s->gripper_positions.end(), p.begin(), p.end());
@@ -189,18 +182,21 @@ class OdeBackend final : public Backend {
     soup->clear();
     for (size_t i = 0; i < box_geoms_.size(); ++i)
       geo::append_box(pose_of(box_geoms_[i]), scene_.boxes[i].half_extents, scene_.boxes[i].label, soup);
-    if (!nodes_.empty()) {
-      std::vector<double> xyz;
-      for (dBodyID b : nodes_) {
-        const dReal* p = dBodyGetPosition(b);
-        xyz.insert(xyz.end(), {p[0], p[1], p[2]});
-      }
-      geo::append_cloth(xyz, scene_.cloths[0].triangles, scene_.cloths[0].label, soup);
-    }
+    if (!nodes_.empty()) geo::append_cloth(node_positions(), scene_.cloths[0].triangles, scene_.cloths[0].label, soup);
     for (size_t g = 0; g < gripper_pos_.size(); ++g) geo::append_sphere(gripper_pos_[g], scene_.grippers[g].radius, kLabelGripper, soup);
   }
 
  private:
+  std::vector<double> node_positions() const {
+    std::vector<double> xyz;
+    xyz.reserve(3 * nodes_.size());
+    for (dBodyID b : nodes_) {
+      const dReal* p = dBodyGetPosition(b);
+      xyz.insert(xyz.end(), {p[0], p[1], p[2]});
+    }
+    return xyz;
+  }
+
   struct HingeInfo {
     int body;
     Vec3 pivot, axis;
