@@ -168,5 +168,5 @@ TEST_P(Engine, TrianglesCarryLabelsAndGrippersAreIcospheres) {
 
 }  // namespace
 
-INSTANTIATE_TEST_SUITE_P(Backends, Engine, ::testing::Values("bullet", "ode"),
+INSTANTIATE_TEST_SUITE_P(Backends, Engine, ::testing::Values("bullet", "ode", "simbody"),
                          [](const auto& info) { return info.param; });

@@ -56,8 +56,8 @@ TEST_P(ExpertReachesReward, AtLeast09OnAverageAnd08InEveryEpisode) {
   const auto& [engine, task_name, setup] = GetParam();
   if (!registry().find(PluginKind::backend, engine)) GTEST_SKIP() << engine << " backend not built";
   auto task = plugin(PluginKind::task, task_name).create_task();
-  // ODE's sphere cloth costs about 3 s an episode: fewer episodes there
-  const int episodes = engine == "ode" && task_name != "box_close" ? 3 : 6;
+  // ODE's and Simbody's cloths cost about 3 s and 8 s an episode: fewer episodes there
+  const int episodes = engine != "bullet" && task_name != "box_close" ? 3 : 6;
   double total = 0;
   for (int i = 0; i < episodes; ++i) {
     const EpisodeScene scene = episode(*task, setup, i);
@@ -71,7 +71,7 @@ TEST_P(ExpertReachesReward, AtLeast09OnAverageAnd08InEveryEpisode) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllEnginesTasksSetups, ExpertReachesReward,
-                         ::testing::Combine(::testing::Values("bullet", "ode"),
+                         ::testing::Combine(::testing::Values("bullet", "ode", "simbody"),
                                             ::testing::Values("cloth_fold", "object_cover", "box_close"),
                                             ::testing::Values("original", "rot", "scale", "rot_scale", "pos", "large")),
                          [](const auto& info) {
@@ -79,7 +79,7 @@ INSTANTIATE_TEST_SUITE_P(AllEnginesTasksSetups, ExpertReachesReward,
                          });
 
 TEST(Episodes, DeterministicPerSeedOnEveryEngine) {
-  for (const std::string engine : {"bullet", "ode"}) {
+  for (const std::string engine : {"bullet", "ode", "simbody"}) {
     if (!registry().find(PluginKind::backend, engine)) continue;
     for (const std::string task_name : {"object_cover", "box_close"}) {
       auto task = plugin(PluginKind::task, task_name).create_task();
