@@ -106,6 +106,9 @@ BENCHMARK_CAPTURE(BM_ControlStep, box_close_bullet, "box_close", "bullet")->Unit
 BENCHMARK_CAPTURE(BM_ControlStep, cloth_fold_ode, "cloth_fold", "ode")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ControlStep, object_cover_ode, "object_cover", "ode")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ControlStep, box_close_ode, "box_close", "ode")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ControlStep, cloth_fold_simbody, "cloth_fold", "simbody")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ControlStep, object_cover_simbody, "object_cover", "simbody")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ControlStep, box_close_simbody, "box_close", "simbody")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1,7 +1,7 @@
 # The same tasks on every engine, side by side: the experts (oracle rows) and EquivAct, reward per
-# setup and wall time per episode per engine. Simbody appears once its backend lands.
+# setup and wall time per episode per engine.
 study: backends
-title: "Cross-engine study: Bullet and ODE under the same tasks"
+title: "Cross-engine study: Bullet, ODE and Simbody under the same tasks"
 profile: quick
 backend: bullet
 episodes: {smoke: 1, quick: 5, paper: 20}
@@ -20,6 +20,12 @@ artefacts:
   - name: ode
     title: "ODE 0.16.2"
     backend: ode
+    tasks: [cloth_fold, object_cover, box_close]
+    methods: [equivact]
+    setups: [original, rot, scale, rot_scale]
+  - name: simbody
+    title: "Simbody 3.7"
+    backend: simbody
     tasks: [cloth_fold, object_cover, box_close]
     methods: [equivact]
     setups: [original, rot, scale, rot_scale]

@@ -12,6 +12,7 @@
 #include <memory>
 #include <set>
 
+#include "equivbench/cloth.h"
 #include "equivbench/geometry.h"
 #include "equivbench/interfaces.h"
 #include "equivbench/params.h"
@@ -133,13 +134,8 @@ class BulletBackend final : public Backend {
     }
     held_.assign(scene.grippers.size(), -1);
     held_offset_.assign(scene.grippers.size(), Vec3{0, 0, 0});
-    if (!cloths_.empty()) {
-      const btSoftBody* c = cloths_[0];
-      btVector3 lo, hi;
-      c->getAabb(lo, hi);
-      cloth_diagonal_ = (hi - lo).length();
-      cloth_origin_ = vec((lo + hi) * 0.5f);
-    }
+    cloth_rest_.clear();
+    for (const ClothPatch& c : scene.cloths) cloth_rest_.push_back(cloth::bounds_of(c.rest_positions));
     failed_ = false;
     failure_.clear();
     return Status::success();
@@ -234,14 +230,16 @@ class BulletBackend final : public Backend {
   }
 
  private:
-  static std::vector<double> node_positions(const btSoftBody& c) {
-    std::vector<double> nodes;
-    nodes.reserve(3 * c.m_nodes.size());
+  static std::vector<double> node_positions(const btSoftBody& c) { return gather(c, &btSoftBody::Node::m_x); }
+  static std::vector<double> node_velocities(const btSoftBody& c) { return gather(c, &btSoftBody::Node::m_v); }
+  static std::vector<double> gather(const btSoftBody& c, btVector3 btSoftBody::Node::*field) {
+    std::vector<double> xyz;
+    xyz.reserve(3 * c.m_nodes.size());
     for (int i = 0; i < c.m_nodes.size(); ++i) {
-      const btVector3& x = c.m_nodes[i].m_x;
-      nodes.insert(nodes.end(), {x.x(), x.y(), x.z()});
+      const btVector3& x = c.m_nodes[i].*field;
+      xyz.insert(xyz.end(), {x.x(), x.y(), x.z()});
     }
-    return nodes;
+    return xyz;
   }
 
   btRigidBody* add_rigid(std::unique_ptr<btCollisionShape> shape, const btTransform& t, double mass, double friction,
@@ -410,20 +408,10 @@ class BulletBackend final : public Backend {
   }
 
   Status check_blow_up() const {
-    for (const btSoftBody* c : cloths_) {
-      btVector3 lo(1e30f, 1e30f, 1e30f), hi(-1e30f, -1e30f, -1e30f);
-      for (int i = 0; i < c->m_nodes.size(); ++i) {
-        const btVector3& x = c->m_nodes[i].m_x;
-        const btVector3& v = c->m_nodes[i].m_v;
-        if (!std::isfinite(x.x()) || !std::isfinite(x.y()) || !std::isfinite(x.z()) || !std::isfinite(v.length2()))
-          return Status::error("cloth node " + std::to_string(i) + " is not finite");
-        if (v.length() > 20) return Status::error("cloth node " + std::to_string(i) + " moves at " + std::to_string(v.length()) + " m/s");
-        lo.setMin(x);
-        hi.setMax(x);
-      }
-      const double extent = (hi - lo).length();
-      if (extent > 3 * cloth_diagonal_ + 1) return Status::error("cloth spread to " + std::to_string(extent) + " m");
-      if (geo::distance(vec((lo + hi) * 0.5f), cloth_origin_) > 10) return Status::error("cloth left the scene");
+    for (size_t c = 0; c < cloths_.size(); ++c) {
+      const std::vector<int32_t> held = c == 0 ? held_ : std::vector<int32_t>{};  // grasps hold cloth 0
+      if (Status s = cloth::check_blow_up(node_positions(*cloths_[c]), node_velocities(*cloths_[c]), held, cloth_rest_[c]); !s)
+        return s;
     }
     for (const auto& h : hinges_) {
       const btRigidBody* b = box_bodies_[h.body];
@@ -477,8 +465,7 @@ class BulletBackend final : public Backend {
   std::vector<Vec3> gripper_pos_;
   std::vector<int32_t> held_;
   std::vector<Vec3> held_offset_;
-  double cloth_diagonal_ = 0;
-  Vec3 cloth_origin_{0, 0, 0};
+  std::vector<cloth::Bounds> cloth_rest_;  // per cloth, for the blow-up rule
   bool failed_ = false;
   std::string failure_;
   bool self_collision_ = false;

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <set>
 
+#include "equivbench/cloth.h"
 #include "equivbench/geometry.h"
 #include "equivbench/interfaces.h"
 #include "equivbench/params.h"
@@ -187,11 +188,13 @@ class OdeBackend final : public Backend {
   }
 
  private:
-  std::vector<double> node_positions() const {
+  std::vector<double> node_positions() const { return gather(dBodyGetPosition); }
+  std::vector<double> node_velocities() const { return gather(dBodyGetLinearVel); }
+  std::vector<double> gather(const dReal* (*field)(dBodyID)) const {
     std::vector<double> xyz;
     xyz.reserve(3 * nodes_.size());
     for (dBodyID b : nodes_) {
-      const dReal* p = dBodyGetPosition(b);
+      const dReal* p = field(b);
       xyz.insert(xyz.end(), {p[0], p[1], p[2]});
     }
     return xyz;
@@ -282,39 +285,18 @@ class OdeBackend final : public Backend {
       tag(g, kNode, i);
       nodes_.push_back(b);
     }
-    // structural and shear links along the grid and its diagonals; bending links two apart
-    auto link = [&](int a, int b, double k) {
-      if (a < 0 || b < 0 || a >= n || b >= n) return;
-      const double h = scene_.dt, cdamp = damping_;
+    const double h = scene_.dt;
+    for (const cloth::Link& l : cloth::lattice(c.nx, c.ny)) {
+      const double k = l.bending ? k_bend_ : k_;
       dJointID j = dJointCreateDBall(world_, nullptr);
-      dJointAttach(j, nodes_[a], nodes_[b]);
-      dJointSetDBallAnchor1(j, c.rest_positions[3 * a], c.rest_positions[3 * a + 1], c.rest_positions[3 * a + 2]);
-      dJointSetDBallAnchor2(j, c.rest_positions[3 * b], c.rest_positions[3 * b + 1], c.rest_positions[3 * b + 2]);
+      dJointAttach(j, nodes_[l.a], nodes_[l.b]);
+      dJointSetDBallAnchor1(j, c.rest_positions[3 * l.a], c.rest_positions[3 * l.a + 1], c.rest_positions[3 * l.a + 2]);
+      dJointSetDBallAnchor2(j, c.rest_positions[3 * l.b], c.rest_positions[3 * l.b + 1], c.rest_positions[3 * l.b + 2]);
       // a spring of stiffness k and damping c through the constraint's softness (ODE manual)
-      dJointSetDBallParam(j, dParamERP, h * k / (h * k + cdamp));
-      dJointSetDBallParam(j, dParamCFM, 1.0 / (h * k + cdamp));
-    };
-    const int nx = c.nx, ny = c.ny;
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const int a = nx * j + i;
-        if (i + 1 < nx) link(a, a + 1, k_);
-        if (j + 1 < ny) link(a, a + nx, k_);
-        if (i + 1 < nx && j + 1 < ny) {
-          link(a, a + nx + 1, k_);
-          link(a + 1, a + nx, k_);
-        }
-        if (i + 2 < nx) link(a, a + 2, k_bend_);
-        if (j + 2 < ny) link(a, a + 2 * nx, k_bend_);
-      }
-    Vec3 lo{1e30, 1e30, 1e30}, hi{-1e30, -1e30, -1e30};
-    for (int i = 0; i < n; ++i)
-      for (int d = 0; d < 3; ++d) {
-        lo[d] = std::min(lo[d], c.rest_positions[3 * i + d]);
-        hi[d] = std::max(hi[d], c.rest_positions[3 * i + d]);
-      }
-    cloth_diagonal_ = geo::distance(lo, hi);
-    cloth_origin_ = geo::scale(geo::add(lo, hi), 0.5);
+      dJointSetDBallParam(j, dParamERP, h * k / (h * k + damping_));
+      dJointSetDBallParam(j, dParamCFM, 1.0 / (h * k + damping_));
+    }
+    cloth_rest_ = cloth::bounds_of(c.rest_positions);
   }
 
   static void near_callback(void* data, dGeomID a, dGeomID b) { static_cast<OdeBackend*>(data)->collide(a, b); }
@@ -359,25 +341,8 @@ class OdeBackend final : public Backend {
   }
 
   Status check_bodies() const {
-    if (!nodes_.empty()) {
-      Vec3 lo{1e30, 1e30, 1e30}, hi{-1e30, -1e30, -1e30};
-      for (size_t i = 0; i < nodes_.size(); ++i) {
-        const dReal* p = dBodyGetPosition(nodes_[i]);
-        const dReal* v = dBodyGetLinearVel(nodes_[i]);
-        for (int d = 0; d < 3; ++d)
-          if (!std::isfinite(p[d]) || !std::isfinite(v[d])) return Status::error("cloth node " + std::to_string(i) + " is not finite");
-        const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-        const bool pinned = std::find(held_.begin(), held_.end(), static_cast<int>(i)) != held_.end();
-        if (!pinned && speed > 20) return Status::error("cloth node " + std::to_string(i) + " moves at " + std::to_string(speed) + " m/s");
-        for (int d = 0; d < 3; ++d) {
-          lo[d] = std::min(lo[d], p[d]);
-          hi[d] = std::max(hi[d], p[d]);
-        }
-      }
-      const double extent = geo::distance(lo, hi);
-      if (extent > 3 * cloth_diagonal_ + 1) return Status::error("cloth spread to " + std::to_string(extent) + " m");
-      if (geo::distance(geo::scale(geo::add(lo, hi), 0.5), cloth_origin_) > 10) return Status::error("cloth left the scene");
-    }
+    if (!nodes_.empty())
+      if (Status s = cloth::check_blow_up(node_positions(), node_velocities(), held_, cloth_rest_); !s) return s;
     for (const auto& h : hinges_) {
       dBodyID b = box_bodies_[h.body];
       const dReal* p = dBodyGetPosition(b);
@@ -429,8 +394,7 @@ class OdeBackend final : public Backend {
   std::vector<Vec3> gripper_pos_;
   std::vector<int32_t> held_;
   std::vector<Vec3> held_offset_;
-  double cloth_diagonal_ = 0;
-  Vec3 cloth_origin_{0, 0, 0};
+  cloth::Bounds cloth_rest_;
   bool failed_ = false;
   std::string failure_;
 };

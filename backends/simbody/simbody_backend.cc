@@ -18,6 +18,7 @@
 #include <memory>
 #include <string>
 
+#include "equivbench/cloth.h"
 #include "equivbench/geometry.h"
 #include "equivbench/interfaces.h"
 #include "equivbench/params.h"
@@ -39,7 +40,7 @@ const std::vector<ParamSpec>& backend_specs() {
       {"cloth.k_bend", ParamType::number, "20", "stiffness of the distance-2 bending links (N/m)"},
       {"cloth.damping", ParamType::number, "0.05", "damping along every link (N s/m)"},
       {"cloth.contact_k", ParamType::number, "500", "penalty stiffness of a node against the floor and boxes (N/m)"},
-      {"cloth.step_safety", ParamType::number, "0.5", "fraction of the explicit stability limit the cloth step uses"},
+      {"cloth.step_safety", ParamType::number, "0.9", "fraction of the explicit stability limit the cloth step uses"},
   };
   return s;
 }
@@ -146,6 +147,8 @@ class ClothForce final : public SimTK::Force::Custom::Implementation {
     const ClothModel& m = *m_;
     // the state's vectors are contiguous: read and write them as flat arrays (element access
     // through SimTK's matrix helpers cost more than the springs themselves)
+    if (!s.getQ().hasContiguousData() || !s.getU().hasContiguousData() || !mobility.hasContiguousData())
+      throw std::logic_error("simbody cloth force: state vectors are not contiguous");
     const double* q = s.getQ().getContiguousScalarData();
     const double* u = s.getU().getContiguousScalarData();
     double* out = mobility.updContiguousScalarData();
@@ -452,30 +455,16 @@ class SimbodyBackend final : public Backend {
     m->floor = scene.floor;
     const double k = p_.number("cloth.k"), k_bend = p_.number("cloth.k_bend"), damping = p_.number("cloth.damping");
     std::vector<double> node_k(m->n, m->k_contact);
-    auto link = [&](int a, int b, double stiffness) {
-      const Vec3 pa{c.rest_positions[3 * a], c.rest_positions[3 * a + 1], c.rest_positions[3 * a + 2]};
-      const Vec3 pb{c.rest_positions[3 * b], c.rest_positions[3 * b + 1], c.rest_positions[3 * b + 2]};
-      m->link_a.push_back(a);
-      m->link_b.push_back(b);
-      m->rest.push_back(geo::distance(pa, pb));
+    for (const cloth::Link& l : cloth::lattice(c.nx, c.ny)) {
+      const double stiffness = l.bending ? k_bend : k;
+      m->link_a.push_back(l.a);
+      m->link_b.push_back(l.b);
+      m->rest.push_back(geo::distance(cloth::node(c.rest_positions, l.a), cloth::node(c.rest_positions, l.b)));
       m->k.push_back(stiffness);
       m->c.push_back(damping);
-      node_k[a] += stiffness;
-      node_k[b] += stiffness;
-    };
-    const int nx = c.nx, ny = c.ny;
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const int a = nx * j + i;
-        if (i + 1 < nx) link(a, a + 1, k);
-        if (j + 1 < ny) link(a, a + nx, k);
-        if (i + 1 < nx && j + 1 < ny) {
-          link(a, a + nx + 1, k);
-          link(a + 1, a + nx, k);
-        }
-        if (i + 2 < nx) link(a, a + 2, k_bend);
-        if (j + 2 < ny) link(a, a + 2 * nx, k_bend);
-      }
+      node_k[l.a] += stiffness;
+      node_k[l.b] += stiffness;
+    }
     // explicit stability: by Gershgorin the highest frequency is below sqrt(2 max_i sum_k / m); the
     // step takes a fraction of 2/omega, and divides the physics step evenly
     const double omega = std::sqrt(2 * *std::max_element(node_k.begin(), node_k.end()) / m->node_mass);
@@ -502,14 +491,7 @@ class SimbodyBackend final : public Backend {
     }
     SimTK::Force::Custom(w->forces, new ClothForce(m));
     cloth_ = m;
-    Vec3 lo{1e30, 1e30, 1e30}, hi{-1e30, -1e30, -1e30};
-    for (int i = 0; i < m->n; ++i)
-      for (int d = 0; d < 3; ++d) {
-        lo[d] = std::min(lo[d], c.rest_positions[3 * i + d]);
-        hi[d] = std::max(hi[d], c.rest_positions[3 * i + d]);
-      }
-    cloth_diagonal_ = geo::distance(lo, hi);
-    cloth_origin_ = geo::scale(geo::add(lo, hi), 0.5);
+    cloth_rest_ = cloth::bounds_of(c.rest_positions);
     return Status::success();
   }
 
@@ -523,10 +505,17 @@ class SimbodyBackend final : public Backend {
   }
 
   std::vector<double> node_positions(const SimTK::State& s) const {
+    return gather([&](const SimTK::MobilizedBody::Translation& n) { return n.getQ(s); });
+  }
+  std::vector<double> node_velocities(const SimTK::State& s) const {
+    return gather([&](const SimTK::MobilizedBody::Translation& n) { return n.getU(s); });
+  }
+  template <class Field>
+  std::vector<double> gather(Field field) const {
     std::vector<double> xyz;
     xyz.reserve(3 * world_->nodes.size());
     for (const auto& n : world_->nodes) {
-      const SimTK::Vec3 p = n.getQ(s);
+      const SimTK::Vec3 p = field(n);
       xyz.insert(xyz.end(), {p[0], p[1], p[2]});
     }
     return xyz;
@@ -539,22 +528,8 @@ class SimbodyBackend final : public Backend {
 
   Status check_bodies() const {
     const SimTK::State& s = world_->integrator->getState();
-    if (!world_->nodes.empty()) {
-      Vec3 lo{1e30, 1e30, 1e30}, hi{-1e30, -1e30, -1e30};
-      for (size_t i = 0; i < world_->nodes.size(); ++i) {
-        const SimTK::Vec3 p = world_->nodes[i].getQ(s), v = world_->nodes[i].getU(s);
-        if (!p.isFinite() || !v.isFinite()) return Status::error("cloth node " + std::to_string(i) + " is not finite");
-        const bool pinned = paths_->holder[i] >= 0;
-        if (!pinned && v.norm() > 20) return Status::error("cloth node " + std::to_string(i) + " moves at " + std::to_string(v.norm()) + " m/s");
-        for (int d = 0; d < 3; ++d) {
-          lo[d] = std::min(lo[d], p[d]);
-          hi[d] = std::max(hi[d], p[d]);
-        }
-      }
-      const double extent = geo::distance(lo, hi);
-      if (extent > 3 * cloth_diagonal_ + 1) return Status::error("cloth spread to " + std::to_string(extent) + " m");
-      if (geo::distance(geo::scale(geo::add(lo, hi), 0.5), cloth_origin_) > 10) return Status::error("cloth left the scene");
-    }
+    if (!world_->nodes.empty())
+      if (Status st = cloth::check_blow_up(node_positions(s), node_velocities(s), held_, cloth_rest_); !st) return st;
     for (const auto& f : world_->flaps) {
       const double q = f.getOneQ(s, 0), u = f.getOneU(s, 0);
       if (!std::isfinite(q) || !std::isfinite(u)) return Status::error("a flap is not finite");
@@ -576,8 +551,7 @@ class SimbodyBackend final : public Backend {
   std::shared_ptr<ClothModel> cloth_;
   double cloth_step_ = 1.0 / 240;
   std::vector<int32_t> held_;
-  double cloth_diagonal_ = 0;
-  Vec3 cloth_origin_{0, 0, 0};
+  cloth::Bounds cloth_rest_;
   bool failed_ = false;
   std::string failure_;
 };

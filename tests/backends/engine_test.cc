@@ -170,3 +170,24 @@ TEST_P(Engine, TrianglesCarryLabelsAndGrippersAreIcospheres) {
 
 INSTANTIATE_TEST_SUITE_P(Backends, Engine, ::testing::Values("bullet", "ode", "simbody"),
                          [](const auto& info) { return info.param; });
+
+namespace {
+
+// Simbody models hinged flaps and static scenery only: a free dynamic box is refused at build time
+// with its name, not simulated wrongly.
+TEST(Simbody, RefusesAFreeDynamicBodyWithItsName) {
+  const auto* plugin = registry().find(PluginKind::backend, "simbody");
+  if (!plugin) GTEST_SKIP() << "simbody backend not built";
+  auto b = plugin->descriptor->create_backend({});
+  SceneDesc s;
+  BoxBody crate;
+  crate.name = "crate";
+  crate.mass = 0.2;
+  s.boxes = {crate};
+  const Status st = b->build(s);
+  ASSERT_FALSE(st.ok);
+  EXPECT_NE(st.message.find("'crate'"), std::string::npos) << st.message;
+  EXPECT_NE(st.message.find("not hinged"), std::string::npos) << st.message;
+}
+
+}  // namespace
