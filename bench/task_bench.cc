@@ -2,8 +2,11 @@
 // backend. Run: build/bin/equivbench_bench (figures in docs/tasks.md).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+
 #include "camera.h"
 #include "episode.h"
+#include "equivbench/cloth.h"
 #include "plugin_loader.h"
 
 using namespace equivbench;
@@ -72,10 +75,27 @@ void BM_Rasterize(benchmark::State& state) {
 }
 BENCHMARK(BM_Rasterize)->Unit(benchmark::kMillisecond);
 
-// One control step (0.2 s: all physics sub-steps) while the expert works, without observations.
+// The largest relative stretch of a structural or shear link of cloth 0 (0 without a cloth): how
+// stiff each engine's cloth really is while the expert lifts it.
+double max_stretch(const SceneDesc& scene, const WorldState& s) {
+  if (scene.cloths.empty() || s.cloth_nodes.empty()) return 0;
+  const ClothPatch& c = scene.cloths[0];
+  double worst = 0;
+  for (const cloth::Link& l : cloth::lattice(c.nx, c.ny)) {
+    if (l.bending) continue;
+    const double rest = geo::distance(cloth::node(c.rest_positions, l.a), cloth::node(c.rest_positions, l.b));
+    const double now = geo::distance(cloth::node(s.cloth_nodes[0], l.a), cloth::node(s.cloth_nodes[0], l.b));
+    worst = std::max(worst, now / rest - 1);
+  }
+  return worst;
+}
+
+// One control step (0.2 s: all physics sub-steps) while the expert works, without observations;
+// also reports the cloth's largest link stretch seen at the end of a control step.
 void BM_ControlStep(benchmark::State& state, const char* task, const char* backend) {
   Episode e(task, backend, "original");
   if (!e.ok) return state.SkipWithError("plugins not found");
+  double stretch = 0;
   WorldState s;
   Observation obs;
   const int substeps = static_cast<int>(std::lround(e.scene.control_dt / e.scene.scene.dt));
@@ -97,8 +117,12 @@ void BM_ControlStep(benchmark::State& state, const char* task, const char* backe
       for (int d = 0; d < 3; ++d) v[g][d] = a.values[4 * g + d];
     apply_grasp(*e.backend, s, {a.values[3] >= 0.5f, a.values[7] >= 0.5f});
     e.backend->advance(v, substeps);
+    state.PauseTiming();
+    stretch = std::max(stretch, max_stretch(e.scene.scene, s));
+    state.ResumeTiming();
   }
   state.counters["substeps"] = substeps;
+  if (!e.scene.scene.cloths.empty()) state.counters["max_stretch_%"] = 100 * stretch;
 }
 BENCHMARK_CAPTURE(BM_ControlStep, cloth_fold_bullet, "cloth_fold", "bullet")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ControlStep, object_cover_bullet, "object_cover", "bullet")->Unit(benchmark::kMillisecond);
