@@ -3,6 +3,7 @@ find_package(PNG REQUIRED)
 add_library(equivbench_core STATIC
   atomic_file.cc
   cell_exec.cc
+  cluster.cc
   datagen.cc
   episode.cc
   picture.cc

@@ -18,6 +18,7 @@
 #include "plan.h"
 #include "plugin_loader.h"
 #include "report.h"
+#include "cluster.h"
 #include "runner.h"
 #include "store.h"
 #include "study.h"
@@ -108,14 +109,27 @@ int cmd_report(const StudyArgs& a, const std::string& out_dir, std::vector<std::
   return 0;
 }
 
+void print_report_paths(const RunPaths& paths) {
+  std::cout << "report: " << (fs::path(paths.report) / "report.html").string() << "\n";
+  std::cout << "        " << (fs::path(paths.report) / "report.md").string() << "\n";
+}
+
+// Exit status: 0 all done, 2 some cells failed (recorded), 3 some cells wait on another stage or
+// shard, 130 interrupted.
 int cmd_run(const StudyArgs& a, RunOptions opt) {
   PluginRegistry reg;
   reg.scan_default();
   Study study = load_or_explain(a, reg);
   Plan plan = make_plan(study, reg);
   RunPaths paths = run_paths(study, a.results);
-  fs::create_directories(paths.run_dir);
-  ResultsStore store(paths.store);
+  Stage stage;
+  if (!opt.stage.empty() && !parse_stage(opt.stage, &stage))
+    throw std::invalid_argument("--stage '" + opt.stage + "': expected data, pretrain, train or eval");
+  // a shard writes its own store (shared file systems and concurrent SQLite writers do not mix)
+  const bool sharded = !opt.shard.empty();
+  const std::string store_path = sharded ? shard_store_path(paths, opt.stage, parse_shard(opt.shard)) : paths.store;
+  fs::create_directories(fs::path(store_path).parent_path());
+  ResultsStore store(store_path);
   opt.results_root = a.results;
   install_stop_handlers();
   std::cout << fmt::format("study {}: {} cells (data {}, pretrain {}, train {}, eval {}), results in {}\n", study.name,
@@ -126,12 +140,58 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
     std::cout << "stopped; nothing finished was lost. Resume with the same command.\n";
     return 130;
   }
-  auto written = write_report(study, collect_report(study, store), paths.report);
   std::cout << fmt::format("{} cells ran, {} imported from the cache, {} already done, {} failed\n", s.done - s.imported,
                            s.imported, s.skipped_cached, s.failed);
-  std::cout << "report: " << (fs::path(paths.report) / "report.html").string() << "\n";
-  std::cout << "        " << (fs::path(paths.report) / "report.md").string() << "\n";
+  if (sharded) {
+    std::cout << "shard store: " << store_path << "\nfold the shards with: equivbench merge " << a.file << "\n";
+  } else {
+    write_report(study, collect_report(study, store), paths.report);
+    print_report_paths(paths);
+  }
+  if (s.waiting) {
+    std::cout << s.waiting << " cells wait on inputs of another stage or shard: run those first\n";
+    return 3;
+  }
   return s.failed ? 2 : 0;
+}
+
+int cmd_merge(const StudyArgs& a, const std::string& command_line) {
+  PluginRegistry reg;
+  reg.scan_default();
+  Study study = load_or_explain(a, reg);
+  RunPaths paths = run_paths(study, a.results);
+  fs::create_directories(paths.run_dir);
+  ResultsStore store(paths.store);
+  const long long run_id = store.begin_run(run_context(study, reg, command_line));
+  MergeSummary m = merge_shards(paths, store, run_id);
+  store.end_run(run_id, "merged " + std::to_string(m.shard_files.size()) + " shard stores");
+  std::cout << fmt::format("merged {} cell rows from {} shard stores into {}", m.cells, m.shard_files.size(), paths.store);
+  if (m.kept_done) std::cout << fmt::format(" ({} failed rows not taken: the store has them done)", m.kept_done);
+  std::cout << "\n";
+  write_report(study, collect_report(study, store), paths.report);
+  print_report_paths(paths);
+  return 0;
+}
+
+int cmd_submit(const StudyArgs& a, bool slurm, const SlurmOptions& o) {
+  if (!slurm)
+    throw std::invalid_argument("submit needs a scheduler: --slurm (any other scheduler can run `run --stage S --shard i/N`)");
+  PluginRegistry reg;
+  reg.scan_default();
+  Study study = load_or_explain(a, reg);
+  Plan plan = make_plan(study, reg);
+  RunPaths paths = run_paths(study, a.results);
+  std::vector<std::string> run_args = {"--results", fs::absolute(a.results).string()};
+  if (!a.profile.empty()) run_args.insert(run_args.end(), {"--profile", a.profile});
+  if (!a.backend.empty()) run_args.insert(run_args.end(), {"--backend", a.backend});
+  const auto jobs = submit_slurm(study, plan, paths, a.file, run_args, o);
+  for (const auto& j : jobs) {
+    std::string what = j.array_size ? fmt::format("{} array tasks", j.array_size) : "fold and report";
+    std::cout << fmt::format("{:<9} {:<40} {}{}\n", j.stage, j.script, what, j.job_id.empty() ? "" : "  job " + j.job_id);
+  }
+  if (o.dry_run) std::cout << "dry run: nothing submitted; submit in this order, each after the previous one succeeds\n";
+  else std::cout << "watch with: squeue -u $USER; the report is written by the merge job to " << paths.report << "\n";
+  return 0;
 }
 
 // Loads a task and a backend by name, or explains which is missing.
@@ -419,7 +479,8 @@ int main(int argc, char** argv) {
   run->add_option("-j,--jobs", ro.jobs, "cells at once (default: number of cores)");
   run->add_option("--threads", ro.threads, "total thread budget split between cells (default: cores)");
   run->add_flag("--retry-failed", ro.retry_failed, "run failed cells again");
-  run->add_option("--shard", ro.shard, "i/N: run only this shard's cells (for schedulers)");
+  run->add_option("--stage", ro.stage, "run only this stage's cells: data, pretrain, train or eval");
+  run->add_option("--shard", ro.shard, "i/N: run only every N-th cell (of --stage), into its own store (for schedulers)");
   bool plain = false;
   run->add_flag("--plain", plain, "plain progress lines even on a terminal");
 
@@ -427,6 +488,23 @@ int main(int argc, char** argv) {
   auto* report = app.add_subcommand("report", "write report.md, report.html, SVG figures, results.json and results.csv");
   add_study(report);
   report->add_option("--out", out_dir, "output directory (default: <results>/<study>/report)");
+
+  auto* merge = app.add_subcommand("merge", "fold the shard stores of a sharded run into the study's store, then report");
+  add_study(merge);
+
+  bool slurm = false;
+  SlurmOptions so;
+  auto* submit = app.add_subcommand("submit", "write and submit one Slurm job array per stage, then a merge job");
+  add_study(submit);
+  submit->add_flag("--slurm", slurm, "submit to Slurm (the supported cluster engine)");
+  submit->add_option("--shards", so.shards, "array tasks per stage at most (default 4)");
+  submit->add_option("--cpus-per-task", so.cpus_per_task, "cells each array task runs at once (default 2)");
+  submit->add_option("--partition", so.partition, "Slurm partition");
+  submit->add_option("--account", so.account, "Slurm account");
+  submit->add_option("--time", so.time_limit, "Slurm time limit per array task, e.g. 04:00:00");
+  submit->add_option("--mem", so.memory, "Slurm memory per array task, e.g. 8G");
+  submit->add_option("--sbatch", so.extra, "another #SBATCH option, verbatim (repeatable)");
+  submit->add_flag("--dry-run", so.dry_run, "write the job scripts and print them; submit nothing");
 
   ExpertArgs ea;
   auto* expert = app.add_subcommand("expert", "run the scripted expert of a task and print each episode's final reward");
@@ -486,6 +564,8 @@ int main(int argc, char** argv) {
       ro.progress_tty = !plain && isatty(STDOUT_FILENO);
       return cmd_run(sa, ro);
     }
+    if (*merge) return cmd_merge(sa, command_line);
+    if (*submit) return cmd_submit(sa, slurm, so);
     if (*report) {
       std::vector<std::string> written;
       int rc = cmd_report(sa, out_dir, &written);

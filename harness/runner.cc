@@ -62,6 +62,21 @@ RunPaths run_paths(const Study& study, const std::string& results_root) {
   return p;
 }
 
+Shard parse_shard(const std::string& text) {
+  Shard s;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &s.index, &s.count, &tail) != 2 || s.count < 1 || s.index < 0 ||
+      s.index >= s.count)
+    throw std::invalid_argument("--shard '" + text + "': expected i/N with 0 <= i < N, for example 0/4");
+  return s;
+}
+
+std::string shard_store_path(const RunPaths& paths, const std::string& stage, const Shard& shard) {
+  return (fs::path(paths.run_dir) / "shards" /
+          fmt::format("{}-{}-of-{}.sqlite", stage.empty() ? "all" : stage, shard.index, shard.count))
+      .string();
+}
+
 static fs::path cell_dir(const RunPaths& paths, const Cell& c) {
   return fs::path(paths.cache) / stage_name(c.stage) / c.key;
 }
@@ -129,7 +144,9 @@ json run_context(const Study& study, const PluginRegistry& registry, const std::
 
 namespace {
 
-enum class State { pending, running, done, failed };
+// elsewhere: another stage's or shard's cell; `done` instead when its outputs are on disk.
+// waiting: ours, but an input is elsewhere and not produced yet.
+enum class State { pending, running, done, failed, elsewhere, waiting };
 
 struct Running {
   pid_t pid = -1;
@@ -194,6 +211,17 @@ class Scheduler {
     fs::create_directories(paths_.logs);
     for (Stage s : {Stage::data, Stage::pretrain, Stage::train, Stage::eval})
       fs::create_directories(fs::path(paths_.cache) / stage_name(s));
+    // ours_: the stage filter, then every N-th cell of what is left (by rank, so shards stay even)
+    Stage only = Stage::data;
+    const bool filter = !opt.stage.empty();
+    if (filter && !parse_stage(opt.stage, &only)) throw std::invalid_argument("--stage '" + opt.stage + "': not a stage");
+    const Shard shard = opt.shard.empty() ? Shard{} : parse_shard(opt.shard);
+    int rank = 0;
+    ours_.assign(plan_.cells.size(), false);
+    for (size_t i = 0; i < plan_.cells.size(); ++i) {
+      if (filter && plan_.cells[i].stage != only) continue;
+      ours_[i] = rank++ % shard.count == shard.index;
+    }
   }
 
   RunSummary run() {
@@ -202,8 +230,9 @@ class Scheduler {
     state_.assign(plan_.cells.size(), State::pending);
     for (size_t i = 0; i < plan_.cells.size(); ++i) {
       const Cell& c = plan_.cells[i];
-      if (!in_shard(c)) {
-        state_[i] = State::done;  // another shard's work: not ours to run or wait for
+      if (!ours_[i]) {
+        // another stage's or shard's work: usable as an input once its outputs are on disk
+        state_[i] = fs::exists(cell_dir(paths_, c) / "done.json") ? State::done : State::elsewhere;
         continue;
       }
       std::string st = cell_state(c, store_, paths_);
@@ -217,7 +246,7 @@ class Scheduler {
       }
     }
     total_ = 0;
-    for (size_t i = 0; i < plan_.cells.size(); ++i) total_ += in_shard(plan_.cells[i]);
+    for (size_t i = 0; i < plan_.cells.size(); ++i) total_ += ours_[i];
     start_ = Clock::now();
     while (true) {
       if (g_stop_requested) {
@@ -236,14 +265,6 @@ class Scheduler {
   }
 
  private:
-  bool in_shard(const Cell& c) const {
-    if (opt_.shard.empty()) return true;
-    int i = 0, n = 1;
-    if (std::sscanf(opt_.shard.c_str(), "%d/%d", &i, &n) != 2 || n < 1) return true;
-    // shards split every stage by cell index; inputs from other shards must already be merged in
-    return static_cast<int>(plan_.index.at(c.key) % static_cast<size_t>(n)) == i;
-  }
-
   json input_cells(const Cell& c) const {
     json out = json::array();
     for (const auto& k : c.inputs) {
@@ -350,14 +371,23 @@ class Scheduler {
       if (state_[i] != State::pending) continue;
       const Cell& c = plan_.cells[i];
       bool ready = true;
-      std::string failed_input;
+      std::string failed_input, missing_input;
       for (const auto& k : c.inputs) {
         State s = state_[plan_.index.at(k)];
         if (s == State::failed) failed_input = plan_.at(k).label();
+        if (s == State::elsewhere || s == State::waiting) missing_input = plan_.at(k).label();
         ready &= s == State::done;
       }
       if (!failed_input.empty()) {
         finish_failure(i, "input failed: " + failed_input, 0.0);
+        continue;
+      }
+      if (!missing_input.empty()) {
+        // nothing recorded: the cell runs once the other stage or shard has made its input
+        state_[i] = State::waiting;
+        ++summary_.waiting;
+        print_line(fmt::format("WAITING {}: input '{}' belongs to another stage or shard and has not run", c.label(),
+                               missing_input));
         continue;
       }
       if (ready) launch(i);
@@ -538,7 +568,7 @@ class Scheduler {
   int settled() const {
     int n = 0;
     for (size_t i = 0; i < plan_.cells.size(); ++i)
-      n += in_shard(plan_.cells[i]) && (state_[i] == State::done || state_[i] == State::failed);
+      n += ours_[i] && (state_[i] == State::done || state_[i] == State::failed || state_[i] == State::waiting);
     return n;
   }
 
@@ -585,6 +615,7 @@ class Scheduler {
   int jobs_ = 1, threads_per_cell_ = 1;
   long long run_id_ = 0;
   std::vector<State> state_;
+  std::vector<bool> ours_;  // cells this invocation runs (stage filter and shard)
   std::map<size_t, Running> running_;
   std::map<Stage, std::pair<double, int>> stage_time_;
   RunSummary summary_;

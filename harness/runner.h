@@ -16,13 +16,15 @@ struct RunOptions {
   int jobs = 0;                          // cells at once; 0 = number of cores
   int threads = 0;                       // total thread budget; 0 = number of cores
   bool retry_failed = false;
-  std::string shard;                     // "i/N": run only eval cells with index % N == i
+  std::string stage;                     // "": every stage; else only this stage's cells
+  std::string shard;                     // "i/N": only the cells whose rank (within `stage`) % N == i
   std::string command_line;
   bool progress_tty = false;             // redraw a status block instead of printing lines
 };
 
 struct RunSummary {
   int done = 0, failed = 0, skipped_cached = 0, imported = 0;
+  int waiting = 0;  // cells whose inputs belong to another stage or shard that has not produced them
   bool interrupted = false;
   std::string run_dir;
 };
@@ -32,6 +34,16 @@ struct RunPaths {
   std::string root, cache, run_dir, store, logs, report;
 };
 RunPaths run_paths(const Study& study, const std::string& results_root);
+
+// A shard "i/N" (0 <= i < N); throws std::invalid_argument naming the problem otherwise.
+struct Shard {
+  int index = 0, count = 1;
+};
+Shard parse_shard(const std::string& text);
+
+// Where a shard writes its own results store (docs/cluster.md): <run_dir>/shards/<stage>-<i>-of-<N>.sqlite;
+// `merge` folds these into the study's store.
+std::string shard_store_path(const RunPaths& paths, const std::string& stage, const Shard& shard);
 
 // Cell status as the planner sees it: done (row committed), cached (outputs exist, no row yet),
 // failed (row says failed), pending.

@@ -224,4 +224,83 @@ TEST_F(Runner, InvalidStudyRunsNothing) {
   EXPECT_FALSE(fs::exists(root_ / "results" / "bad"));
 }
 
+// `submit --slurm --dry-run` writes one job array per stage and a merge job. Run here as Slurm would
+// (every array task of a stage, stage after stage, then merge), the study ends with the same
+// results as one uninterrupted run, every shard having written its own store.
+TEST_F(Runner, SlurmJobArraysStageByStageThenMergeEqualAnUninterruptedRun) {
+  const fs::path straight = root_ / "straight", sharded = root_ / "sharded";
+  ASSERT_EQ(run("fixture.yaml", straight, root_ / "straight.log"), 0);
+  const std::string study = std::string(FIXTURE_DIR) + "/studies/fixture.yaml";
+  ASSERT_EQ(wait_exit(spawn({"submit", study, "--slurm", "--dry-run", "--shards", "3", "--results", sharded.string()},
+                            root_ / "submit.log")),
+            0)
+      << slurp(root_ / "submit.log");
+  const fs::path jobs = sharded / "fixture" / "slurm";
+  int tasks_run = 0;
+  for (const std::string stage : {"data", "pretrain", "train", "eval"}) {
+    const std::string script = slurp(jobs / (stage + ".sbatch"));
+    ASSERT_NE(script.find("#SBATCH --array=0-"), std::string::npos) << stage << ":\n" << script;
+    ASSERT_NE(script.find("--stage " + stage), std::string::npos) << script;
+    const int last = std::stoi(script.substr(script.find("--array=0-") + 10));
+    EXPECT_LE(last, 2);
+    for (int task = 0; task <= last; ++task) {
+      const fs::path log = root_ / (stage + std::to_string(task) + ".log");
+      pid_t pid = fork();
+      if (pid == 0) {
+        setenv("EQUIVBENCH_PLUGIN_PATH", FIXTURE_PLUGIN_DIR, 1);
+        setenv("SLURM_ARRAY_TASK_ID", std::to_string(task).c_str(), 1);
+        FILE* f = std::fopen(log.c_str(), "w");
+        dup2(fileno(f), 1);
+        dup2(fileno(f), 2);
+        const std::string path = (jobs / (stage + ".sbatch")).string();
+        execl("/bin/bash", "bash", path.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+      }
+      ASSERT_EQ(wait_exit(pid), 0) << slurp(log);  // the faulty fixture's failed cells do not stop the chain
+      ++tasks_run;
+    }
+  }
+  EXPECT_GE(tasks_run, 8);
+  EXPECT_FALSE(fs::exists(sharded / "fixture" / "results.sqlite")) << "shards must write their own stores";
+  int shard_stores = 0;
+  for (const auto& e : fs::directory_iterator(sharded / "fixture" / "shards")) shard_stores += e.path().extension() == ".sqlite";
+  EXPECT_EQ(shard_stores, tasks_run);
+
+  pid_t merge = fork();
+  if (merge == 0) {
+    setenv("EQUIVBENCH_PLUGIN_PATH", FIXTURE_PLUGIN_DIR, 1);
+    FILE* f = std::fopen((root_ / "merge.log").c_str(), "w");
+    dup2(fileno(f), 1);
+    dup2(fileno(f), 2);
+    execl("/bin/bash", "bash", (jobs / "merge.sbatch").c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ASSERT_EQ(wait_exit(merge), 0) << slurp(root_ / "merge.log");
+  EXPECT_EQ(without_column(slurp(straight / "fixture" / "report" / "results.csv"), "wall_s"),
+            without_column(slurp(sharded / "fixture" / "report" / "results.csv"), "wall_s"));
+  ResultsStore a((straight / "fixture" / "results.sqlite").string()), b((sharded / "fixture" / "results.sqlite").string());
+  EXPECT_EQ(a.count_episode_rows(), b.count_episode_rows());
+  EXPECT_EQ(a.cells().size(), b.cells().size());
+}
+
+// A shard of a later stage that runs before its inputs exist waits (exit 3, nothing recorded); a
+// malformed shard is refused; a shard store that is not a database is named by merge.
+TEST_F(Runner, ShardsRefuseBadInputAndNeverRecordCellsWhoseInputsAreMissing) {
+  const fs::path results = root_ / "results";
+  const std::string study = std::string(FIXTURE_DIR) + "/studies/fixture.yaml";
+  EXPECT_EQ(wait_exit(spawn({"run", study, "--results", results.string(), "--stage", "eval", "--shard", "0/2"}, root_ / "early.log")), 3)
+      << slurp(root_ / "early.log");
+  EXPECT_NE(slurp(root_ / "early.log").find("WAITING"), std::string::npos);
+  {
+    // only the expert's evaluations (no inputs) ran; the policies' wait for their training
+    ResultsStore shard((results / "fixture" / "shards" / "eval-0-of-2.sqlite").string());
+    for (const auto& c : shard.cells()) EXPECT_EQ(c.method, "oracle") << c.key << " ran without its inputs";
+  }
+  EXPECT_NE(wait_exit(spawn({"run", study, "--results", results.string(), "--shard", "2/2"}, root_ / "bad.log")), 0);
+  EXPECT_NE(slurp(root_ / "bad.log").find("--shard '2/2'"), std::string::npos) << slurp(root_ / "bad.log");
+  { std::ofstream(results / "fixture" / "shards" / "zz.sqlite") << "not a database"; }
+  EXPECT_NE(wait_exit(spawn({"merge", study, "--results", results.string()}, root_ / "merge.log")), 0);
+  EXPECT_NE(slurp(root_ / "merge.log").find("zz.sqlite"), std::string::npos) << slurp(root_ / "merge.log");
+}
+
 }  // namespace
