@@ -76,3 +76,10 @@ if(EQUIVBENCH_WITH_TORCH AND EQUIVBENCH_WITH_BULLET)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/smoke_study.sh $<TARGET_FILE:equivbench> ${PROJECT_SOURCE_DIR}/studies)
   set_tests_properties(studies.smoke_end_to_end PROPERTIES TIMEOUT 1200)
 endif()
+
+# The Slurm path on a real single-node Slurm from Debian (scripts/slurm-single-node.sh): one job
+# array per stage, then merge; the merged results equal an uninterrupted run's.
+add_test(NAME cluster.slurm_single_node
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_single_node.sh $<TARGET_FILE:equivbench>
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(cluster.slurm_single_node PROPERTIES TIMEOUT 600)
