@@ -31,15 +31,6 @@ const std::vector<ParamSpec>& backend_specs() {
   return s;
 }
 
-// Cloth material keys this backend reads from ClothPatch::material (the rest are Bullet's).
-const std::vector<ParamSpec>& cloth_specs() {
-  static const std::vector<ParamSpec> s = {
-      {"margin", ParamType::number, "0.005", "node sphere radius: the cloth rests one radius above a support (m)"},
-      {"kdf", ParamType::number, "0.8", "friction of the cloth against rigid bodies"},
-  };
-  return s;
-}
-
 enum Kind : int { kStatic = 1, kFlap = 2, kGripper = 3, kNode = 4 };
 
 struct GeomTag {
@@ -268,7 +259,7 @@ class OdeBackend final : public Backend {
   }
 
   void build_cloth(const ClothPatch& c) {
-    Params m(c.material, cloth_specs());
+    Params m(c.material, cloth::particle_material_specs());
     const double radius = m.number("margin");
     cloth_friction_ = m.number("kdf") * 0.5;
     const int n = static_cast<int>(c.rest_positions.size() / 3);

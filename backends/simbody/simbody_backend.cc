@@ -45,15 +45,6 @@ const std::vector<ParamSpec>& backend_specs() {
   return s;
 }
 
-// Cloth material keys read from ClothPatch::material (the rest are Bullet's).
-const std::vector<ParamSpec>& cloth_specs() {
-  static const std::vector<ParamSpec> s = {
-      {"margin", ParamType::number, "0.005", "node radius: the cloth rests one radius above a support (m)"},
-      {"kdf", ParamType::number, "0.8", "friction of the cloth against rigid bodies"},
-  };
-  return s;
-}
-
 SimTK::Vec3 sim(const Vec3& v) { return {v[0], v[1], v[2]}; }
 Vec3 ours(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
 
@@ -444,7 +435,7 @@ class SimbodyBackend final : public Backend {
 
   Status build_cloth(const SceneDesc& scene, World* w) {
     const ClothPatch& c = scene.cloths[0];
-    Params material(c.material, cloth_specs());
+    Params material(c.material, cloth::particle_material_specs());
     auto m = std::make_shared<ClothModel>();
     m->n = static_cast<int>(c.rest_positions.size() / 3);
     if (m->n != c.nx * c.ny) return Status::error("simbody: cloth has " + std::to_string(m->n) + " nodes, not nx*ny");

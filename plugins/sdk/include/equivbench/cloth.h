@@ -38,6 +38,15 @@ inline std::vector<Link> lattice(int nx, int ny) {
   return links;
 }
 
+// The ClothPatch::material keys a particle cloth reads (the rest are Bullet's soft-body settings).
+inline const std::vector<ParamSpec>& particle_material_specs() {
+  static const std::vector<ParamSpec> s = {
+      {"margin", ParamType::number, "0.005", "node radius: the cloth rests one radius above a support (m)"},
+      {"kdf", ParamType::number, "0.8", "friction of the cloth against rigid bodies (times a rigid friction of 0.5)"},
+  };
+  return s;
+}
+
 inline Vec3 node(const std::vector<double>& xyz, int i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
 
 // Axis-aligned bounds of flat xyz points.
