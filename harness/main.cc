@@ -218,12 +218,12 @@ ParamMap parse_params(const std::vector<std::string>& items, const std::vector<P
   ParamMap out;
   for (const auto& item : items) {
     const auto eq = item.find('=');
-    if (eq == std::string::npos) throw std::runtime_error("--param '" + item + "': expected key=value");
+    if (eq == std::string::npos) throw std::runtime_error("'" + item + "': expected key=value");
     const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
     auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.key == key; });
-    if (it == specs.end()) throw std::runtime_error("--param '" + key + "': not a parameter of " + owner);
+    if (it == specs.end()) throw std::runtime_error("'" + key + "': not a parameter of " + owner);
     std::string why;
-    if (!param_text_valid(it->type, value, &why)) throw std::runtime_error("--param '" + key + "': " + why);
+    if (!param_text_valid(it->type, value, &why)) throw std::runtime_error("'" + key + "': " + why);
     out[key] = value;
   }
   return out;
@@ -234,7 +234,7 @@ struct ExpertArgs {
   int episodes = 5, first = 0;
   uint64_t seed = 0;
   bool json = false;
-  std::vector<std::string> params;
+  std::vector<std::string> params, backend_params;
 };
 
 int cmd_expert(const ExpertArgs& a) {
@@ -243,7 +243,7 @@ int cmd_expert(const ExpertArgs& a) {
   TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
   auto task = tb.task->create_task();
   const ParamMap params = parse_params(a.params, tb.task->params, "task " + a.task);
-  auto backend = tb.backend->create_backend({});
+  auto backend = tb.backend->create_backend(parse_params(a.backend_params, tb.backend->params, "backend " + a.backend));
   std::string why;
   auto observer = make_observer(*tb.backend, &why);
   if (!observer) throw std::runtime_error(why);
@@ -276,7 +276,7 @@ struct DataArgs {
   std::string task, kind = "demos", backend = "bullet", out;
   int count = 0;
   uint64_t seed = 0;
-  std::vector<std::string> params;
+  std::vector<std::string> params, backend_params;
 };
 
 int cmd_data(const DataArgs& a) {
@@ -291,6 +291,7 @@ int cmd_data(const DataArgs& a) {
   req.count = a.count > 0 ? a.count : (a.kind == "demos" ? 50 : 200);
   req.study_seed = a.seed;
   req.task_params = parse_params(a.params, tb.task->params, "task " + a.task);
+  req.backend_params = parse_params(a.backend_params, tb.backend->params, "backend " + a.backend);
   req.path = a.out.empty() ? a.task + "-" + a.kind + ".h5" : a.out;
   nlohmann::json summary;
   const bool tty = isatty(STDOUT_FILENO);
@@ -397,7 +398,8 @@ int cmd_rollout(const RolloutArgs& a) {
   TaskAndBackend tb = find_task_backend(reg, a.episode.task, a.episode.backend);
   auto task = tb.task->create_task();
   const ParamMap params = parse_params(a.episode.params, tb.task->params, "task " + a.episode.task);
-  auto backend = tb.backend->create_backend({});
+  auto backend =
+      tb.backend->create_backend(parse_params(a.episode.backend_params, tb.backend->params, "backend " + a.episode.backend));
   fs::create_directories(a.out);
   std::unique_ptr<Observer> own;
   if (std::find(tb.backend->capabilities.begin(), tb.backend->capabilities.end(), "observation") != tb.backend->capabilities.end()) {
@@ -515,6 +517,7 @@ int main(int argc, char** argv) {
   expert->add_option("--backend", ea.backend, "backend plugin (default bullet)");
   expert->add_option("--seed", ea.seed, "study seed (default 0)");
   expert->add_option("--param", ea.params, "task parameter key=value (repeatable)");
+  expert->add_option("--backend-param", ea.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
   expert->add_flag("--json", ea.json, "print JSON");
 
   DataArgs da;
@@ -525,6 +528,7 @@ int main(int argc, char** argv) {
   data->add_option("--backend", da.backend, "backend plugin (default bullet)");
   data->add_option("--seed", da.seed, "study seed (default 0)");
   data->add_option("--param", da.params, "task parameter key=value (repeatable)");
+  data->add_option("--backend-param", da.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
   data->add_option("--out", da.out, "output file (default <task>-<kind>.h5)");
 
   ActArgs aa;
@@ -545,6 +549,7 @@ int main(int argc, char** argv) {
   rollout->add_option("--backend", ra.episode.backend, "backend plugin (default bullet)");
   rollout->add_option("--seed", ra.episode.seed, "study seed (default 0)");
   rollout->add_option("--param", ra.episode.params, "task parameter key=value (repeatable)");
+  rollout->add_option("--backend-param", ra.episode.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
   rollout->add_option("--policy", ra.plugin, "policy plugin (default: the task's expert)");
   rollout->add_option("--checkpoint", ra.checkpoint, "the policy's checkpoint");
   rollout->add_option("--policy-param", ra.policy_params, "policy parameter key=value (repeatable)");

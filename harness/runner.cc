@@ -437,7 +437,9 @@ class Scheduler {
       setenv("OMP_NUM_THREADS", threads.c_str(), 1);
       setenv("OPENBLAS_NUM_THREADS", threads.c_str(), 1);
       setenv("MKL_NUM_THREADS", threads.c_str(), 1);
-      execl(exe.c_str(), exe.c_str(), "exec-cell", spec_path.c_str(), static_cast<char*>(nullptr));
+      // /proc/self/exe is this very binary even if a rebuild has replaced the file on disk since
+      execl("/proc/self/exe", exe.c_str(), "exec-cell", spec_path.c_str(), static_cast<char*>(nullptr));
+      std::fprintf(stderr, "error: cannot execute %s: %s\n", exe.c_str(), std::strerror(errno));
       _exit(127);
     }
     ::close(pipefd[1]);
