@@ -2,6 +2,12 @@
 // latency, with the forward FLOP count and the achieved GFLOP/s beside the machine's matrix-multiply
 // peak. Run: build/bin/equivbench_nn_bench (figures in docs/policies.md).
 #include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "malloc_tunables.h"
 
 #include "pointnet.h"
 #include "train.h"
@@ -166,4 +172,18 @@ BENCHMARK(BM_TwinStep)->Args({20, 256})->Args({40, 1024})->Unit(benchmark::kMill
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// Measured as the runner runs cells: with huge pages for glibc's large allocations (set before
+// start-up, so the benchmark re-executes itself once with them).
+int main(int argc, char** argv) {
+  const std::string tunables = equivbench::glibc_tunables_with_huge_pages();
+  const char* current = std::getenv("GLIBC_TUNABLES");
+  if (!current || tunables != current) {
+    setenv("GLIBC_TUNABLES", tunables.c_str(), 1);
+    execv("/proc/self/exe", argv);  // on failure, measure without them
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -197,6 +197,7 @@ int exec_cell(const std::string& spec_path) {
     // testing aid: slow every cell down so that interruption tests can stop a run mid-matrix
     if (const char* delay = std::getenv("EQUIVBENCH_TEST_CELL_DELAY_MS")) ::usleep(1000 * std::atoi(delay));
     std::cout << "cell " << spec.at("key").get<std::string>() << " (" << stage << ")" << std::endl;
+    if (const char* t = std::getenv("GLIBC_TUNABLES")) std::cout << "GLIBC_TUNABLES=" << t << std::endl;
     json outputs;
     if (stage == "data") outputs = run_data(spec, work, progress);
     else if (stage == "pretrain") outputs = run_pretrain(spec, work, progress);

@@ -1,5 +1,7 @@
 #include "runner.h"
 
+#include "malloc_tunables.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -419,6 +421,7 @@ class Scheduler {
     const std::string exe = self_exe();
     const long long mem = static_cast<long long>(study_.limits.cell_memory_mb) * 1024 * 1024;
     const std::string threads = std::to_string(threads_per_cell_);
+    const std::string tunables = glibc_tunables_with_huge_pages();
     pid_t pid = fork();
     if (pid == 0) {
       // child: own process group (Ctrl-C reaches only the parent), dies with the parent
@@ -437,6 +440,7 @@ class Scheduler {
       setenv("OMP_NUM_THREADS", threads.c_str(), 1);
       setenv("OPENBLAS_NUM_THREADS", threads.c_str(), 1);
       setenv("MKL_NUM_THREADS", threads.c_str(), 1);
+      setenv("GLIBC_TUNABLES", tunables.c_str(), 1);  // training's big tensors on huge pages
       // /proc/self/exe is this very binary even if a rebuild has replaced the file on disk since
       execl("/proc/self/exe", exe.c_str(), "exec-cell", spec_path.c_str(), static_cast<char*>(nullptr));
       std::fprintf(stderr, "error: cannot execute %s: %s\n", exe.c_str(), std::strerror(errno));

@@ -116,6 +116,9 @@ TEST_F(Runner, FixtureStudyRunsEndToEndAndASecondRunDoesNoWork) {
   size_t logs = 0;
   for (const auto& e : fs::directory_iterator(results / "fixture" / "logs")) logs += e.path().extension() == ".log";
   EXPECT_EQ(logs, store.cells().size());
+  // every cell runs with huge pages for glibc's large allocations (harness/malloc_tunables.h)
+  for (const auto& e : fs::directory_iterator(results / "fixture" / "logs"))
+    EXPECT_NE(slurp(e.path()).find("glibc.malloc.hugetlb=1"), std::string::npos) << e.path();
 
   const std::string md = slurp(report / "report.md"), csv = slurp(report / "results.csv");
   ASSERT_EQ(run("fixture.yaml", results, root_ / "run2.log"), 0);
