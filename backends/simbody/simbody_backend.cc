@@ -164,11 +164,11 @@ class ClothForce final : public SimTK::Force::Custom::Implementation {
     }
     for (int i = 0; i < m.n; ++i) {
       const SimTK::Vec3 p = pos(i), v = vel(i);
-      if (m.floor) contact(p, v, SimTK::Vec3(0, 0, 1), m.radius - p[2], i, push);
+      if (m.floor) contact(v, SimTK::Vec3(0, 0, 1), m.radius - p[2], i, push);
       for (const auto& box : m.boxes) {
         SimTK::Vec3 normal;
         const double depth = penetration(box, p, &normal);
-        if (depth > 0) contact(p, v, normal, depth, i, push);
+        if (depth > 0) contact(v, normal, depth, i, push);
       }
     }
   }
@@ -178,7 +178,7 @@ class ClothForce final : public SimTK::Force::Custom::Implementation {
  private:
   // Penalty normal force with damping (never pulling), regularised Coulomb friction.
   template <class Push>
-  void contact(const SimTK::Vec3&, const SimTK::Vec3& v, const SimTK::Vec3& n, double depth, int i, Push& push) const {
+  void contact(const SimTK::Vec3& v, const SimTK::Vec3& n, double depth, int i, Push& push) const {
     if (depth <= 0) return;
     const ClothModel& m = *m_;
     const double vn = ~v * n;
