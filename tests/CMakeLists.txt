@@ -37,6 +37,7 @@ add_executable(equivbench_tests
   policies/equivact_test.cc
   policies/baselines_test.cc)
 target_link_libraries(equivbench_tests PRIVATE equivbench_core GTest::gtest_main)
+target_include_directories(equivbench_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # main_registry.h
 add_dependencies(equivbench_tests equivbench fixture_points fixture_reach fixture_needs_cloth fixture_faulty
   bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc bullet cloth_fold object_cover box_close)
 if(EQUIVBENCH_WITH_ODE)

@@ -5,20 +5,14 @@
 #include <cmath>
 
 #include "equivbench/geometry.h"
+#include "main_registry.h"
 #include "plugin_loader.h"
 
 using namespace equivbench;
 
 namespace {
 
-const PluginRegistry& registry() {
-  static PluginRegistry* reg = [] {
-    auto* r = new PluginRegistry();
-    r->scan({MAIN_PLUGIN_DIR});
-    return r;
-  }();
-  return *reg;
-}
+const PluginRegistry& registry() { return equivbench::testing::main_registry(); }
 
 // Every simulation backend must pass the same tests.
 class Engine : public ::testing::TestWithParam<std::string> {

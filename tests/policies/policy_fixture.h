@@ -14,18 +14,12 @@
 #include "equivbench/dataset.h"
 #include "equivbench/geometry.h"
 #include "equivbench/random.h"
+#include "main_registry.h"
 #include "plugin_loader.h"
 
 namespace equivbench::testing {
 
-inline const PluginRegistry& registry() {
-  static PluginRegistry* reg = [] {
-    auto* r = new PluginRegistry();
-    r->scan({MAIN_PLUGIN_DIR});
-    return r;
-  }();
-  return *reg;
-}
+inline const PluginRegistry& registry() { return main_registry(); }
 
 inline const PluginDescriptor* find_plugin(PluginKind kind, const char* name) {
   const LoadedPlugin* p = registry().find(kind, name);

@@ -9,6 +9,7 @@
 #include "episode.h"
 #include "equivbench/dataset.h"
 #include "equivbench/geometry.h"
+#include "main_registry.h"
 #include "plugin_loader.h"
 
 namespace fs = std::filesystem;
@@ -16,14 +17,7 @@ using namespace equivbench;
 
 namespace {
 
-const PluginRegistry& registry() {
-  static PluginRegistry* reg = [] {
-    auto* r = new PluginRegistry();
-    r->scan({MAIN_PLUGIN_DIR});
-    return r;
-  }();
-  return *reg;
-}
+const PluginRegistry& registry() { return equivbench::testing::main_registry(); }
 const PluginDescriptor& plugin(PluginKind kind, const std::string& name) {
   const LoadedPlugin* p = registry().find(kind, name);
   if (!p) throw std::runtime_error("plugin " + name + " not built");
