@@ -59,18 +59,29 @@ class Runner : public ::testing::Test {
 
   // Starts `equivbench ARGS` with the fixture plugins on the path; output to `log`.
   pid_t spawn(const std::vector<std::string>& args, const fs::path& log, const std::string& delay_ms = "") {
+    std::vector<std::pair<std::string, std::string>> env;
+    if (!delay_ms.empty()) env.emplace_back("EQUIVBENCH_TEST_CELL_DELAY_MS", delay_ms);
+    return start(EQUIVBENCH_EXE, args, log, env);
+  }
+  // Runs a shell script (a Slurm job script) the same way, with extra environment variables.
+  pid_t spawn_script(const fs::path& script, const fs::path& log,
+                     const std::vector<std::pair<std::string, std::string>>& env = {}) {
+    return start("/bin/bash", {script.string()}, log, env);
+  }
+  pid_t start(const std::string& program, const std::vector<std::string>& args, const fs::path& log,
+              const std::vector<std::pair<std::string, std::string>>& env) {
     pid_t pid = fork();
     if (pid == 0) {
       setpgid(0, 0);
       setenv("EQUIVBENCH_PLUGIN_PATH", FIXTURE_PLUGIN_DIR, 1);
-      if (!delay_ms.empty()) setenv("EQUIVBENCH_TEST_CELL_DELAY_MS", delay_ms.c_str(), 1);
+      for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 1);
       FILE* f = std::fopen(log.c_str(), "w");
       dup2(fileno(f), 1);
       dup2(fileno(f), 2);
-      std::vector<char*> argv = {const_cast<char*>(EQUIVBENCH_EXE)};
+      std::vector<char*> argv = {const_cast<char*>(program.c_str())};
       for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
       argv.push_back(nullptr);
-      execv(EQUIVBENCH_EXE, argv.data());
+      execv(program.c_str(), argv.data());
       _exit(127);
     }
     return pid;
@@ -248,17 +259,7 @@ TEST_F(Runner, SlurmJobArraysStageByStageThenMergeEqualAnUninterruptedRun) {
     EXPECT_LE(last, 2);
     for (int task = 0; task <= last; ++task) {
       const fs::path log = root_ / (stage + std::to_string(task) + ".log");
-      pid_t pid = fork();
-      if (pid == 0) {
-        setenv("EQUIVBENCH_PLUGIN_PATH", FIXTURE_PLUGIN_DIR, 1);
-        setenv("SLURM_ARRAY_TASK_ID", std::to_string(task).c_str(), 1);
-        FILE* f = std::fopen(log.c_str(), "w");
-        dup2(fileno(f), 1);
-        dup2(fileno(f), 2);
-        const std::string path = (jobs / (stage + ".sbatch")).string();
-        execl("/bin/bash", "bash", path.c_str(), static_cast<char*>(nullptr));
-        _exit(127);
-      }
+      pid_t pid = spawn_script(jobs / (stage + ".sbatch"), log, {{"SLURM_ARRAY_TASK_ID", std::to_string(task)}});
       ASSERT_EQ(wait_exit(pid), 0) << slurp(log);  // the faulty fixture's failed cells do not stop the chain
       ++tasks_run;
     }
@@ -269,16 +270,7 @@ TEST_F(Runner, SlurmJobArraysStageByStageThenMergeEqualAnUninterruptedRun) {
   for (const auto& e : fs::directory_iterator(sharded / "fixture" / "shards")) shard_stores += e.path().extension() == ".sqlite";
   EXPECT_EQ(shard_stores, tasks_run);
 
-  pid_t merge = fork();
-  if (merge == 0) {
-    setenv("EQUIVBENCH_PLUGIN_PATH", FIXTURE_PLUGIN_DIR, 1);
-    FILE* f = std::fopen((root_ / "merge.log").c_str(), "w");
-    dup2(fileno(f), 1);
-    dup2(fileno(f), 2);
-    execl("/bin/bash", "bash", (jobs / "merge.sbatch").c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  ASSERT_EQ(wait_exit(merge), 0) << slurp(root_ / "merge.log");
+  ASSERT_EQ(wait_exit(spawn_script(jobs / "merge.sbatch", root_ / "merge.log")), 0) << slurp(root_ / "merge.log");
   EXPECT_EQ(without_column(slurp(straight / "fixture" / "report" / "results.csv"), "wall_s"),
             without_column(slurp(sharded / "fixture" / "report" / "results.csv"), "wall_s"));
   ResultsStore a((straight / "fixture" / "results.sqlite").string()), b((sharded / "fixture" / "results.sqlite").string());
