@@ -10,6 +10,7 @@ add_library(equivbench_core STATIC
   plan.cc
   report.cc
   runner.cc
+  shell.cc
   store.cc
   study.cc)
 target_include_directories(equivbench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -4,14 +4,15 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
-#include <cstdio>
+#include <cctype>
+#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "atomic_file.h"
+#include "shell.h"
 
 namespace fs = std::filesystem;
 
@@ -45,15 +46,12 @@ MergeSummary merge_shards(const RunPaths& paths, ResultsStore& into, long long r
 
 namespace {
 
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 std::string joined(const std::vector<std::string>& args) {
   std::string out;
-  for (const auto& a : args) out += " " + quoted(a);
+  for (const auto& a : args) {
+    out += ' ';
+    out += shell_quote(a);
+  }
   return out;
 }
 
@@ -72,14 +70,8 @@ std::string header(const std::string& name, const fs::path& log, const SlurmOpti
 std::string sbatch(const std::string& script, const std::string& dependency) {
   std::string cmd = "sbatch --parsable";
   if (!dependency.empty()) cmd += " --dependency=" + dependency;
-  cmd += " " + quoted(script) + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) throw std::runtime_error("cannot start sbatch");
-  std::string out;
-  std::array<char, 256> buf;
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  int status = 0;
+  const std::string out = run_captured(cmd + " " + shell_quote(script) + " 2>&1", &status);
   if (status != 0 || out.empty() || !std::isdigit(static_cast<unsigned char>(out[0])))
     throw std::runtime_error(script + ": sbatch failed: " + (out.empty() ? "no output" : out));
   return out.substr(0, out.find(';'));
@@ -133,8 +125,8 @@ std::vector<SlurmJob> submit_slurm(const Study& study, const Plan& plan, const R
         "# written by `equivbench submit`: shard $SLURM_ARRAY_TASK_ID of {} of the {} stage of study {};\n"
         "# each shard writes its own store under {}/shards, folded by the merge job.\n",
         job.array_size, job.stage, study.name, paths.run_dir);
-    text += "cd " + quoted(fs::current_path().string()) + "\n";
-    text += quoted(exe) + " run " + quoted(study_abs) + joined(run_args) + " --stage " + job.stage + " --shard \"${SLURM_ARRAY_TASK_ID}/" +
+    text += "cd " + shell_quote(fs::current_path().string()) + "\n";
+    text += shell_quote(exe) + " run " + shell_quote(study_abs) + joined(run_args) + " --stage " + job.stage + " --shard \"${SLURM_ARRAY_TASK_ID}/" +
             std::to_string(job.array_size) + "\"" + fmt::format(" -j {} --threads {} --plain\n", o.cpus_per_task, o.cpus_per_task);
     text += "status=$?\n"
             "# 2: some cells failed; they are recorded (NULL rows, reasons) and the next stage still runs\n"
@@ -149,8 +141,8 @@ std::vector<SlurmJob> submit_slurm(const Study& study, const Plan& plan, const R
   merge.script = (dir / "merge.sbatch").string();
   std::string text = header("equivbench-" + study.name + "-merge", dir / "logs" / "merge-%j.out", o, 1);
   text += "# written by `equivbench submit`: folds the shard stores into the study's store and writes the report\n";
-  text += "cd " + quoted(fs::current_path().string()) + "\n";
-  text += "exec " + quoted(exe) + " merge " + quoted(study_abs) + joined(run_args) + "\n";
+  text += "cd " + shell_quote(fs::current_path().string()) + "\n";
+  text += "exec " + shell_quote(exe) + " merge " + shell_quote(study_abs) + joined(run_args) + "\n";
   write_file_atomic(merge.script, text);
   fs::permissions(merge.script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
   jobs.push_back(merge);

@@ -1,6 +1,7 @@
 #include "runner.h"
 
 #include "malloc_tunables.h"
+#include "shell.h"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -92,21 +93,11 @@ std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPat
   return "pending";
 }
 
-static std::string run_command(const std::string& cmd) {
-  std::string out;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    char buf[256];
-    while (fgets(buf, sizeof buf, p)) out += buf;
-    pclose(p);
-  }
-  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
-  return out;
-}
-
 json run_context(const Study& study, const PluginRegistry& registry, const std::string& command_line) {
   std::string src = EQUIVBENCH_SOURCE_DIR;
-  std::string rev = src.empty() ? "" : run_command("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
-  if (!rev.empty() && !run_command("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null").empty())
+  const std::string git = "git -C " + shell_quote(src);
+  std::string rev = src.empty() ? "" : run_captured(git + " rev-parse HEAD 2>/dev/null");
+  if (!rev.empty() && !run_captured(git + " status --porcelain --untracked-files=no 2>/dev/null").empty())
     rev += "-dirty";
   char host[256] = {0};
   gethostname(host, sizeof host - 1);
