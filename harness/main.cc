@@ -123,8 +123,7 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   Plan plan = make_plan(study, reg);
   RunPaths paths = run_paths(study, a.results);
   Stage stage;
-  if (!opt.stage.empty() && !parse_stage(opt.stage, &stage))
-    throw std::invalid_argument("--stage '" + opt.stage + "': expected data, pretrain, train or eval");
+  parse_stage_option(opt.stage, &stage);  // refuse a bad --stage before any store file is made
   // a shard writes its own store (shared file systems and concurrent SQLite writers do not mix)
   const bool sharded = !opt.shard.empty();
   const std::string store_path = sharded ? shard_store_path(paths, opt.stage, parse_shard(opt.shard)) : paths.store;

@@ -65,6 +65,12 @@ RunPaths run_paths(const Study& study, const std::string& results_root) {
   return p;
 }
 
+bool parse_stage_option(const std::string& text, Stage* stage) {
+  if (text.empty()) return false;
+  if (!parse_stage(text, stage)) throw std::invalid_argument("--stage '" + text + "': expected data, pretrain, train or eval");
+  return true;
+}
+
 Shard parse_shard(const std::string& text) {
   Shard s;
   char tail = 0;
@@ -206,8 +212,7 @@ class Scheduler {
       fs::create_directories(fs::path(paths_.cache) / stage_name(s));
     // ours_: the stage filter, then every N-th cell of what is left (by rank, so shards stay even)
     Stage only = Stage::data;
-    const bool filter = !opt.stage.empty();
-    if (filter && !parse_stage(opt.stage, &only)) throw std::invalid_argument("--stage '" + opt.stage + "': not a stage");
+    const bool filter = parse_stage_option(opt.stage, &only);
     const Shard shard = opt.shard.empty() ? Shard{} : parse_shard(opt.shard);
     int rank = 0;
     ours_.assign(plan_.cells.size(), false);

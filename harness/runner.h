@@ -35,6 +35,10 @@ struct RunPaths {
 };
 RunPaths run_paths(const Study& study, const std::string& results_root);
 
+// The --stage option: false for "" (every stage), else true with *stage set; throws
+// std::invalid_argument naming the option when the text is not a stage.
+bool parse_stage_option(const std::string& text, Stage* stage);
+
 // A shard "i/N" (0 <= i < N); throws std::invalid_argument naming the problem otherwise.
 struct Shard {
   int index = 0, count = 1;
