@@ -247,9 +247,11 @@ namespace {
 
 const std::set<std::string> kStudyKeys = {"study", "title", "include", "profile", "backend", "seed", "seeds",
                                           "episodes", "oracle", "methods_file", "data", "tasks_config", "backend_config",
-                                          "method_overrides", "limits", "artefacts", "tasks", "methods", "setups"};
+                                          "method_overrides", "variants", "limits", "artefacts", "tasks", "methods", "setups"};
 const std::set<std::string> kArtefactKeys = {"name", "title", "backend", "tasks", "methods", "setups", "paper"};
 const std::set<std::string> kMethodKeys = {"label", "plugin", "color", "recipe", "recipe_params", "params", "doc"};
+// A study's own method variants: a catalogue method with some of its parameters changed.
+const std::set<std::string> kVariantKeys = {"base", "label", "color", "doc", "recipe_params", "params"};
 const std::set<std::string> kStages = {"data", "pretrain", "train", "eval"};
 
 void parse_artefacts(Checker& c, const YAML::Node& root, const std::string& study_name, std::vector<Artefact>* out,
@@ -374,7 +376,7 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   }
   if (root["oracle"]) c.as(root["oracle"], "oracle", &study.oracle, "true or false");
   if (const auto d = root["data"]) {
-    if (c.expect_map(d, "data", {"demos", "pretrain", "tasks"})) {
+    if (c.expect_map(d, "data", {"demos", "pretrain", "demo_length", "tasks"})) {
       auto read_count = [&](const YAML::Node& n, const std::string& key, int* out) {
         std::string text;
         if (resolve_param(c, n, key, study.profile, &text) && !parse_count(text, out))
@@ -382,6 +384,14 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
       };
       if (d["demos"]) read_count(d["demos"], "demos", &study.demos);
       if (d["pretrain"]) read_count(d["pretrain"], "pretrain", &study.pretrain);
+      if (d["demo_length"]) {
+        std::string text;
+        if (resolve_param(c, d["demo_length"], "demo_length", study.profile, &text)) {
+          if (text != "sketch" && text != "horizon")
+            c.fail(d["demo_length"], "demo_length", "expected sketch or horizon, got '" + text + "'");
+          study.demos_to_horizon = text == "horizon";
+        }
+      }
       if (const auto t = d["tasks"]; t && c.expect_map(t, "data.tasks", {}))
         for (const auto& kv : t)
           if (c.expect_map(kv.second, kv.first.as<std::string>(), {"demos", "pretrain"}))
@@ -517,12 +527,28 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
         study.methods[name] = m;
         continue;
       }
-      const YAML::Node node = catalogue && catalogue.IsMap() ? catalogue[name] : YAML::Node();
+      // a variant defined by the study names its base method in the catalogue
+      const YAML::Node variants = root["variants"];
+      YAML::Node variant;
+      std::string base = name;
+      if (variants && c.expect_map(variants, "variants", {}) && variants[name]) {
+        variant = variants[name];
+        if (!c.expect_map(variant, name, kVariantKeys)) continue;
+        if (!variant["base"] || !c.scalar(variant["base"], "base", &base)) {
+          c.fail(variant, name, "a variant needs 'base': the catalogue method it changes");
+          continue;
+        }
+        if (catalogue && catalogue.IsMap() && catalogue[name]) {
+          c.fail(variants[name], name, "a variant may not reuse the name of a catalogue method");
+          continue;
+        }
+      }
+      const YAML::Node node = catalogue && catalogue.IsMap() ? catalogue[base] : YAML::Node();
       if (!node) {
         std::vector<std::string> known;
         if (catalogue && catalogue.IsMap())
           for (const auto& kv : catalogue) known.push_back(kv.first.as<std::string>());
-        c.fail(root["artefacts"] ? root["artefacts"] : root["methods"], name,
+        c.fail(variant ? variant["base"] : root["artefacts"] ? root["artefacts"] : root["methods"], base,
                "unknown method (not in " + study.methods_file + "; known: " + join(known, ", ") + ")");
         continue;
       }
@@ -555,6 +581,12 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
       }
       check_params(mc, node["params"], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);
       check_params(mc, node["recipe_params"], "recipe " + m.recipe, study.profile, recipe_specs, &m.recipe_params);
+      if (variant) {
+        if (variant["label"]) c.scalar(variant["label"], "label", &m.label);
+        if (variant["color"]) c.scalar(variant["color"], "color", &m.color);
+        check_params(c, variant["params"], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);
+        check_params(c, variant["recipe_params"], "recipe " + m.recipe, study.profile, recipe_specs, &m.recipe_params);
+      }
       if (overrides && overrides[name])
         check_params(c, overrides[name], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);
       study.methods[name] = m;

@@ -169,4 +169,59 @@ TEST_F(StudyFiles, PlanKeysAreStableAndSharedWorkSharesAKey) {
     for (const auto& in : c.inputs) EXPECT_LT(p1.index.at(in), p1.index.at(c.key)) << "inputs come first";
 }
 
+// A study's variant is its base method with changed parameters: its own training cell, the base's
+// data; bad variants are refused with file, line and key, like any other study error.
+TEST_F(StudyFiles, VariantsChangeTheirBaseMethodAndAreChecked) {
+  const std::string path = write(std::string(kHeader) +
+                                 "data: {demo_length: horizon}
+"
+                                 "variants:
+  knn7:
+    base: knn
+    label: kNN k=7
+    params: {k: 7}
+"
+                                 "artefacts:
+  - name: a
+    tasks: [fixture_reach]
+    methods: [knn, knn7]
+"
+                                 "    setups: [original]
+");
+  Study s = load_study(path, registry_);
+  ASSERT_TRUE(s.methods.count("knn7"));
+  EXPECT_EQ(s.methods.at("knn7").plugin, "knn_bc");
+  EXPECT_EQ(s.methods.at("knn7").label, "kNN k=7");
+  EXPECT_EQ(s.methods.at("knn7").params.at("k"), "7");
+  EXPECT_EQ(s.methods.at("knn7").params.at("horizon"), "20");  // the rest from the base
+  EXPECT_EQ(s.methods.at("knn").params.at("k"), "3");          // the base is untouched
+  EXPECT_TRUE(s.demos_to_horizon);
+  Plan plan = make_plan(s, *registry_);
+  EXPECT_EQ(plan.count(Stage::data), 2u);   // shared
+  EXPECT_EQ(plan.count(Stage::train), 2u);  // one each
+
+  auto p = problems(std::string(kHeader) +
+                    "data: {demo_length: forever}
+"
+                    "variants:
+  a: {base: no_such_method}
+  knn: {base: knn}
+  b: {params: {k: 2}}
+"
+                    "  c: {base: knn, params: {kk: 2}}
+"
+                    "artefacts:
+  - name: a
+    tasks: [fixture_reach]
+    methods: [a, knn, b, c]
+"
+                    "    setups: [original]
+");
+  EXPECT_TRUE(any_contains(p, file() + ":5: 'demo_length': expected sketch or horizon, got 'forever'")) << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":7: 'no_such_method': unknown method")) << all(p);
+  EXPECT_TRUE(any_contains(p, "'knn': a variant may not reuse the name of a catalogue method")) << all(p);
+  EXPECT_TRUE(any_contains(p, "'b': a variant needs 'base'")) << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":10: 'kk': unknown parameter of plugin knn_bc")) << all(p);
+}
+
 }  // namespace
