@@ -73,6 +73,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
   file_attrs.texts["backend"] = backend_d.name + " " + backend_d.version;
   file_attrs.texts["env_args"] = json{{"task", task_name}, {"backend", backend_d.name}, {"params", task_params}}.dump();
   file_attrs.numbers["study_seed"] = static_cast<double>(study_seed);
+  if (kind == "demos") file_attrs.texts["demo_length"] = r.demos_to_horizon ? "horizon" : "sketch";
   const std::string tmp = r.path + ".partial";
   DatasetWriter writer;
   check(writer.open(tmp, file_attrs));
@@ -92,7 +93,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       EpisodeOptions opt;
       opt.execution_noise = true;
       opt.record = true;
-      opt.done = [&] { return expert->finished(); };
+      if (!r.demos_to_horizon) opt.done = [&] { return expert->finished(); };
       EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
                                      [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); },
                                      req.seed, opt);

@@ -16,6 +16,10 @@ struct DataRequest {
   const PluginDescriptor* backend = nullptr;
   std::string kind;  // "demos" or "pretrain"
   int count = 0;     // demonstrations kept, or pre-training episodes (samples) in groups
+  // Demonstrations end with the expert's sketch, or (true) go on to the task's horizon T with what the
+  // expert does past its sketch (zero velocity, the last gripper value), so that the states a policy
+  // meets at the end of an evaluation episode are demonstrated too.
+  bool demos_to_horizon = false;
   uint64_t study_seed = 0;
   ParamMap task_params, backend_params;
   std::string path;  // written under a temporary name, renamed when complete

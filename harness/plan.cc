@@ -97,6 +97,8 @@ class Builder {
     c.spec["kind"] = kind;
     c.spec["study_seed"] = study_.seed;
     c.spec["count"] = kind == "demos" ? study_.demos_for(task) : study_.pretrain_for(task);
+    // only when set, so that the keys of sketch-length demonstrations stay what they were
+    if (kind == "demos" && study_.demos_to_horizon) c.spec["demo_length"] = "horizon";
     return add(std::move(c));
   }
 
