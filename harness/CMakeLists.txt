@@ -6,6 +6,7 @@ add_library(equivbench_core STATIC
   cluster.cc
   datagen.cc
   episode.cc
+  fit.cc
   picture.cc
   plan.cc
   report.cc

@@ -12,6 +12,7 @@
 #include "datagen.h"
 #include "camera.h"
 #include "episode.h"
+#include "fit.h"
 #include "picture.h"
 #include "equivbench/random.h"
 #include "equivbench/params.h"
@@ -275,6 +276,7 @@ struct DataArgs {
   std::string task, kind = "demos", backend = "bullet", out;
   int count = 0;
   uint64_t seed = 0;
+  std::string demo_length = "sketch";
   std::vector<std::string> params, backend_params;
 };
 
@@ -288,6 +290,8 @@ int cmd_data(const DataArgs& a) {
   req.backend = tb.backend;
   req.kind = a.kind;
   req.count = a.count > 0 ? a.count : (a.kind == "demos" ? 50 : 200);
+  if (a.demo_length != "sketch" && a.demo_length != "horizon") throw std::runtime_error("--demo-length must be sketch or horizon");
+  req.demos_to_horizon = a.demo_length == "horizon";
   req.study_seed = a.seed;
   req.task_params = parse_params(a.params, tb.task->params, "task " + a.task);
   req.backend_params = parse_params(a.backend_params, tb.backend->params, "backend " + a.backend);
@@ -529,6 +533,7 @@ int main(int argc, char** argv) {
   data->add_option("--param", da.params, "task parameter key=value (repeatable)");
   data->add_option("--backend-param", da.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
   data->add_option("--out", da.out, "output file (default <task>-<kind>.h5)");
+  data->add_option("--demo-length", da.demo_length, "demonstrations end with the expert's sketch (default) or go on to the horizon");
 
   ActArgs aa;
   auto* actc = app.add_subcommand("act", "print the action a trained policy takes for one observation read from files");
@@ -539,6 +544,17 @@ int main(int argc, char** argv) {
   actc->add_option("--policy", aa.plugin, "policy plugin (default equivact)");
   actc->add_option("--param", aa.params, "policy parameter key=value (repeatable)");
   actc->add_flag("--json", aa.json, "print JSON");
+
+  FitOptions fo;
+  std::vector<std::string> fit_params;
+  bool fit_json = false;
+  auto* fit = app.add_subcommand("fit", "how well a trained policy reproduces demonstrations, open loop, by phase of the demo");
+  fit->add_option("--checkpoint", fo.checkpoint, "policy checkpoint")->required();
+  fit->add_option("--demos", fo.demos, "demonstrations (HDF5), e.g. a data cell's dataset.h5")->required();
+  fit->add_option("--policy", fo.plugin, "policy plugin (default equivact)");
+  fit->add_option("--param", fit_params, "policy parameter key=value (repeatable)");
+  fit->add_option("--phases", fo.phases, "bins of normalised demonstration time (default 10)");
+  fit->add_flag("--json", fit_json, "print JSON");
 
   RolloutArgs ra;
   auto* rollout = app.add_subcommand("rollout", "run one episode, writing its point clouds (PCD) and a picture (PNG) per step");
@@ -580,6 +596,14 @@ int main(int argc, char** argv) {
     if (*actc) return cmd_act(aa);
     if (*data) return cmd_data(da);
     if (*rollout) return cmd_rollout(ra);
+    if (*fit) {
+      PluginRegistry reg;
+      reg.scan_default();
+      const LoadedPlugin* p = reg.find(PluginKind::policy, fo.plugin);
+      if (!p) throw std::runtime_error("no policy plugin '" + fo.plugin + "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
+      fo.params = parse_params(fit_params, p->descriptor->params, fo.plugin);
+      return cmd_fit(*p->descriptor, fo, fit_json);
+    }
     if (*exec) return exec_cell(spec);
   } catch (const StudyError& e) {
     std::cerr << "error: " << e.what() << "\nnothing was run.\n";
