@@ -28,6 +28,8 @@ enum Group : int { kStatic = 1, kDynamic = 2, kGripper = 4, kSoft = 8 };
 const std::vector<ParamSpec>& backend_specs() {
   static const std::vector<ParamSpec> s = {
       {"solver_iterations", ParamType::integer, "10", "rigid constraint solver iterations"},
+      {"flap_max_speed", ParamType::number, "40",
+       "flap speed limit (rad/s), enforced after every physics step: a kinematic gripper wedging a flap against a wall drives it at hundreds of rad/s, which a force-limited real gripper cannot (docs/tasks.md)"},
   };
   return s;
 }
@@ -69,7 +71,9 @@ struct HingeInfo {
 class BulletBackend final : public Backend {
  public:
   explicit BulletBackend(const ParamMap& params) {
-    solver_iterations_ = static_cast<int>(Params(params, backend_specs()).integer("solver_iterations"));
+    const Params p(params, backend_specs());
+    solver_iterations_ = static_cast<int>(p.integer("solver_iterations"));
+    flap_max_speed_ = p.number("flap_max_speed");
   }
   ~BulletBackend() override { destroy(); }
 
@@ -161,6 +165,7 @@ class BulletBackend final : public Backend {
       }
       world_->stepSimulation(static_cast<btScalar>(h), 0, static_cast<btScalar>(h));
       if (self_collision_) repel_nodes();
+      limit_flap_speeds();
       if (Status s = check_blow_up(); !s) {
         failed_ = true;
         failure_ = s.message;
@@ -407,6 +412,16 @@ class BulletBackend final : public Backend {
     }
   }
 
+  // The expert's flaps peak at 27 rad/s (unit scale, falling shut onto the wall); a policy's gripper
+  // that wedges a flap against a wall makes the solver spin it at 100-240 rad/s within one step.
+  void limit_flap_speeds() {
+    for (const auto& h : hinges_) {
+      btRigidBody* b = box_bodies_[h.body];
+      const btScalar w = b->getAngularVelocity().length();
+      if (std::isfinite(w) && w > flap_max_speed_) b->setAngularVelocity(b->getAngularVelocity() * static_cast<btScalar>(flap_max_speed_ / w));
+    }
+  }
+
   Status check_blow_up() const {
     for (size_t c = 0; c < cloths_.size(); ++c) {
       const std::vector<int32_t> held = c == 0 ? held_ : std::vector<int32_t>{};  // grasps hold cloth 0
@@ -417,7 +432,7 @@ class BulletBackend final : public Backend {
       const btRigidBody* b = box_bodies_[h.body];
       const btVector3& p = b->getWorldTransform().getOrigin();
       if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) return Status::error("a flap is not finite");
-      if (b->getAngularVelocity().length() > 100) return Status::error("a flap spins faster than 100 rad/s");
+      if (!std::isfinite(b->getAngularVelocity().length())) return Status::error("a flap's angular velocity is not finite");
     }
     return Status::success();
   }
@@ -447,6 +462,7 @@ class BulletBackend final : public Backend {
   }
 
   int solver_iterations_ = 10;
+  double flap_max_speed_ = 40;
   SceneDesc scene_;
   std::unique_ptr<btSoftBodyRigidBodyCollisionConfiguration> config_;
   std::unique_ptr<btCollisionDispatcher> dispatcher_;
@@ -477,7 +493,7 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::backend;
   d.name = "bullet";
-  d.version = "1.0.0";
+  d.version = "1.1.0";  // 1.1: flap speed limit
   d.doc = "Bullet 3.24: classic soft-rigid world, soft-body cloth, kinematic sphere grippers, hinged flaps";
   d.capabilities = {"rigid", "articulated", "cloth"};
   d.params = backend_specs();

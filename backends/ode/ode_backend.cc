@@ -24,6 +24,8 @@ using geo::Vec3;
 const std::vector<ParamSpec>& backend_specs() {
   static const std::vector<ParamSpec> s = {
       {"iterations", ParamType::integer, "20", "dWorldQuickStep iterations"},
+      {"flap_max_speed", ParamType::number, "40",
+       "flap speed limit (rad/s), enforced after every physics step: a kinematic gripper wedging a flap against a wall drives it at hundreds of rad/s, which a force-limited real gripper cannot (docs/tasks.md)"},
       {"cloth.k", ParamType::number, "2000", "stiffness of structural and shear links (N/m)"},
       {"cloth.k_bend", ParamType::number, "20", "stiffness of the distance-2 bending links (N/m)"},
       {"cloth.damping", ParamType::number, "0.05", "damping of every link (N s/m)"},
@@ -50,6 +52,7 @@ class OdeBackend final : public Backend {
     });
     Params p(params, backend_specs());
     iterations_ = static_cast<int>(p.integer("iterations"));
+    flap_max_speed_ = p.number("flap_max_speed");
     k_ = p.number("cloth.k");
     k_bend_ = p.number("cloth.k_bend");
     damping_ = p.number("cloth.damping");
@@ -234,6 +237,7 @@ class OdeBackend final : public Backend {
     place_at(info, geo::kPi / 2);
     dJointID j = dJointCreateHinge(world_, nullptr);
     dJointAttach(j, box_bodies_[h.body], nullptr);
+    dBodySetMaxAngularSpeed(box_bodies_[h.body], flap_max_speed_);  // as Bullet's limit_flap_speeds()
     dJointSetHingeAnchor(j, h.pivot[0], h.pivot[1], h.pivot[2]);
     dJointSetHingeAxis(j, info.axis[0], info.axis[1], info.axis[2]);
     dJointSetHingeParam(j, dParamLoStop, h.lower - geo::kPi / 2);
@@ -340,7 +344,6 @@ class OdeBackend final : public Backend {
       const dReal* w = dBodyGetAngularVel(b);
       for (int d = 0; d < 3; ++d)
         if (!std::isfinite(p[d]) || !std::isfinite(w[d]) || std::abs(p[d]) > 1e3) return Status::error("a flap is not finite");
-      if (std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) > 100) return Status::error("a flap spins faster than 100 rad/s");
     }
     for (dBodyID b : gripper_bodies_) {
       const dReal* p = dBodyGetPosition(b);
@@ -373,6 +376,7 @@ class OdeBackend final : public Backend {
   }
 
   int iterations_ = 20;
+  double flap_max_speed_ = 40;
   double k_ = 2000, k_bend_ = 20, damping_ = 0.05, cloth_friction_ = 0.4;
   SceneDesc scene_;
   dWorldID world_ = nullptr;
@@ -394,7 +398,7 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::backend;
   d.name = "ode";
-  d.version = "1.0.0";
+  d.version = "1.1.0";  // 1.1: flap speed limit
   d.doc = "ODE 0.16.2: hinged flaps, kinematic sphere grippers, a cloth of spheres joined by soft distance joints";
   d.capabilities = {"rigid", "articulated", "cloth"};
   d.params = backend_specs();
