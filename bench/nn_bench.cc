@@ -1,4 +1,4 @@
-// Benchmarks of the networks (networks.md 11): a pre-training step, a policy training step and act
+// Benchmarks of the networks (docs/design/networks.md 11): a pre-training step, a policy training step and act
 // latency, with the forward FLOP count and the achieved GFLOP/s beside the machine's matrix-multiply
 // peak. Run: build/bin/equivbench_nn_bench (figures in docs/policies.md).
 #include <benchmark/benchmark.h>
@@ -73,7 +73,7 @@ void BM_PolicyStep(benchmark::State& state) {
   torch::set_num_threads(2);
   const int64_t B = 32, N = 1024, C = 32, E = 2;
   VNVelocityHead vel(C, 64, 0.2);
-  VNGripperHead grip(C, 32, 0.2);
+  VNGripperHead grip(2 * C + 2, 32, 0.2);
   std::vector<torch::Tensor> params = vel->parameters();
   for (auto& p : grip->parameters()) params.push_back(p);
   Trainer trainer(params, 1e-3, 1000);
@@ -95,7 +95,7 @@ void BM_Act(benchmark::State& state) {
   EncoderConfig ec;
   VNEncoder enc(ec);
   VNVelocityHead vel(32, 64, 0.2);
-  VNGripperHead grip(32, 32, 0.2);
+  VNGripperHead grip(2 * 32 + 2, 32, 0.2);
   enc->eval();
   torch::NoGradGuard no_grad;
   const auto x = torch::randn({1, 1024, 3});

@@ -1,4 +1,4 @@
-// EquivAct (paper section IV; networks.md 3-6) and its three ablations as one policy plugin:
+// EquivAct (paper section IV; docs/design/networks.md 3-6) and its three ablations as one policy plugin:
 //   equivact               VN SIM(3) encoder pre-trained with PointInfoNCE through the implicit decoder
 //                          (recipe vn_psi), frozen; VN velocity and gripper heads trained on the demos
 //   equivact_no_pretrain   the same encoder from random initialisation, trained end to end
@@ -44,6 +44,13 @@ std::vector<ParamSpec> policy_specs() {
       {"policy.lr", ParamType::number, "0.001", "policy learning rate"},
       {"policy.train_encoder", ParamType::boolean, "false", "train the encoder end to end (Ours w/o pre-training)"},
       {"policy.cache_features", ParamType::boolean, "true", "compute a frozen encoder's features once per frame"},
+      {"policy.cache_draws", ParamType::integer, "1",
+       "point draws cached per frame; each training step picks one at random (deployment draws afresh every step)"},
+      {"head.velocity_input", ParamType::text, "local",
+       "velocity branch input per point: local (V only, the paper's text) or local_eef (V plus each end-effector's "
+       "offset y~ - x~_n and its position y~: one velocity map per end-effector)"},
+      {"head.velocity_global", ParamType::boolean, "false", "append the global feature Theta_R to the velocity branch"},
+      {"grip.eef_channels", ParamType::boolean, "true", "end-effector channels y~ and y~ - x~_k in the gripper branch"},
       {"loss.sigma", ParamType::text, "auto", "Gaussian weight variance in the normalised frame, or auto"},
       {"loss.grip_weight", ParamType::number, "0.05", "lambda of the gripper loss"},
   };
@@ -57,6 +64,8 @@ std::vector<ParamSpec> recipe_specs() {
       {"decoder.hidden", ParamType::integer, "128", "decoder width H_Psi"},
       {"decoder.blocks", ParamType::integer, "1", "decoder residual blocks n_Psi"},
       {"decoder.out_dim", ParamType::integer, "32", "contrastive feature width D"},
+      {"decoder.local_features", ParamType::boolean, "false",
+       "feed the decoder the features of the observed point nearest each query, so pre-training trains the per-point features"},
       {"nce.tau", ParamType::number, "0.07", "PointInfoNCE temperature"},
       {"nce.include_positive", ParamType::boolean, "false", "include the positive in the denominator (PointContrast's code)"},
       {"nce.points", ParamType::integer, "4096", "corresponding vertices P per pair"},
@@ -114,18 +123,47 @@ struct PretrainNet : torch::nn::Module {
   ScalarDecoder sdec{nullptr};
 };
 
+// How the heads are wired (stored in the checkpoint; a checkpoint without a key has the paper's wiring).
+struct HeadConfig {
+  int64_t velocity_hidden = 64, gripper_hidden = 32, effectors = 2;
+  bool velocity_eef = false;     // head.velocity_input == local_eef
+  bool velocity_global = false;  // head.velocity_global
+  bool grip_eef = true;          // grip.eef_channels
+
+  json to_json() const {
+    return {{"velocity_hidden", velocity_hidden}, {"gripper_hidden", gripper_hidden},
+            {"effectors", effectors},             {"velocity_input", velocity_eef ? "local_eef" : "local"},
+            {"velocity_global", velocity_global}, {"grip_eef_channels", grip_eef}};
+  }
+  static HeadConfig from_json(const json& j) {
+    HeadConfig h;
+    h.velocity_hidden = j.at("velocity_hidden");
+    h.gripper_hidden = j.at("gripper_hidden");
+    h.effectors = j.value("effectors", int64_t{2});
+    h.velocity_eef = j.value("velocity_input", std::string("local")) == "local_eef";
+    h.velocity_global = j.value("velocity_global", false);
+    h.grip_eef = j.value("grip_eef_channels", true);
+    return h;
+  }
+};
+
 struct PolicyNet : torch::nn::Module {
-  PolicyNet(const json& enc, int64_t hv, int64_t hg) {
+  PolicyNet(const json& enc, const HeadConfig& h) : head(h) {
     encoder = register_module("encoder", std::make_shared<Encoder>(enc));
-    const int64_t C = encoder->channels();
+    const int64_t C = encoder->channels(), E = h.effectors;
+    // a vector channel of the VN heads is one 3-vector; the scalar twin's heads take its 3 coordinates
+    const int64_t per_vector = encoder->scalar ? 3 : 1;
+    const int64_t vel_in = C + (h.velocity_eef ? per_vector * (E + 1) : 0) + (h.velocity_global ? C : 0);
+    const int64_t grip_in = 2 * C + (h.grip_eef ? 2 * per_vector : 0);
     if (encoder->scalar) {
-      svel = register_module("svel", ScalarVelocityHead(C, hv));
-      sgrip = register_module("sgrip", ScalarGripperHead(2 * C + 6, hg));
+      svel = register_module("svel", ScalarVelocityHead(vel_in, h.velocity_hidden));
+      sgrip = register_module("sgrip", ScalarGripperHead(grip_in, h.gripper_hidden));
     } else {
-      vvel = register_module("vvel", VNVelocityHead(C, hv, 0.2));
-      vgrip = register_module("vgrip", VNGripperHead(C, hg, 0.2));
+      vvel = register_module("vvel", VNVelocityHead(vel_in, h.velocity_hidden, 0.2));
+      vgrip = register_module("vgrip", VNGripperHead(grip_in, h.gripper_hidden, 0.2));
     }
   }
+  HeadConfig head;
   std::shared_ptr<Encoder> encoder;
   VNVelocityHead vvel{nullptr};
   VNGripperHead vgrip{nullptr};
@@ -163,34 +201,89 @@ Features encode(Encoder& enc, const torch::Tensor& cloud) {
   return f;
 }
 
-// Per end-effector: velocity in the head's units [B, E, 3] at the nearest point, gripper [B, E], and
-// the whole velocity map [B, 3, N].
+// Per end-effector: velocity in the head's units [B, E, 3] at the nearest point, gripper [B, E], and,
+// when asked for, the whole velocity map [B, E, 3, N] (one map per end-effector; with the paper's
+// local-only input the E maps are the same map).
 struct HeadOutput {
   torch::Tensor map, velocity, gripper, nearest;
 };
 
-HeadOutput heads(PolicyNet& net, const Features& f, const torch::Tensor& ee_world) {
+// The velocity branch's input for end-effector e at the points `pts` ([B, P] indices, or all points
+// when undefined): the local features, then (local_eef) the offsets y^e' - x_n of every end-effector,
+// own first, and y^e itself, then (velocity_global) the global feature. VN heads take these as vector
+// channels [B, Cin, 3, P] in the normalised frame; the twin's as scalars [B, Cin, P] in the world.
+torch::Tensor velocity_input(const PolicyNet& net, const Features& f, const torch::Tensor& y, int64_t e,
+                             const torch::Tensor& pts) {
+  const bool scalar = net.encoder->scalar;
+  const auto& frame_x = scalar ? f.world : f.x;  // [B, N, 3]
+  const int64_t B = frame_x.size(0), E = y.size(1);
+  torch::Tensor local = f.local, x = frame_x;
+  if (pts.defined()) {
+    const auto batch = torch::arange(B).unsqueeze(1).expand_as(pts);
+    x = frame_x.index({batch, pts});  // [B, P, 3]
+    local = scalar ? f.local.permute({0, 2, 1}).index({batch, pts}).permute({0, 2, 1})           // [B, C, P]
+                   : f.local.permute({0, 3, 1, 2}).index({batch, pts}).permute({0, 2, 3, 1});  // [B, C, 3, P]
+  }
+  const int64_t P = x.size(1);
+  std::vector<torch::Tensor> parts{local};
+  // a [B, 3, P] field as one vector channel (VN) or three scalar channels (twin)
+  auto channel = [&](const torch::Tensor& v) { return scalar ? v : v.unsqueeze(1); };
+  if (net.head.velocity_eef) {
+    std::vector<int64_t> order{e};
+    for (int64_t o = 0; o < E; ++o)
+      if (o != e) order.push_back(o);
+    for (int64_t o : order) parts.push_back(channel((y.select(1, o).unsqueeze(1) - x).permute({0, 2, 1})));
+    parts.push_back(channel(y.select(1, e).unsqueeze(2).expand({B, 3, P})));
+  }
+  if (net.head.velocity_global) {
+    parts.push_back(scalar ? f.global.unsqueeze(2).expand({B, f.global.size(1), P})
+                           : f.global.unsqueeze(3).expand({B, f.global.size(1), 3, P}));
+  }
+  return torch::cat(parts, 1);
+}
+
+// full_map: compute the velocity map at every point (training, for the weighted loss); otherwise only
+// at each end-effector's nearest point (deployment).
+HeadOutput heads(PolicyNet& net, const Features& f, const torch::Tensor& ee_world, bool full_map) {
   HeadOutput out;
   const int64_t B = ee_world.size(0), E = ee_world.size(1);
+  const bool scalar = net.encoder->scalar;
   const auto y = (ee_world - f.c.unsqueeze(1)) / f.s.view({-1, 1, 1});  // normalised [B, E, 3]
   out.nearest = nearest_point(f.x, y);                                   // [B, E], SIM(3)-invariant
   const auto batch = torch::arange(B).unsqueeze(1).expand({B, E});
-  if (net.encoder->scalar) {
-    out.map = net.svel->forward(f.local);                                 // [B, 3, N]
-    out.velocity = out.map.permute({0, 2, 1}).index({batch, out.nearest});  // [B, E, 3]
+  const auto y_head = scalar ? ee_world : y;  // end-effectors in the frame of the head
+  auto run_velocity = [&](const torch::Tensor& in) { return scalar ? net.svel->forward(in) : net.vvel->forward(in); };
+  if (full_map) {
+    std::vector<torch::Tensor> maps;
+    if (net.head.velocity_eef) {
+      for (int64_t e = 0; e < E; ++e) maps.push_back(run_velocity(velocity_input(net, f, y_head, e, {})));
+      out.map = torch::stack(maps, 1);  // [B, E, 3, N]
+    } else {
+      const auto map = run_velocity(velocity_input(net, f, y_head, 0, {}));
+      out.map = map.unsqueeze(1).expand({B, E, 3, map.size(2)});
+    }
+    const auto k = out.nearest.unsqueeze(2).unsqueeze(3).expand({B, E, 3, 1});
+    out.velocity = out.map.gather(3, k).squeeze(3);  // [B, E, 3]
+  } else {
+    std::vector<torch::Tensor> v;
+    for (int64_t e = 0; e < E; ++e)
+      v.push_back(run_velocity(velocity_input(net, f, y_head, e, out.nearest.select(1, e).unsqueeze(1))).squeeze(2));
+    out.velocity = torch::stack(v, 1);  // [B, E, 3]
+  }
+  if (scalar) {
     const auto Fk = f.local.permute({0, 2, 1}).index({batch, out.nearest});  // [B, E, C]
     const auto xk = f.world.index({batch, out.nearest});                  // [B, E, 3]
     const auto g = f.global.unsqueeze(1).expand({B, E, f.global.size(1)});
-    const auto in = torch::cat({Fk, g, ee_world, ee_world - xk}, 2).reshape({B * E, -1});
-    out.gripper = net.sgrip->forward(in).reshape({B, E});
+    std::vector<torch::Tensor> parts{Fk, g};
+    if (net.head.grip_eef) parts.insert(parts.end(), {ee_world, ee_world - xk});
+    out.gripper = net.sgrip->forward(torch::cat(parts, 2).reshape({B * E, -1})).reshape({B, E});
   } else {
-    out.map = net.vvel->forward(f.local);                                 // [B, 3, N]
-    out.velocity = out.map.permute({0, 2, 1}).index({batch, out.nearest});
     const auto Vk = f.local.permute({0, 3, 1, 2}).index({batch, out.nearest});  // [B, E, C, 3]
     const auto R = f.global.unsqueeze(1).expand({B, E, f.global.size(1), 3});
     const auto xk = f.x.index({batch, out.nearest});
-    const auto in = torch::cat({Vk, R, y.unsqueeze(2), (y - xk).unsqueeze(2)}, 2).reshape({B * E, -1, 3});
-    out.gripper = net.vgrip->forward(in).reshape({B, E});
+    std::vector<torch::Tensor> parts{Vk, R};
+    if (net.head.grip_eef) parts.insert(parts.end(), {y.unsqueeze(2), (y - xk).unsqueeze(2)});
+    out.gripper = net.vgrip->forward(torch::cat(parts, 2).reshape({B * E, -1, 3})).reshape({B, E});
   }
   return out;
 }
@@ -213,6 +306,7 @@ class EquivAct final : public Policy {
     dec.hidden = p.integer("decoder.hidden");
     dec.blocks = p.integer("decoder.blocks");
     dec.out_dim = p.integer("decoder.out_dim");
+    dec.local_features = p.boolean("decoder.local_features");
     PretrainData data;
     if (Status s = load_pretrain(ctx.pretrain_datasets, &data); !s) return s;
     PretrainNet net(enc, dec);
@@ -290,7 +384,8 @@ class EquivAct final : public Policy {
               std::to_string(1.0 / std::min<int64_t>(nverts, data.mesh[0][0].size(1))) + ")");
     *checkpoint = (fs::path(ctx.out_dir) / "encoder.pt").string();
     json config = {{"kind", "equivact_pretrain"},    {"recipe", ctx.recipe},         {"encoder", enc},
-                   {"decoder", {{"hidden", dec.hidden}, {"blocks", dec.blocks}, {"out_dim", dec.out_dim}}},
+                   {"decoder",
+                    {{"hidden", dec.hidden}, {"blocks", dec.blocks}, {"out_dim", dec.out_dim}, {"local_features", dec.local_features}}},
                    {"first_loss", first_loss},       {"last_loss", last_loss},       {"holdout_accuracy", accuracy},
                    {"skipped_steps", trainer.skipped()}, {"seed", ctx.seed}};
     return save_checkpoint(*checkpoint, net, config);
@@ -313,26 +408,44 @@ class EquivAct final : public Policy {
       dec.hidden = cfg["decoder"]["hidden"];
       dec.blocks = cfg["decoder"]["blocks"];
       dec.out_dim = cfg["decoder"]["out_dim"];
+      dec.local_features = cfg["decoder"].value("local_features", false);
       pre = std::make_shared<PretrainNet>(enc, dec);
       if (Status s = load_checkpoint(ctx.pretrained, *pre); !s) return s;
     } else if (!end_to_end) {
       return Status::error("equivact: a frozen encoder needs a pre-training recipe (or policy.train_encoder: true)");
     }
-    net_ = std::make_shared<PolicyNet>(enc, p.integer("head.velocity_hidden"), p.integer("head.gripper_hidden"));
-    if (pre) copy_module_state(*pre->encoder, *net_->encoder);
     DemoFrames demos;
     if (Status s = load_demo_frames(ctx.demo_datasets, &demos); !s) return s;
     const int64_t F = demos.frames(), E = demos.ee.size(1);
+    HeadConfig head;
+    head.velocity_hidden = p.integer("head.velocity_hidden");
+    head.gripper_hidden = p.integer("head.gripper_hidden");
+    head.effectors = E;
+    const std::string velocity_input = p.text("head.velocity_input");
+    if (velocity_input != "local" && velocity_input != "local_eef")
+      return Status::error("equivact: head.velocity_input must be local or local_eef, not '" + velocity_input + "'");
+    head.velocity_eef = velocity_input == "local_eef";
+    head.velocity_global = p.boolean("head.velocity_global");
+    head.grip_eef = p.boolean("grip.eef_channels");
+    net_ = std::make_shared<PolicyNet>(enc, head);
+    if (pre) copy_module_state(*pre->encoder, *net_->encoder);
     const int64_t npts = enc.at("points");
     const bool scalar = enc.at("variant") == "scalar";
     Rng rng(ctx.seed, "policy_train");
 
-    // the frozen encoder's features are computed once per frame (fixed point draws per frame)
+    // A frozen encoder's features are computed once per point draw of each frame: draws x frames
+    // clouds, draw d of frame f at d * F + f. Deployment draws fresh points at every step, so more
+    // draws per frame bring training closer to it.
     const bool cache = !end_to_end && p.boolean("policy.cache_features");
-    std::vector<torch::Tensor> sampled(F);
-    for (int64_t f = 0; f < F; ++f) {
-      Rng frame_rng(ctx.seed, "frame_" + std::to_string(f));
-      sampled[f] = sample_rows(demos.points[f], npts, frame_rng);
+    const int64_t draws = p.integer("policy.cache_draws");
+    if (draws < 1) return Status::error("equivact: policy.cache_draws must be at least 1");
+    std::vector<torch::Tensor> sampled(draws * F);
+    for (int64_t d = 0; d < draws; ++d) {
+      for (int64_t f = 0; f < F; ++f) {
+        // draw 0 keeps the stream of the single-draw cache, so cache_draws: 1 trains as before
+        Rng frame_rng(ctx.seed, "frame_" + std::to_string(f) + (d == 0 ? "" : "_draw_" + std::to_string(d)));
+        sampled[d * F + f] = sample_rows(demos.points[f], npts, frame_rng);
+      }
     }
     Features cached;
     net_->encoder->eval();
@@ -341,7 +454,7 @@ class EquivAct final : public Policy {
     torch::Tensor s_all, c_all, x_all;
     {
       torch::NoGradGuard no_grad;
-      const auto pts = torch::stack(sampled);
+      const auto pts = torch::stack(std::vector<torch::Tensor>(sampled.begin(), sampled.begin() + F));
       c_all = pts.mean(1);
       s_all = torch::clamp_min(safe_norm(pts - c_all.unsqueeze(1), 2, false).mean(1), 1e-8);
       x_all = (pts - c_all.unsqueeze(1)) / s_all.view({-1, 1, 1});
@@ -367,30 +480,33 @@ class EquivAct final : public Policy {
     Trainer trainer(params, p.number("policy.lr"), steps);
     double first = -1, last = 0;
     for (int64_t step = 0; step < steps; ++step) {
-      std::vector<int64_t> idx(batch);
+      std::vector<int64_t> idx(batch), drawn(batch);
       for (auto& i : idx) i = static_cast<int64_t>(rng.below(F));
-      const auto sel = torch::tensor(idx, torch::kLong);
+      // with one draw, no random number is taken, so the stream is that of the single-draw cache
+      for (int64_t k = 0; k < batch; ++k) drawn[k] = (draws > 1 ? static_cast<int64_t>(rng.below(draws)) : 0) * F + idx[k];
+      const auto sel = torch::tensor(idx, torch::kLong), sel_drawn = torch::tensor(drawn, torch::kLong);
       Features f;
       if (cache) {
-        f.local = cached.local.index_select(0, sel);
-        f.global = cached.global.index_select(0, sel);
-        f.x = cached.x.index_select(0, sel);
-        f.world = cached.world.index_select(0, sel);
-        f.c = cached.c.index_select(0, sel);
-        f.s = cached.s.index_select(0, sel);
+        f.local = cached.local.index_select(0, sel_drawn);
+        f.global = cached.global.index_select(0, sel_drawn);
+        f.x = cached.x.index_select(0, sel_drawn);
+        f.world = cached.world.index_select(0, sel_drawn);
+        f.c = cached.c.index_select(0, sel_drawn);
+        f.s = cached.s.index_select(0, sel_drawn);
       } else {
         std::vector<torch::Tensor> clouds;
-        for (int64_t i : idx) clouds.push_back(end_to_end ? sample_rows(demos.points[i], npts, rng) : sampled[i]);
+        for (int64_t k = 0; k < batch; ++k)
+          clouds.push_back(end_to_end ? sample_rows(demos.points[idx[k]], npts, rng) : sampled[drawn[k]]);
         f = encode(*net_->encoder, torch::stack(clouds));
       }
       const auto ee = demos.ee.index_select(0, sel);
-      const auto out = heads(*net_, f, ee);
+      const auto out = heads(*net_, f, ee, true);
       // targets in the head's units: normalised frame for VN, world for the twin
       auto target = vel.index_select(0, sel);  // [B, E, 3]
       target = scalar ? target / v_ref_ : target / (f.s.view({-1, 1, 1}) * v_ref_);
       const auto y = (ee - f.c.unsqueeze(1)) / f.s.view({-1, 1, 1});
       const auto w = gaussian_weights(f.x, y, sigma_);  // [B, E, N]
-      const auto diff = out.map.unsqueeze(1) - target.unsqueeze(3);  // [B, E, 3, N]
+      const auto diff = out.map - target.unsqueeze(3);  // [B, E, 3, N]
       const auto l_vel = (w * (diff * diff).sum(2)).sum(1).mean(1).mean();
       const auto l_grip = ((out.gripper - grip_target.index_select(0, sel)).pow(2)).mean();
       const auto loss = l_vel + grip_weight * l_grip;
@@ -406,7 +522,8 @@ class EquivAct final : public Policy {
     *checkpoint = (fs::path(ctx.out_dir) / "policy.pt").string();
     config_ = {{"kind", "equivact_policy"},
                {"encoder", enc},
-               {"head", {{"velocity_hidden", p.integer("head.velocity_hidden")}, {"gripper_hidden", p.integer("head.gripper_hidden")}}},
+               {"head", head.to_json()},
+               {"cache_draws", draws},
                {"v_ref", v_ref_},
                {"sigma", sigma_},
                {"r0", 1.0},
@@ -425,7 +542,7 @@ class EquivAct final : public Policy {
     json cfg;
     if (Status s = read_checkpoint_of_kind(checkpoint, "equivact_policy", &cfg); !s) return s;
     try {
-      net_ = std::make_shared<PolicyNet>(cfg.at("encoder"), cfg["head"]["velocity_hidden"], cfg["head"]["gripper_hidden"]);
+      net_ = std::make_shared<PolicyNet>(cfg.at("encoder"), HeadConfig::from_json(cfg.at("head")));
       v_ref_ = cfg.at("v_ref");
       sigma_ = cfg.at("sigma");
     } catch (const std::exception& e) {
@@ -445,11 +562,14 @@ class EquivAct final : public Policy {
     torch::NoGradGuard no_grad;
     const int64_t N = obs.num_points(), E = obs.num_effectors();
     if (N == 0) return Status::error("equivact: empty observation cloud");
+    if (E != net_->head.effectors)
+      return Status::error("equivact: the policy was trained for " + std::to_string(net_->head.effectors) +
+                           " end-effectors, the observation has " + std::to_string(E));
     auto cloud = torch::from_blob(const_cast<float*>(obs.points.data()), {N, 3}, torch::kFloat).clone();
     cloud = sample_rows(cloud, config_["encoder"].at("points").get<int64_t>(), rng_).unsqueeze(0);
     const auto ee = torch::from_blob(const_cast<float*>(obs.ee_pos.data()), {1, E, 3}, torch::kFloat).clone();
     const Features f = encode(*net_->encoder, cloud);
-    const auto out = heads(*net_, f, ee);
+    const auto out = heads(*net_, f, ee, false);
     // back to the world: v = Theta_s v_ref v_hat (VN) or v_ref v_hat (twin)
     const auto v = net_->encoder->scalar ? out.velocity * v_ref_ : out.velocity * (f.s.view({-1, 1, 1}) * v_ref_);
     action->values.assign(4 * E, 0.f);

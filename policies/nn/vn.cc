@@ -156,14 +156,34 @@ torch::Tensor run_mlp(torch::nn::Linear& in, torch::nn::ModuleList& residual, to
 
 }  // namespace
 
-ImplicitDecoderImpl::ImplicitDecoderImpl(int64_t C, const DecoderConfig& cfg) { build_mlp(*this, 2 * C + 1, cfg, &in, &residual, &out); }
+ImplicitDecoderImpl::ImplicitDecoderImpl(int64_t C, const DecoderConfig& cfg) : local_features(cfg.local_features) {
+  build_mlp(*this, 2 * C + 1 + (local_features ? 2 * C : 0), cfg, &in, &residual, &out);
+}
+
+namespace {
+
+// Rows of per-point features [B, N, ...] at the point of `points` [B, N, 3] nearest each query [B, M, 3].
+torch::Tensor at_nearest_point(const torch::Tensor& features, const torch::Tensor& points, const torch::Tensor& queries) {
+  const auto idx = nearest_point(points, queries);  // [B, M]
+  auto shape = features.sizes().vec();
+  shape[1] = idx.size(1);
+  auto view = idx.sizes().vec();
+  view.resize(features.dim(), 1);
+  return features.gather(1, idx.view(view).expand(shape));
+}
+
+}  // namespace
 
 torch::Tensor ImplicitDecoderImpl::forward(const Latent& z, const torch::Tensor& queries) {
   const auto q = (queries - z.c.unsqueeze(1)) / z.s.view({-1, 1, 1});  // [B, M, 3]
   const auto u = torch::bmm(q, z.R.transpose(1, 2));                   // <Theta_R,c, q>: [B, M, C]
   const auto len = safe_norm(q, 2, true);                               // [B, M, 1]
   const auto inv = z.inv.unsqueeze(1).expand({-1, q.size(1), -1});      // [B, M, C]
-  return run_mlp(in, residual, out, torch::cat({u, len, inv}, 2));
+  if (!local_features) return run_mlp(in, residual, out, torch::cat({u, len, inv}, 2));
+  const auto V = at_nearest_point(z.V.permute({0, 3, 1, 2}), z.x_norm, q);  // [B, M, C, 3]
+  const auto with_global = (V * z.R.unsqueeze(1)).sum(3);                     // <V_c, Theta_R,c>: [B, M, C]
+  const auto with_query = (V * q.unsqueeze(2)).sum(3);                        // <V_c, q>: [B, M, C]
+  return run_mlp(in, residual, out, torch::cat({u, len, inv, with_global, with_query}, 2));
 }
 
 ScalarEncoderImpl::ScalarEncoderImpl(int64_t w, int64_t blocks, int64_t knn_k) : width(w), k(knn_k) {
@@ -205,11 +225,15 @@ ScalarLatent ScalarEncoderImpl::forward(const torch::Tensor& points, const torch
   return z;
 }
 
-ScalarDecoderImpl::ScalarDecoderImpl(int64_t C, const DecoderConfig& cfg) { build_mlp(*this, C + 3, cfg, &in, &residual, &out); }
+ScalarDecoderImpl::ScalarDecoderImpl(int64_t C, const DecoderConfig& cfg) : local_features(cfg.local_features) {
+  build_mlp(*this, C + 3 + (local_features ? C : 0), cfg, &in, &residual, &out);
+}
 
 torch::Tensor ScalarDecoderImpl::forward(const ScalarLatent& z, const torch::Tensor& queries) {
   const auto g = z.global.unsqueeze(1).expand({-1, queries.size(1), -1});
-  return run_mlp(in, residual, out, torch::cat({g, queries}, 2));
+  if (!local_features) return run_mlp(in, residual, out, torch::cat({g, queries}, 2));
+  const auto F = at_nearest_point(z.F.permute({0, 2, 1}), z.points, queries);  // [B, M, C]
+  return run_mlp(in, residual, out, torch::cat({g, queries, F}, 2));
 }
 
 torch::Tensor point_info_nce(const torch::Tensor& z1, const torch::Tensor& z2, double tau, bool include_positive) {
@@ -244,8 +268,8 @@ VNVelocityHeadImpl::VNVelocityHeadImpl(int64_t C, int64_t H, double alpha) {
 
 torch::Tensor VNVelocityHeadImpl::forward(const torch::Tensor& V) { return out->forward(b->forward(a->forward(V))).squeeze(1); }
 
-VNGripperHeadImpl::VNGripperHeadImpl(int64_t C, int64_t H, double alpha) {
-  a = register_module("a", VNLinearLeakyReLU(2 * C + 2, H, alpha));
+VNGripperHeadImpl::VNGripperHeadImpl(int64_t in_channels, int64_t H, double alpha) {
+  a = register_module("a", VNLinearLeakyReLU(in_channels, H, alpha));
   b = register_module("b", VNLinearLeakyReLU(H, H, alpha));
   invariant = register_module("invariant", VNInvariant(H));
   out = register_module("out", torch::nn::Linear(H, 1));

@@ -1,5 +1,5 @@
 // Vector Neuron layers, the SIM(3) encoder and implicit decoder, their scalar twins, PointInfoNCE
-// (networks.md sections 1-5, 7). One LibTorch library linked statically into the policy plugins;
+// (docs/design/networks.md sections 1-5, 7). One LibTorch library linked statically into the policy plugins;
 // no LibTorch type crosses the plugin ABI.
 //
 // Layout: VN features [B, C, 3, N] (per point), [B, C, 3] (global), [B, C, 3, N, K] (per edge);
@@ -91,18 +91,23 @@ TORCH_MODULE(VNEncoder);
 
 struct DecoderConfig {
   int64_t hidden = 128, blocks = 1, out_dim = 32;
+  // Also feed each query the features of the observed point nearest to it (VN: the invariants
+  // <V_c, Theta_R,c> and <V_c, q>; twin: F), so that the contrastive loss trains the per-point
+  // features the policy heads read, not only their mean Theta_R.
+  bool local_features = false;
 };
 
-// z(x) = Psi(Theta_inv, <Theta_R, (x - Theta_c) / Theta_s>), L2-normalised: SIM(3)-invariant.
+// z(x) = Psi(Theta_inv, <Theta_R, (x - Theta_c) / Theta_s>[, local invariants]), L2-normalised: SIM(3)-invariant.
 struct ImplicitDecoderImpl : torch::nn::Module {
   ImplicitDecoderImpl(int64_t latent_channels, const DecoderConfig& cfg);
   torch::Tensor forward(const Latent& z, const torch::Tensor& queries);  // queries [B, M, 3] -> [B, M, D]
+  bool local_features;
   torch::nn::Linear in{nullptr}, out{nullptr};
   torch::nn::ModuleList residual;
 };
 TORCH_MODULE(ImplicitDecoder);
 
-// --- the scalar twins (no equivariance; networks.md 7) ---------------------------------------
+// --- the scalar twins (no equivariance; docs/design/networks.md 7) ---------------------------------------
 
 // Per-point F [B, Cs, N] and global mean_N F [B, Cs] on world coordinates.
 struct ScalarLatent {
@@ -123,6 +128,7 @@ TORCH_MODULE(ScalarEncoder);
 struct ScalarDecoderImpl : torch::nn::Module {
   ScalarDecoderImpl(int64_t latent_channels, const DecoderConfig& cfg);
   torch::Tensor forward(const ScalarLatent& z, const torch::Tensor& queries);
+  bool local_features;
   torch::nn::Linear in{nullptr}, out{nullptr};
   torch::nn::ModuleList residual;
 };
@@ -139,9 +145,10 @@ double correspondence_accuracy(const torch::Tensor& z1, const torch::Tensor& z2)
 
 namespace equivbench::nn {
 
-// --- EquivAct's heads (networks.md 6.2-6.3) ---------------------------------------------------
+// --- EquivAct's heads (docs/design/networks.md 6.2-6.3) ---------------------------------------------------
 
-// Local features V [B, C, 3, N] -> VN-LLR -> VN-LLR -> VN-Linear(-> 1): a velocity per point [B, 3, N].
+// Per-point vector channels [B, Cin, 3, N] (the local features V, optionally with end-effector and
+// global channels) -> VN-LLR -> VN-LLR -> VN-Linear(-> 1): a velocity per point [B, 3, N].
 struct VNVelocityHeadImpl : torch::nn::Module {
   VNVelocityHeadImpl(int64_t channels, int64_t hidden, double alpha);
   torch::Tensor forward(const torch::Tensor& V);
@@ -150,18 +157,19 @@ struct VNVelocityHeadImpl : torch::nn::Module {
 };
 TORCH_MODULE(VNVelocityHead);
 
-// Per end-effector: concat(V_k (C), Theta_R (C), y~ (1), y~ - x~_k (1)) -> VN-LLR -> VN-LLR ->
-// VN-Invariant -> Linear(-> 1): an open/close command, SIM(3)-invariant.
+// Per end-effector: concat(V_k (C), Theta_R (C), [y~ (1), y~ - x~_k (1)]) -> VN-LLR -> VN-LLR ->
+// VN-Invariant -> Linear(-> 1): an open/close command, SIM(3)-invariant. `in_channels` counts all of
+// the input's vector channels (2C + 2 with the end-effector channels, 2C without).
 struct VNGripperHeadImpl : torch::nn::Module {
-  VNGripperHeadImpl(int64_t channels, int64_t hidden, double alpha);
-  torch::Tensor forward(const torch::Tensor& channels);  // [B, 2C + 2, 3] -> [B]
+  VNGripperHeadImpl(int64_t in_channels, int64_t hidden, double alpha);
+  torch::Tensor forward(const torch::Tensor& channels);  // [B, in_channels, 3] -> [B]
   VNLinearLeakyReLU a{nullptr}, b{nullptr};
   VNInvariant invariant{nullptr};
   torch::nn::Linear out{nullptr};
 };
 TORCH_MODULE(VNGripperHead);
 
-// Scalar heads of similar size for the w/o-equivariance ablations (networks.md 7.2).
+// Scalar heads of similar size for the w/o-equivariance ablations (docs/design/networks.md 7.2).
 struct ScalarVelocityHeadImpl : torch::nn::Module {
   ScalarVelocityHeadImpl(int64_t channels, int64_t hidden);
   torch::Tensor forward(const torch::Tensor& F);  // [B, Cs, N] -> [B, 3, N]

@@ -47,6 +47,37 @@ class EquivActPlugin : public PolicyDatasets {
   }
 };
 
+// v -> s R v and g unchanged under random (s, R, t) of the whole observation: the median relative
+// velocity error over 10 transforms below 1e-4 (float32; the worst below 1e-2 allows a near-tie of the
+// nearest point), the gripper command unchanged.
+void expect_sim3_equivariant(Policy& policy, const std::vector<Frame>& frames) {
+  Rng rng(5, "test");
+  std::vector<double> v_err, g_err;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Frame& f = frames[trial * frames.size() / 10];
+    const double s = rng.uniform(0.5, 2.0);
+    const geo::Quat q = geo::quat_axis_angle({rng.normal(), rng.normal(), rng.normal()}, rng.uniform(0, 2 * geo::kPi));
+    const geo::Vec3 t{rng.normal(), rng.normal(), rng.normal()};
+    const Action a = act(policy, f.cloud, f.ee);
+    const Action b = act(policy, transform_points(f.cloud, s, q, t), transform_points(f.ee, s, q, t));
+    double num = 0, den = 0;
+    for (int e = 0; e < 2; ++e) {
+      const geo::Vec3 want = geo::scale(geo::rotate(q, {a.values[4 * e], a.values[4 * e + 1], a.values[4 * e + 2]}), s);
+      for (int d = 0; d < 3; ++d) {
+        num = std::max(num, std::abs(b.values[4 * e + d] - want[d]));
+        den = std::max(den, std::abs(want[d]));
+      }
+      g_err.push_back(std::abs(b.values[4 * e + 3] - a.values[4 * e + 3]));
+    }
+    v_err.push_back(num / den);
+  }
+  std::sort(v_err.begin(), v_err.end());
+  std::sort(g_err.begin(), g_err.end());
+  EXPECT_LT(v_err[v_err.size() / 2], 1e-4);
+  EXPECT_LT(v_err.back(), 1e-2);
+  EXPECT_LT(g_err[g_err.size() / 2], 1e-4);
+}
+
 TEST_F(EquivActPlugin, PretrainingLowersTheLossAndRetrievesCorrespondencesAboveChance) {
   if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
   std::string log;
@@ -84,32 +115,36 @@ TEST_F(EquivActPlugin, PolicyReproducesTheDemonstratedActionsAndIsSim3Equivarian
   EXPECT_LT(err_e2e, 0.76);
   EXPECT_LT(err_e2e, 0.8 * err_before);
 
-  // v -> s R v and g unchanged under random (s, R, t) of the whole observation
-  Rng rng(5, "test");
-  std::vector<double> v_err, g_err;
-  for (int trial = 0; trial < 10; ++trial) {
-    const Frame& f = frames[trial * frames.size() / 10];
-    const double s = rng.uniform(0.5, 2.0);
-    const geo::Quat q = geo::quat_axis_angle({rng.normal(), rng.normal(), rng.normal()}, rng.uniform(0, 2 * geo::kPi));
-    const geo::Vec3 t{rng.normal(), rng.normal(), rng.normal()};
-    const Action a = act(*policy, f.cloud, f.ee);
-    const Action b = act(*policy, transform_points(f.cloud, s, q, t), transform_points(f.ee, s, q, t));
-    double num = 0, den = 0;
-    for (int e = 0; e < 2; ++e) {
-      const geo::Vec3 want = geo::scale(geo::rotate(q, {a.values[4 * e], a.values[4 * e + 1], a.values[4 * e + 2]}), s);
-      for (int d = 0; d < 3; ++d) {
-        num = std::max(num, std::abs(b.values[4 * e + d] - want[d]));
-        den = std::max(den, std::abs(want[d]));
-      }
-      g_err.push_back(std::abs(b.values[4 * e + 3] - a.values[4 * e + 3]));
-    }
-    v_err.push_back(num / den);
-  }
-  std::sort(v_err.begin(), v_err.end());
-  std::sort(g_err.begin(), g_err.end());
-  EXPECT_LT(v_err[v_err.size() / 2], 1e-4);
-  EXPECT_LT(v_err.back(), 1e-2);
-  EXPECT_LT(g_err[g_err.size() / 2], 1e-4);
+  expect_sim3_equivariant(*policy, frames);
+}
+
+// Every input channel the heads can take (the end-effector offsets and positions of the velocity
+// branch, the global feature, several cached point draws) keeps the trained policy SIM(3)-equivariant,
+// and the end-effector channels let the frozen-encoder heads fit the demonstrations better than the
+// paper's local-only read-out with the same steps.
+TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant) {
+  if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
+  const std::string encoder = pretrained("vn_psi");
+  const auto frames = demo_frames(demos());
+  const std::string local = trained("policy_local_400", encoder, {{"policy.steps", "400"}});
+  const std::string eef = trained("policy_eef", encoder,
+                                  {{"policy.steps", "400"}, {"head.velocity_input", "local_eef"},
+                                   {"head.velocity_global", "true"}, {"policy.cache_draws", "2"}});
+  auto a = find(PluginKind::policy, "equivact")->create_policy();
+  auto b = find(PluginKind::policy, "equivact")->create_policy();
+  ASSERT_TRUE(a->load(local, {}, 2).ok);
+  ASSERT_TRUE(b->load(eef, {}, 2).ok);
+  const double err_local = velocity_error(*a, frames), err_eef = velocity_error(*b, frames);
+  std::cout << "relative velocity error on training frames, 400 steps: local " << err_local << ", with eef and global channels "
+            << err_eef << std::endl;
+  EXPECT_LT(err_eef, err_local);
+  expect_sim3_equivariant(*b, frames);
+  // a scalar twin fed the same channels stays measurably non-equivariant
+  const std::string twin = trained("policy_twin_eef", pretrained("twin_psi"),
+                                   {{"policy.steps", "100"}, {"head.velocity_input", "local_eef"}, {"head.velocity_global", "true"}});
+  auto c = find(PluginKind::policy, "equivact")->create_policy();
+  ASSERT_TRUE(c->load(twin, {}, 2).ok);
+  EXPECT_GT(yaw_equivariance_error(*c, frames), 1e-2);
 }
 
 TEST_F(EquivActPlugin, AblationWithoutEquivarianceIsMeasurablyNotEquivariant) {

@@ -1,5 +1,5 @@
 // Equivariance and numerics of the VN layers, the SIM(3) encoder and the implicit decoder
-// (networks.md section 10): rotation equivariance per layer in float64 and float32, scale
+// (docs/design/networks.md section 10): rotation equivariance per layer in float64 and float32, scale
 // homogeneity, the encoder's contract under (s, R, t), decoder invariance, permutations, NaN safety,
 // and a negative control that must fail.
 #include <gtest/gtest.h>
@@ -185,12 +185,15 @@ TEST(Encoder, PermutingPointsPermutesLocalFeaturesAndKeepsTheRest) {
 }
 
 TEST(Decoder, FeaturesAreSim3Invariant) {
+  for (bool local : {false, true})
   for (auto dtype : {torch::kDouble, torch::kFloat}) {
+    SCOPED_TRACE(local ? "with the nearest point's local features" : "global latent only");
     torch::manual_seed(6);
     VNEncoder enc(small_encoder());
     DecoderConfig dc;
     dc.hidden = 32;
     dc.out_dim = 16;
+    dc.local_features = local;
     ImplicitDecoder dec(16, dc);
     enc->to(dtype);
     dec->to(dtype);
@@ -203,6 +206,30 @@ TEST(Decoder, FeaturesAreSim3Invariant) {
     const auto zb = enc->forward(apply(g, x), za.idx);
     EXPECT_LT(rel(dec->forward(zb, apply(g, q)), dec->forward(za, q)), dtype == torch::kDouble ? 1e-10 : 1e-5);
   }
+}
+
+// With local features the loss reaches the per-point features V themselves, not only their mean
+// Theta_R: a gradient that changes V without changing its mean changes the output.
+TEST(Decoder, LocalFeaturesGiveThePerPointFeaturesTheirOwnGradient) {
+  torch::manual_seed(8);
+  DecoderConfig dc;
+  dc.hidden = 32;
+  dc.out_dim = 16;
+  dc.local_features = true;
+  ImplicitDecoder dec(16, dc);
+  VNEncoder enc(small_encoder());
+  enc->eval();
+  const auto x = random_cloud(1, 128, torch::kDouble);
+  const auto q = random_cloud(1, 40, torch::kDouble);
+  enc->to(torch::kDouble);
+  dec->to(torch::kDouble);
+  Latent z = enc->forward(x);
+  z.V = z.V.detach().requires_grad_(true);
+  dec->forward(z, q).sum().backward();
+  // the gradient on V differs from point to point (a mean-only path would give every point the same)
+  const auto g = z.V.grad();
+  ASSERT_TRUE(g.defined()) << "no gradient reaches the per-point features";
+  EXPECT_GT((g - g.mean(3, true)).abs().max().item<double>(), 1e-6 * g.abs().max().item<double>() + 1e-12);
 }
 
 TEST(NegativeControl, TheScalarTwinIsNotRotationEquivariant) {
