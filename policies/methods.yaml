@@ -1,10 +1,10 @@
-# The paper's eight methods as named configurations of policy plugins (networks.md section 8).
+# The paper's eight methods as named configurations of policy plugins (docs/design/networks.md section 8).
 # A study names methods by these keys; `equivbench plugins` lists each plugin's accepted parameters.
 # A parameter value is a scalar, or a per-profile mapping {smoke: .., quick: .., paper: ..}; `params`
 # and `recipe_params` may be a list of mappings, merged in order.
 # Colours are fixed per method so that every figure uses the same one.
 #
-# Sizes per profile (networks.md section 11), shared through YAML anchors: only `methods` is read as
+# Sizes per profile (docs/design/networks.md section 11), shared through YAML anchors: only `methods` is read as
 # the catalogue, the other top-level keys hold the shared blocks.
 encoder_sizes: &encoder_sizes
   encoder.hidden: {smoke: 8, quick: 16, paper: 32}

@@ -1,4 +1,4 @@
-// PointNet and the behaviour-cloning head of the baselines (networks.md 7.3), and the BC loss they
+// PointNet and the behaviour-cloning head of the baselines (docs/design/networks.md 7.3), and the BC loss they
 // share: MSE on world velocity / v_ref plus 0.05 MSE on the gripper command.
 #pragma once
 

@@ -1,4 +1,4 @@
-// What every learned policy shares (networks.md 5, 8, 9): reading datasets into tensors, the
+// What every learned policy shares (docs/design/networks.md 5, 8, 9): reading datasets into tensors, the
 // SIM(3) augmentations, the optimiser with warm-up and cosine decay, gradient clipping and
 // non-finite-step skipping, thread setup, and checkpoints that carry their configuration.
 #pragma once
@@ -40,7 +40,7 @@ struct PretrainData {
 };
 Status load_pretrain(const std::vector<std::string>& paths, PretrainData* out);
 
-// x -> R_z S (x - p) + p + t on points; v -> R_z S v on vectors (networks.md 8).
+// x -> R_z S (x - p) + p + t on points; v -> R_z S v on vectors (docs/design/networks.md 8).
 struct SimTransform {
   torch::Tensor linear;  // [3, 3] = R_z S
   torch::Tensor pivot, shift;  // [3]

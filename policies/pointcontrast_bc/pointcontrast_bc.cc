@@ -1,4 +1,4 @@
-// PointContrast+BC and PointContrast_aug+BC (paper V.A (3)-(4); networks.md 5, 7.1, 8): a dense
+// PointContrast+BC and PointContrast_aug+BC (paper V.A (3)-(4); docs/design/networks.md 5, 7.1, 8): a dense
 // non-equivariant point backbone pre-trained with point-level PointInfoNCE on the pre-training pairs,
 // frozen, then an MLP head on its pooled features and the end-effector positions.
 //

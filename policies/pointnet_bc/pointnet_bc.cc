@@ -1,4 +1,4 @@
-// PointNet+BC and PointNet+BC_aug (paper V.A (1)-(2); networks.md 7.3, 8): a PointNet encoder and an
+// PointNet+BC and PointNet+BC_aug (paper V.A (1)-(2); docs/design/networks.md 7.3, 8): a PointNet encoder and an
 // MLP head on the global feature and the end-effector positions, trained by behaviour cloning on
 // the demonstrations; _aug adds yaw, non-uniform scale and translation copies of each demo so that
 // the amount of data equals EquivAct's (pre-training clouds plus demonstration frames).
