@@ -1,4 +1,4 @@
-# Backend plugins, one folder each (physics.md). Each engine is optional.
+# Backend plugins, one folder each (docs/design/physics.md). Each engine is optional.
 if(EQUIVBENCH_WITH_BULLET)
   add_subdirectory(bullet)
 endif()

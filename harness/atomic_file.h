@@ -1,4 +1,4 @@
-// Every output is written to a temporary name and renamed into place (harness.md section 2).
+// Every output is written to a temporary name and renamed into place (docs/design/harness.md section 2).
 #pragma once
 
 #include <string>

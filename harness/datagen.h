@@ -1,5 +1,5 @@
 // The data stage: scripted demonstrations and pre-training samples of a task, streamed to an HDF5
-// dataset (tasks.md sections 6-7, docs/datasets.md). Used by the `data` cells and `equivbench data`.
+// dataset (docs/design/tasks.md sections 6-7, docs/datasets.md). Used by the `data` cells and `equivbench data`.
 #pragma once
 
 #include <functional>

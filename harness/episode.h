@@ -1,4 +1,4 @@
-// The episode loop shared by every task and backend (tasks.md sections 2.2-2.7): observe, act,
+// The episode loop shared by every task and backend (docs/design/tasks.md sections 2.2-2.7): observe, act,
 // sanitise and clip, apply the grasp rules, add execution noise, step, detect blow-ups, score.
 #pragma once
 
@@ -45,7 +45,7 @@ struct EpisodeOutcome {
   WorldState final_state;
 };
 
-constexpr double kGraspRadius = 0.15;  // metres, fixed (tasks.md 2.2)
+constexpr double kGraspRadius = 0.15;  // metres, fixed (docs/design/tasks.md 2.2)
 constexpr float kVelocityClip = 1.0f;  // m/s per component
 constexpr int kMinCloudPoints = 16;
 

@@ -1,4 +1,4 @@
-// equivbench: the command line (docs/cli.md).
+// equivbench: the command line (README.md, section "The command").
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>

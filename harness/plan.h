@@ -1,4 +1,4 @@
-// A study expanded into a DAG of cells with content keys (harness.md section 2).
+// A study expanded into a DAG of cells with content keys (docs/design/harness.md section 2).
 #pragma once
 
 #include <map>

@@ -1,4 +1,4 @@
-// Bullet 3.24 backend (physics.md sections 2-6): the classic soft-rigid world, cloth as a classic
+// Bullet 3.24 backend (docs/design/physics.md sections 2-6): the classic soft-rigid world, cloth as a classic
 // soft body with the settings that work in 3.24, kinematic sphere grippers, hinged flaps, grasp by
 // pinning a node, blow-up detection after every physics step.
 #include <BulletSoftBody/btSoftBodyHelpers.h>
@@ -34,7 +34,7 @@ const std::vector<ParamSpec>& backend_specs() {
   return s;
 }
 
-// Cloth material keys (ClothPatch::material), physics.md section 2.
+// Cloth material keys (ClothPatch::material), docs/design/physics.md section 2.
 const std::vector<ParamSpec>& cloth_specs() {
   static const std::vector<ParamSpec> s = {
       {"margin", ParamType::number, "0.005", "collision margin (m)"},
@@ -48,7 +48,7 @@ const std::vector<ParamSpec>& cloth_specs() {
       {"kchr", ParamType::number, "1", "rigid contact hardness"},
       {"kkhr", ParamType::number, "1", "kinetic (static and kinematic) contact hardness"},
       {"kahr", ParamType::number, "1", "anchor hardness"},
-      {"self_collision", ParamType::boolean, "false", "node-repulsion self-collision pass (physics.md 3, workaround B)"},
+      {"self_collision", ParamType::boolean, "false", "node-repulsion self-collision pass (docs/design/physics.md 3, workaround B)"},
   };
   return s;
 }
@@ -296,7 +296,7 @@ class BulletBackend final : public Backend {
       }
       const double half_pi = geo::kPi / 2;
       c->setLimit(static_cast<btScalar>(h.lower - half_pi), static_cast<btScalar>(h.upper - half_pi), 0.9f, 0.3f, 1.0f);
-      world_->addConstraint(c.get(), false);  // keep flap-parent collision on (physics.md 6)
+      world_->addConstraint(c.get(), false);  // keep flap-parent collision on (docs/design/physics.md 6)
       hinges_.push_back(info);
       constraints_.push_back(std::move(c));
       place_at(info, h.initial_angle);
@@ -367,7 +367,7 @@ class BulletBackend final : public Backend {
     return Status::success();
   }
 
-  // Self-collision workaround B (physics.md 3): push apart node pairs closer than the spacing whose
+  // Self-collision workaround B (docs/design/physics.md 3): push apart node pairs closer than the spacing whose
   // rest distance exceeds 1.5 spacings, cancelling their approaching velocity. Pairs by spatial hash.
   void repel_nodes() {
     btSoftBody* c = cloths_[0];

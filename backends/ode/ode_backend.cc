@@ -1,4 +1,4 @@
-// ODE 0.16.2 backend (physics.md sections 5-7): hinged flaps as ODE hinges, kinematic sphere
+// ODE 0.16.2 backend (docs/design/physics.md sections 5-7): hinged flaps as ODE hinges, kinematic sphere
 // grippers, and a cloth built from ODE's own parts: one small sphere per node joined by soft
 // distance joints (structural, shear and distance-2 bending links made spring-like through ERP and
 // CFM). Bodies are validated before every collision pass, because ODE aborts the process on a NaN or
@@ -125,7 +125,7 @@ class OdeBackend final : public Backend {
         gripper_pos_[g] = target;
         if (held_[g] >= 0) drive(nodes_[held_[g]], geo::add(target, held_offset_[g]), h);  // pinned node
       }
-      // ODE aborts on a NaN or huge body inside the collision pass: check first (physics.md 5)
+      // ODE aborts on a NaN or huge body inside the collision pass: check first (docs/design/physics.md 5)
       if (Status s = check_bodies(); !s) return fail(s);
       dSpaceCollide(space_, this, &OdeBackend::near_callback);
       dWorldQuickStep(world_, h);

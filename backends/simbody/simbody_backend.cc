@@ -1,4 +1,4 @@
-// Simbody 3.7 backend (physics.md sections 6-7).
+// Simbody 3.7 backend (docs/design/physics.md sections 6-7).
 //
 // Box Closing: each flap is a MobilizedBody::Pin with a MobilityLinearStop at its limits; the
 // grippers are MobilizedBody::Translation bodies whose position is prescribed (Motion::Custom) and
@@ -8,7 +8,7 @@
 // Cloth: one Translation point mass per node and ONE custom force element that computes every
 // spring, damper and cloth contact (floor and static boxes, penalty with regularised Coulomb
 // friction) in a loop over flat arrays, stepped by the fixed-step semi-explicit Euler integrator at
-// a step chosen from the stiffest node's frequency. physics.md measured a naive grid of Simbody
+// a step chosen from the stiffest node's frequency. docs/design/physics.md measured a naive grid of Simbody
 // force elements and Hertz contacts at 85 wall s per simulated s; this is the variant it suggested.
 // A held node follows its gripper through a prescribed motion that is enabled while it is held.
 #include <Simbody.h>
@@ -420,7 +420,7 @@ class SimbodyBackend final : public Backend {
     }
     for (size_t i = 0; i < scene.hinges.size(); ++i) w->flaps[i].setOneQ(state, 0, scene.hinges[i].initial_angle);
     if (w->nodes.empty()) {
-      // rigid scenes: error control copes with the stiff contact (physics.md 6)
+      // rigid scenes: error control copes with the stiff contact (docs/design/physics.md 6)
       auto integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(w->system);
       integ->setAccuracy(p_.number("accuracy"));
       w->integrator = std::move(integ);

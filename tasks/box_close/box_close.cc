@@ -1,4 +1,4 @@
-// Box Closing (tasks.md section 5): two grippers push a box's two side flaps shut, then its lid.
+// Box Closing (docs/design/tasks.md section 5): two grippers push a box's two side flaps shut, then its lid.
 // Contents are present in demonstrations and pre-training samples and removed at test time.
 #include <algorithm>
 #include <cmath>

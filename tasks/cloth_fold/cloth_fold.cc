@@ -1,4 +1,4 @@
-// Cloth Folding (tasks.md section 3): two grippers grasp the +y corners of a square cloth and lay
+// Cloth Folding (docs/design/tasks.md section 3): two grippers grasp the +y corners of a square cloth and lay
 // them on the -y corners.
 #include <algorithm>
 #include <cmath>

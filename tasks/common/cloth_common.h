@@ -1,4 +1,4 @@
-// What the two cloth tasks share (tasks.md 3, 4, 7): the 21 x 21 sheet, the pre-training script in
+// What the two cloth tasks share (docs/design/tasks.md 3, 4, 7): the 21 x 21 sheet, the pre-training script in
 // normalised cloth coordinates, and the mapping of a script to a sketch.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Pieces every task builds its scenes from (tasks.md sections 1, 2, 6, 8): the object frame's
+// Pieces every task builds its scenes from (docs/design/tasks.md sections 1, 2, 6, 8): the object frame's
 // placement in the world, evaluation setups, the scale sampler, cloth grids, the sketch expert.
 #pragma once
 
@@ -24,7 +24,7 @@ struct Placement {
 // The six evaluation setups (plus "canonical" for demos and pre-training).
 const std::vector<std::string>& evaluation_setups();
 
-// Draws k factors i.i.d. from U(1, 2), redrawn together until max/min <= 1.33 (tasks.md 2.6).
+// Draws k factors i.i.d. from U(1, 2), redrawn together until max/min <= 1.33 (docs/design/tasks.md 2.6).
 std::vector<double> sample_scales(Rng& rng, int k);
 
 // A setup's sample, drawn from the episode's `scene` stream in the order yaw, offset, scales.
@@ -58,7 +58,7 @@ Status apply_observation_and_physics(const ParamMap& values, const std::vector<P
 std::vector<ParamSpec> cloth_material_specs();
 ParamMap cloth_material(const ParamMap& values, const std::vector<ParamSpec>& specs);
 
-// The camera of a pre-training member (tasks.md 7): yaw U(0, 360 deg), pitch U(lo, hi) deg,
+// The camera of a pre-training member (docs/design/tasks.md 7): yaw U(0, 360 deg), pitch U(lo, hi) deg,
 // distance x U(0.85, 1.15), drawn from the member's `camera` stream.
 Camera pretrain_camera(uint64_t member_seed, double pitch_lo_deg, double pitch_hi_deg, double distance,
                        const std::array<double, 3>& target);
@@ -67,7 +67,7 @@ Camera pretrain_camera(uint64_t member_seed, double pitch_lo_deg, double pitch_h
 // i slowest, mapped through `pose`; appended to xyz.
 void append_box_lattice(const Pose& pose, const geo::Vec3& half, int n, std::vector<float>* xyz);
 
-// --- the scripted expert (tasks.md 6.1) -----------------------------------------------------
+// --- the scripted expert (docs/design/tasks.md 6.1) -----------------------------------------------------
 
 struct SketchSegment {
   std::vector<geo::Vec3> targets_world;  // per gripper, in W (full placement, scale inside the formula)

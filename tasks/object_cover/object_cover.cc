@@ -1,4 +1,4 @@
-// Object Covering (tasks.md section 4): two grippers pick a cloth up at two corners and drag it over
+// Object Covering (docs/design/tasks.md section 4): two grippers pick a cloth up at two corners and drag it over
 // a box; the reward is the fraction of the box inside the convex hull of the final cloth.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -37,7 +37,7 @@ const std::vector<ParamSpec>& param_specs() {
 
 namespace equivbench {
 
-// R = (grid points of the box inside the hull of the lowered cloth nodes) / n^3 (tasks.md 4).
+// R = (grid points of the box inside the hull of the lowered cloth nodes) / n^3 (docs/design/tasks.md 4).
 // Exposed for tests through the task's reward; the grid lives in the box's own frame.
 double cover_fraction(const std::vector<double>& nodes, double rest_gap, const Pose& box_pose, const Vec3& box_half,
                       int n) {

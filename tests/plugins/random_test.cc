@@ -1,4 +1,4 @@
-// Seeds and streams are fixed functions of their inputs (tasks.md 2.6).
+// Seeds and streams are fixed functions of their inputs (docs/design/tasks.md 2.6).
 #include <gtest/gtest.h>
 
 #include <set>

@@ -15,7 +15,7 @@ namespace equivbench::cloth {
 using geo::Vec3;
 
 // One spring of a particle cloth: structural and shear links join grid neighbours and diagonals,
-// bending links join nodes two apart (physics.md 7).
+// bending links join nodes two apart (docs/design/physics.md 7).
 struct Link {
   int a, b;
   bool bending;

@@ -1,5 +1,5 @@
 // Datasets on disk (HDF5): demonstrations in robomimic's layout and pre-training samples
-// (tasks.md section 9; docs/datasets.md). Shared by the harness (writing) and every policy plugin
+// (docs/design/tasks.md section 9; docs/datasets.md). Shared by the harness (writing) and every policy plugin
 // (reading), so the schema lives in exactly one place. Link EquivBench::dataset.
 #pragma once
 

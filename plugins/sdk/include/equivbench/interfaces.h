@@ -1,6 +1,6 @@
 // The three plugin interfaces (Policy, Backend, Task) and the plain types they exchange.
 //
-// Conventions (tasks.md section 1): metres, seconds, radians; world frame z up; column vectors.
+// Conventions (docs/design/tasks.md section 1): metres, seconds, radians; world frame z up; column vectors.
 // Flat float/double vectors are row-major: points [N*3], ee_pos [E*3], actions [E*4].
 #pragma once
 
@@ -83,7 +83,7 @@ struct ClothPatch {
   std::vector<int32_t> triangles;      // 3 per face, indices into the nodes
   double mass = 0.5;                   // total
   int32_t label = kLabelCloth;
-  ParamMap material;                   // engine settings (physics.md), interpreted by each backend
+  ParamMap material;                   // engine settings (docs/design/physics.md), interpreted by each backend
 };
 
 struct GripperBody {
@@ -235,7 +235,7 @@ struct Progress {
 struct TrainContext {
   std::string task;
   std::string method;
-  std::vector<std::string> demo_datasets;      // HDF5, tasks.md section 9
+  std::vector<std::string> demo_datasets;      // HDF5, docs/design/tasks.md section 9
   std::vector<std::string> pretrain_datasets;  // HDF5 pre-training samples
   std::string pretrained;                      // encoder checkpoint from the recipe's cell, if any
   std::string recipe;                          // pretraining: which recipe to run

@@ -1,4 +1,4 @@
-// Seeds and random streams (tasks.md section 2.6): no global random state anywhere.
+// Seeds and random streams (docs/design/tasks.md section 2.6): no global random state anywhere.
 //
 // episode seed = SplitMix64(FNV-1a-64("<study seed>/<task>/<kind>/<a>/<b>"))
 // stream seed  = SplitMix64(episode seed XOR FNV-1a-64(stream name))
