@@ -28,6 +28,14 @@ psi_recipe: &psi_recipe
   pretrain.steps: {smoke: 5, quick: 300, paper: 20000}
   pretrain.batch: {smoke: 2, quick: 8, paper: 16}
   pretrain.lr: {smoke: 0.001, quick: 0.001, paper: 0.0003}
+# [ours] The recipe that ships (docs/policies.md, results/reference/investigations/): the decoder also reads
+# the features of the observed point nearest each query, and the velocity branch gets each end-effector's
+# offsets and position and the global feature as extra channels (all SIM(3)-equivariant).
+local_decoder: &local_decoder
+  decoder.local_features: true
+eef_heads: &eef_heads
+  head.velocity_input: local_eef
+  head.velocity_global: true
 frozen_heads: &frozen_heads
   head.velocity_hidden: {smoke: 8, quick: 32, paper: 64}
   head.gripper_hidden: {smoke: 8, quick: 16, paper: 32}
@@ -65,9 +73,17 @@ contrast_heads: &contrast_heads
 methods:
   equivact:
     label: EquivAct
-    doc: "VN SIM(3) encoder pre-trained with PointInfoNCE through the implicit decoder; frozen; equivariant heads"
+    doc: "VN SIM(3) encoder pre-trained with PointInfoNCE through the implicit decoder (with local features); frozen; equivariant heads with end-effector and global channels"
     plugin: equivact
     color: "#d62728"
+    recipe: vn_psi
+    recipe_params: [*psi_recipe, *local_decoder]
+    params: [*frozen_heads, *eef_heads]
+  equivact_text:
+    label: EquivAct (paper's text)
+    doc: "the literal reading of the paper: decoder on the global latent only, velocity from the local features only"
+    plugin: equivact
+    color: "#ff9896"
     recipe: vn_psi
     recipe_params: *psi_recipe
     params: *frozen_heads
@@ -104,20 +120,20 @@ methods:
     doc: "EquivAct's encoder from random initialisation, trained end to end with the heads"
     plugin: equivact
     color: "#ff7f0e"
-    params: [*encoder_sizes, *frozen_heads, {policy.train_encoder: true}]
+    params: [*encoder_sizes, *frozen_heads, *eef_heads, {policy.train_encoder: true}]
   equivact_no_equiv:
     label: Ours w/o equivariance
     doc: "scalar twin encoder and scalar heads of similar size, pre-trained through the scalar decoder"
     plugin: equivact
     color: "#9467bd"
     recipe: twin_psi
-    recipe_params: *psi_recipe
-    params: *frozen_heads
+    recipe_params: [*psi_recipe, *local_decoder]
+    params: [*frozen_heads, *eef_heads]
   equivact_no_equiv_aug:
     label: Ours w/o equivariance + aug
     doc: "as w/o equivariance, with pose and scale augmentation of each pair member in pre-training"
     plugin: equivact
     color: "#c5b0d5"
     recipe: twin_psi_aug
-    recipe_params: *psi_recipe
-    params: *frozen_heads
+    recipe_params: [*psi_recipe, *local_decoder]
+    params: [*frozen_heads, *eef_heads]

@@ -13,5 +13,5 @@ artefacts:
   - name: fig6
     title: "Fig. 6: EquivAct and its ablations"
     tasks: [cloth_fold, object_cover, box_close]
-    methods: [equivact, equivact_no_pretrain, equivact_no_equiv, equivact_no_equiv_aug]
+    methods: [equivact, equivact_text, equivact_no_pretrain, equivact_no_equiv, equivact_no_equiv_aug]
     setups: [original, rot, scale, rot_scale]
