@@ -76,6 +76,46 @@ TEST_P(Engine, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
   EXPECT_NEAR(st.joint_angles[0], geo::kPi, 0.05);
 }
 
+// A gripper striking a flap from below 1 cm from its hinge at 1 m/s: without the limit ODE spins it at
+// 115 rad/s (measured with flap_max_speed 1e9); Bullet and ODE hold every flap to flap_max_speed
+// (40 rad/s) after each physics step and the world stays valid (docs/tasks.md). Bullet's contact stays
+// below the limit in this scene; the wedge against a wall that reached 236 rad/s is measured in
+// results/reference/investigations/ (H5).
+TEST_P(Engine, AFlapStruckNearItsHingeStaysWithinTheSpeedLimit) {
+  if (GetParam() == "simbody") GTEST_SKIP() << "simbody keeps compliant stops and no speed limit (docs/tasks.md)";
+  auto b = backend();
+  SceneDesc s;
+  BoxBody flap;
+  flap.half_extents = {0.05, 0.06, 0.0025};
+  flap.pose.position = {-0.05, 0, 0.2};  // hinge line at x = 0, flap pointing -x at q = 0
+  flap.mass = 0.1;
+  s.boxes = {flap};
+  Hinge h;
+  h.body = 0;
+  h.pivot = {0, 0, 0.2};
+  h.axis = {0, 1, 0};
+  s.hinges = {h};
+  GripperBody g;
+  g.position = {-0.01, 0, 0.15};  // under the flap, 1 cm from the hinge line
+  g.radius = 0.02;
+  g.pushes_rigid = true;
+  s.grippers = {g};
+  ASSERT_TRUE(b->build(s).ok);
+  WorldState st;
+  b->read_state(&st);
+  double q = st.joint_angles[0], fastest = 0;
+  for (int k = 0; k < 48; ++k) {  // 0.2 s, one physics step at a time
+    const Status stepped = b->advance({{0.0, 0.0, 1.0}}, 1);
+    ASSERT_TRUE(stepped.ok) << stepped.message;
+    b->read_state(&st);
+    // a flap pressed a hair below its lower limit reads just under 2 pi: compare modulo a turn
+    fastest = std::max(fastest, std::abs(std::remainder(st.joint_angles[0] - q, 2 * geo::kPi)) / s.dt);
+    q = st.joint_angles[0];
+  }
+  EXPECT_GT(fastest, 5.0) << "the gripper never reached the flap";
+  EXPECT_LE(fastest, 40.0 * 1.05);
+}
+
 TEST_P(Engine, PinnedNodeFollowsItsGripperExactlyAndIsReleased) {
   auto b = backend();
   SceneDesc s;

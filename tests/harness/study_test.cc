@@ -173,21 +173,10 @@ TEST_F(StudyFiles, PlanKeysAreStableAndSharedWorkSharesAKey) {
 // data; bad variants are refused with file, line and key, like any other study error.
 TEST_F(StudyFiles, VariantsChangeTheirBaseMethodAndAreChecked) {
   const std::string path = write(std::string(kHeader) +
-                                 "data: {demo_length: horizon}
-"
-                                 "variants:
-  knn7:
-    base: knn
-    label: kNN k=7
-    params: {k: 7}
-"
-                                 "artefacts:
-  - name: a
-    tasks: [fixture_reach]
-    methods: [knn, knn7]
-"
-                                 "    setups: [original]
-");
+                                 "data: {demo_length: horizon}\n"
+                                 "variants:\n  knn7:\n    base: knn\n    label: kNN k=7\n    params: {k: 7}\n"
+                                 "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn, knn7]\n"
+                                 "    setups: [original]\n");
   Study s = load_study(path, registry_);
   ASSERT_TRUE(s.methods.count("knn7"));
   EXPECT_EQ(s.methods.at("knn7").plugin, "knn_bc");
@@ -201,22 +190,11 @@ TEST_F(StudyFiles, VariantsChangeTheirBaseMethodAndAreChecked) {
   EXPECT_EQ(plan.count(Stage::train), 2u);  // one each
 
   auto p = problems(std::string(kHeader) +
-                    "data: {demo_length: forever}
-"
-                    "variants:
-  a: {base: no_such_method}
-  knn: {base: knn}
-  b: {params: {k: 2}}
-"
-                    "  c: {base: knn, params: {kk: 2}}
-"
-                    "artefacts:
-  - name: a
-    tasks: [fixture_reach]
-    methods: [a, knn, b, c]
-"
-                    "    setups: [original]
-");
+                    "data: {demo_length: forever}\n"
+                    "variants:\n  a: {base: no_such_method}\n  knn: {base: knn}\n  b: {params: {k: 2}}\n"
+                    "  c: {base: knn, params: {kk: 2}}\n"
+                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [a, knn, b, c]\n"
+                    "    setups: [original]\n");
   EXPECT_TRUE(any_contains(p, file() + ":5: 'demo_length': expected sketch or horizon, got 'forever'")) << all(p);
   EXPECT_TRUE(any_contains(p, file() + ":7: 'no_such_method': unknown method")) << all(p);
   EXPECT_TRUE(any_contains(p, "'knn': a variant may not reuse the name of a catalogue method")) << all(p);
