@@ -40,12 +40,12 @@ ClothPatch flat_cloth(double side, double z) {
   return c;
 }
 
-TEST_P(Engine, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
-  auto b = backend();
+// One 0.1 kg flap hinged on the y axis through (0, 0, 0.2), pointing -x at q = 0, limits [0, pi].
+SceneDesc hinged_flap() {
   SceneDesc s;
   BoxBody flap;
   flap.half_extents = {0.05, 0.06, 0.0025};
-  flap.pose.position = {-0.05, 0, 0.2};  // hinge line at x = 0, flap pointing -x at q = 0
+  flap.pose.position = {-0.05, 0, 0.2};
   flap.mass = 0.1;
   s.boxes = {flap};
   Hinge h;
@@ -53,6 +53,12 @@ TEST_P(Engine, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
   h.pivot = {0, 0, 0.2};
   h.axis = {0, 1, 0};
   s.hinges = {h};
+  return s;
+}
+
+TEST_P(Engine, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
+  auto b = backend();
+  SceneDesc s = hinged_flap();
   ASSERT_TRUE(b->build(s).ok);
   for (double q : {0.0, 0.5, geo::kPi / 2, 2.5, geo::kPi}) {
     ASSERT_TRUE(b->set_joint_angles({q}).ok);
@@ -84,17 +90,7 @@ TEST_P(Engine, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
 TEST_P(Engine, AFlapStruckNearItsHingeStaysWithinTheSpeedLimit) {
   if (GetParam() == "simbody") GTEST_SKIP() << "simbody keeps compliant stops and no speed limit (docs/tasks.md)";
   auto b = backend();
-  SceneDesc s;
-  BoxBody flap;
-  flap.half_extents = {0.05, 0.06, 0.0025};
-  flap.pose.position = {-0.05, 0, 0.2};  // hinge line at x = 0, flap pointing -x at q = 0
-  flap.mass = 0.1;
-  s.boxes = {flap};
-  Hinge h;
-  h.body = 0;
-  h.pivot = {0, 0, 0.2};
-  h.axis = {0, 1, 0};
-  s.hinges = {h};
+  SceneDesc s = hinged_flap();
   GripperBody g;
   g.position = {-0.01, 0, 0.15};  // under the flap, 1 cm from the hinge line
   g.radius = 0.02;
