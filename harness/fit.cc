@@ -14,7 +14,7 @@ namespace {
 
 // Sums of one phase bin (or of all frames).
 struct FitSums {
-  int frames = 0, directed = 0, gripper_right = 0, gripper_total = 0;
+  int frames = 0, effector_frames = 0, directed = 0, gripper_right = 0;
   double err2 = 0, norm2 = 0, pred2 = 0, cosine = 0;
 
   void add(const float* predicted, const float* demo, int effectors) {
@@ -37,18 +37,18 @@ struct FitSums {
         ++directed;
       }
       gripper_right += (p[3] >= 0.5f) == (d[3] >= 0.5f);
-      ++gripper_total;
+      ++effector_frames;
     }
   }
   nlohmann::json to_json() const {
-    const double n = std::max(1, gripper_total);
+    const double n = std::max(1, effector_frames);
     // where the demonstration stands still (its hold at the end) only the speeds say anything
     return {{"frames", frames},
             {"velocity_rel_error", norm2 > 1e-12 ? nlohmann::json(std::sqrt(err2 / norm2)) : nlohmann::json()},
             {"demo_speed_rms", std::sqrt(norm2 / n)},
             {"policy_speed_rms", std::sqrt(pred2 / n)},
             {"velocity_cosine", directed ? cosine / directed : 0.0},
-            {"gripper_accuracy", gripper_total ? double(gripper_right) / gripper_total : 0.0}};
+            {"gripper_accuracy", double(gripper_right) / n}};
   }
 };
 
