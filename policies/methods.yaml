@@ -39,7 +39,7 @@ eef_heads: &eef_heads
 frozen_heads: &frozen_heads
   head.velocity_hidden: {smoke: 8, quick: 32, paper: 64}
   head.gripper_hidden: {smoke: 8, quick: 16, paper: 32}
-  policy.steps: {smoke: 10, quick: 1000, paper: 20000}
+  policy.steps: {smoke: 10, quick: 3000, paper: 20000}
   policy.batch: {smoke: 4, quick: 16, paper: 32}
   policy.lr: 0.001
 pointnet_sizes: &pointnet_sizes
@@ -50,7 +50,7 @@ pointnet_sizes: &pointnet_sizes
   head.h1: {smoke: 128, quick: 128, paper: 512}
   head.h2: {smoke: 128, quick: 128, paper: 256}
   policy.points: {smoke: 64, quick: 256, paper: 1024}
-  policy.steps: {smoke: 10, quick: 1000, paper: 20000}
+  policy.steps: {smoke: 10, quick: 3000, paper: 20000}
   policy.batch: {smoke: 4, quick: 16, paper: 32}
   policy.lr: 0.001
 point_recipe: &point_recipe
@@ -67,7 +67,7 @@ point_recipe: &point_recipe
 contrast_heads: &contrast_heads
   head.h1: {smoke: 128, quick: 128, paper: 512}
   head.h2: {smoke: 128, quick: 128, paper: 256}
-  policy.steps: {smoke: 10, quick: 1000, paper: 20000}
+  policy.steps: {smoke: 10, quick: 3000, paper: 20000}
   policy.batch: {smoke: 4, quick: 16, paper: 32}
   policy.lr: 0.001
 methods:

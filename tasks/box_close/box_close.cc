@@ -202,7 +202,7 @@ class BoxClose final : public Task {
     const std::array<double, 3> target{pl.dx, pl.dy, 0.1};
     const double distance = 1.5 * std::max({g.L / 0.2, g.W / 0.2, g.H / 0.1});
     e.camera = pretrain ? pretrain_camera(req.seed, -70, -25, distance, target)
-                        : camera_from_spherical(45.0 * geo::kPi / 180.0, -45.0 * geo::kPi / 180.0, distance, target);
+                        : camera_from_spherical(45.0 * geo::kPi / 180.0 + sample.camera_yaw, -45.0 * geo::kPi / 180.0, distance, target);
     record_sample(sample, {"x", "y", "z"}, &e);
     e.info["kind"] = req.kind;
     e.info["sweep_x"] = p.text("expert.sweep_x");

@@ -66,7 +66,7 @@ class ClothFold final : public Task {
     const std::array<double, 3> target{pl.dx, pl.dy, 0.1};
     const double distance = 1.375 * std::max(sx, sy);
     e.camera = pretrain ? pretrain_camera(req.seed, -85, -45, distance, target)
-                        : camera_from_spherical(0.0, -75.0 * geo::kPi / 180.0, distance, target);
+                        : camera_from_spherical(sample.camera_yaw, -75.0 * geo::kPi / 180.0, distance, target);
     record_sample(sample, {"cloth_x", "cloth_y"}, &e);
     e.info["kind"] = req.kind;
     e.info["radius"] = exact(radius);

@@ -266,6 +266,67 @@ TEST(Episodes, EvaluationSceneDependsOnlyOnSetupAndIndex) {
   EXPECT_EQ(demo.scene.boxes.size(), 8u + 3u);  // contents in demonstrations
 }
 
+// The first observed cloud of an episode, from the shared camera on Bullet.
+std::vector<float> first_cloud(const Task& task, const EpisodeScene& scene, uint64_t points_seed = 11) {
+  auto backend = plugin(PluginKind::backend, "bullet").create_backend({});
+  std::string why;
+  auto observer = make_observer(plugin(PluginKind::backend, "bullet"), &why);
+  if (Status s = backend->build(scene.scene); !s) throw std::runtime_error(s.message);
+  Rng points_rng(points_seed, "points");
+  Observation obs;
+  if (Status s = observer->observe(*backend, scene, points_rng, &obs); !s) throw std::runtime_error(s.message);
+  return obs.points;
+}
+
+// Mean distance from each point of `a` to its nearest point of `b`, both ways, averaged.
+double chamfer(const std::vector<float>& a, const std::vector<float>& b) {
+  auto one_way = [](const std::vector<float>& p, const std::vector<float>& q) {
+    double sum = 0;
+    for (size_t i = 0; i < p.size(); i += 3) {
+      double best = 1e30;
+      for (size_t j = 0; j < q.size(); j += 3) {
+        const double dx = p[i] - q[j], dy = p[i + 1] - q[j + 1], dz = p[i + 2] - q[j + 2];
+        best = std::min(best, dx * dx + dy * dy + dz * dz);
+      }
+      sum += std::sqrt(best);
+    }
+    return sum / static_cast<double>(p.size() / 3);
+  };
+  return 0.5 * (one_way(a, b) + one_way(b, a));
+}
+
+// rot_view turns the camera with the scene: its first cloud is the Original cloud turned by the
+// episode's yaw (up to the world-aligned voxel filter and the point draw), while `rot` with the same
+// yaw sees the object from another side. This is what lets the rot_view setup isolate the partial view.
+TEST(Setups, RotViewSeesTheOriginalSceneTurnedAndRotDoesNot) {
+  for (const std::string name : {"cloth_fold", "object_cover", "box_close"}) {
+    auto task = plugin(PluginKind::task, name).create_task();
+    auto make = [&](const std::string& setup) {
+      EpisodeRequest req{"eval", setup, 0, -1, 1234, 0, {}};
+      EpisodeScene scene;
+      if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
+      return scene;
+    };
+    const EpisodeScene original = make("original"), view = make("rot_view"), rot = make("rot");
+    const double psi = std::stod(view.info.at("psi"));
+    ASSERT_EQ(view.info.at("psi"), rot.info.at("psi")) << name;  // same stream, same yaw
+    ASSERT_GT(std::abs(std::sin(psi / 2)), 0.3) << name << ": pick a seed with a real turn";
+    std::vector<float> turned = first_cloud(*task, original);
+    const double c = std::cos(psi), s = std::sin(psi);
+    for (size_t i = 0; i < turned.size(); i += 3) {  // the pivot is the origin in both setups
+      const double x = turned[i], y = turned[i + 1];
+      turned[i] = static_cast<float>(c * x - s * y);
+      turned[i + 1] = static_cast<float>(s * x + c * y);
+    }
+    // two point draws of the same cloud differ by about half the point spacing: the noise floor
+    const double draws = chamfer(first_cloud(*task, original, 11), first_cloud(*task, original, 12));
+    const double view_gap = chamfer(turned, first_cloud(*task, view)), rot_gap = chamfer(turned, first_cloud(*task, rot));
+    // measured at this seed: view 1.2-1.8x the draws (the voxel grid is world-aligned), Box Closing's rot 4.7x
+    EXPECT_LT(view_gap, 2 * draws) << name;
+    if (name == "box_close") EXPECT_GT(rot_gap, 3 * draws) << name << ": the fixed camera sees another side";
+  }
+}
+
 // --- datasets ---
 
 TEST(Datasets, DemosAndPretrainSamplesHaveTheDocumentedSchema) {
