@@ -36,7 +36,7 @@ struct Episode {
     task = t->descriptor->create_task();
     backend_d = b->descriptor;
     backend = backend_d->create_backend({});
-    EpisodeRequest req{"eval", setup, 0, -1, episode_seed(0, task_name, "eval", setup, "0"), 0, {}};
+    const EpisodeRequest req = EpisodeRequest::evaluation(0, task_name, setup, 0);
     ok = task->make_episode(req, &scene).ok && backend->build(scene.scene).ok;
     expert = task->make_expert(scene);
   }

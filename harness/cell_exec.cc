@@ -155,7 +155,7 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
   const uint64_t study_seed = spec.at("study_seed");
   json rows = json::array();
   for (int i = 0; i < episodes; ++i) {
-    EpisodeRequest req{"eval", setup, i, -1, episode_seed(study_seed, task_d.name, "eval", setup, std::to_string(i)), 0, task_params};
+    const EpisodeRequest req = EpisodeRequest::evaluation(study_seed, task_d.name, setup, i, task_params);
     EpisodeScene scene;
     check(task->make_episode(req, &scene));
     std::unique_ptr<Expert> expert;

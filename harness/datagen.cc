@@ -30,7 +30,7 @@ Attributes scene_attributes(const EpisodeRequest& req, const EpisodeScene& scene
     if (!v.empty() && *end == '\0') a.numbers[k] = d;
     else a.texts[k] = v;
   }
-  a.texts["kind"] = req.kind;
+  a.texts["kind"] = episode_kind_name(req.kind);
   a.texts["setup"] = req.setup;
   a.numbers["index"] = static_cast<double>(req.index);
   a.texts["episode_seed"] = std::to_string(req.seed);
@@ -77,7 +77,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
   const std::string tmp = r.path + ".partial";
   DatasetWriter writer;
   check(writer.open(tmp, file_attrs));
-  const TaskInfo info = task->info();
+  const TaskInfo& info = task_d.task;
   int kept = 0, attempts = 0, discarded = 0;
 
   if (kind == "demos") {
@@ -86,7 +86,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       if (k >= max_attempts)
         throw DataFailure("only " + std::to_string(kept) + " of " + std::to_string(count) + " demonstrations reached reward 0.9 in " +
                           std::to_string(max_attempts) + " attempts");
-      EpisodeRequest req{"demo", "original", k, -1, episode_seed(study_seed, task_name, "demo", "original", std::to_string(k)), 0, task_params};
+      const EpisodeRequest req = EpisodeRequest::demonstration(study_seed, task_name, k, task_params);
       EpisodeScene scene;
       check(task->make_episode(req, &scene));
       auto expert = task->make_expert(scene);
@@ -112,11 +112,8 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
     const int G = std::max(1, info.pretrain_group_size);
     const int groups = std::max(1, count / G);
     for (int g = 0; g < groups; ++g) {
-      const uint64_t group_seed = episode_seed(study_seed, task_name, "pretrain", std::to_string(g), "group");
       for (int m = 0; m < G; ++m) {
-        EpisodeRequest req{"pretrain", "original", g, m,
-                           episode_seed(study_seed, task_name, "pretrain", std::to_string(g), std::to_string(m)), group_seed,
-                           task_params};
+        const EpisodeRequest req = EpisodeRequest::pretraining(study_seed, task_name, g, m, task_params);
         EpisodeScene scene;
         check(task->make_episode(req, &scene));
         PretrainMember member;

@@ -16,10 +16,6 @@ class BackendObserver final : public Observer {
   }
 };
 
-bool has_cap(const PluginDescriptor& d, const std::string& cap) {
-  return std::find(d.capabilities.begin(), d.capabilities.end(), cap) != d.capabilities.end();
-}
-
 // The shared camera pipeline over the backend's labelled triangles.
 class CameraObserver final : public Observer {
  public:
@@ -34,7 +30,7 @@ class CameraObserver final : public Observer {
 }  // namespace
 
 std::unique_ptr<Observer> make_observer(const PluginDescriptor& backend, std::string* why) {
-  if (has_cap(backend, "observation")) return std::make_unique<BackendObserver>();
+  if (has_capability(backend, capability::observation)) return std::make_unique<BackendObserver>();
   (void)why;
   return std::make_unique<CameraObserver>();
 }

@@ -46,6 +46,8 @@ int cmd_plugins(bool verbose) {
       const auto& d = *p.descriptor;
       if (d.kind != kind) continue;
       std::cout << fmt::format("  {} {}  [{}]\n    {}\n    {}\n", d.name, d.version, joined(d.capabilities), d.doc, p.path);
+      if (kind == PluginKind::task)
+        std::cout << fmt::format("    evaluation setups: {}; needs a backend with: {}\n", joined(d.task.setups), joined(d.capabilities));
       if (!d.params.empty()) {
         std::cout << "    configuration keys:\n";
         for (const auto& s : d.params)
@@ -207,8 +209,8 @@ TaskAndBackend find_task_backend(const PluginRegistry& reg, const std::string& t
   if (!b) throw std::runtime_error("no backend plugin '" + backend + "' (available: " + joined(reg.names(PluginKind::backend)) + ")");
   out.task = t->descriptor;
   out.backend = b->descriptor;
-  for (const auto& cap : t->descriptor->create_task()->info().requires_caps)
-    if (std::find(b->descriptor->capabilities.begin(), b->descriptor->capabilities.end(), cap) == b->descriptor->capabilities.end())
+  for (const auto& cap : t->descriptor->capabilities)
+    if (!has_capability(*b->descriptor, cap))
       throw std::runtime_error("backend '" + backend + "' cannot run task '" + task + "': it lacks the '" + cap + "' capability");
   return out;
 }
@@ -250,7 +252,7 @@ int cmd_expert(const ExpertArgs& a) {
   nlohmann::json rows = nlohmann::json::array();
   double total = 0;
   for (int i = a.first; i < a.first + a.episodes; ++i) {
-    EpisodeRequest req{"eval", a.setup, i, -1, episode_seed(a.seed, a.task, "eval", a.setup, std::to_string(i)), 0, params};
+    const EpisodeRequest req = EpisodeRequest::evaluation(a.seed, a.task, a.setup, i, params);
     EpisodeScene scene;
     if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
     auto expert = task->make_expert(scene);
@@ -405,14 +407,14 @@ int cmd_rollout(const RolloutArgs& a) {
       tb.backend->create_backend(parse_params(a.episode.backend_params, tb.backend->params, "backend " + a.episode.backend));
   fs::create_directories(a.out);
   std::unique_ptr<Observer> own;
-  if (std::find(tb.backend->capabilities.begin(), tb.backend->capabilities.end(), "observation") != tb.backend->capabilities.end()) {
+  if (has_capability(*tb.backend, capability::observation)) {
     std::string why;
     own = make_observer(*tb.backend, &why);
   }
   RecordingObserver observer(std::move(own), a.out, a.images);
   const int i = a.episode.first;
   const std::string& setup = a.episode.setup;
-  EpisodeRequest req{"eval", setup, i, -1, episode_seed(a.episode.seed, a.episode.task, "eval", setup, std::to_string(i)), 0, params};
+  const EpisodeRequest req = EpisodeRequest::evaluation(a.episode.seed, a.episode.task, setup, i, params);
   EpisodeScene scene;
   if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
   Controller controller;

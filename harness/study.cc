@@ -463,16 +463,15 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
       continue;
     }
     if (!t) continue;
-    // can the backend run it?
-    auto instance = t->create_task();
-    TaskInfo info = instance->info();
+    // can the backend run it? (the descriptor says; the task is not instantiated)
+    const TaskInfo& info = t->task;
     std::set<std::string> checked;  // each backend that runs this task can run it
     for (const auto& a : study.artefacts) {
       if (std::find(a.tasks.begin(), a.tasks.end(), task) == a.tasks.end() || !checked.insert(a.backend).second) continue;
       const PluginDescriptor* b = find_plugin(registry, PluginKind::backend, a.backend);
       if (!b) continue;
-      for (const auto& cap : info.requires_caps)
-        if (std::find(b->capabilities.begin(), b->capabilities.end(), cap) == b->capabilities.end())
+      for (const auto& cap : t->capabilities)
+        if (!has_capability(*b, cap))
           c.fail(a.backend == study.backend ? root["backend"] : root["artefacts"], task,
                  "backend '" + a.backend + "' cannot run task '" + task + "': it lacks the '" + cap +
                      "' capability (it has: " + join(b->capabilities, ", ") + ")");

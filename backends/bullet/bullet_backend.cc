@@ -495,7 +495,7 @@ PluginDescriptor describe() {
   d.name = "bullet";
   d.version = "1.1.0";  // 1.1: flap speed limit
   d.doc = "Bullet 3.24: classic soft-rigid world, soft-body cloth, kinematic sphere grippers, hinged flaps";
-  d.capabilities = {"rigid", "articulated", "cloth"};
+  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated), std::string(capability::cloth)};
   d.params = backend_specs();
   d.libraries = {"bullet " + std::to_string(BT_BULLET_VERSION / 100) + "." + std::to_string(BT_BULLET_VERSION % 100)};
   d.create_backend = [](const ParamMap& p) { return std::make_unique<BulletBackend>(p); };

@@ -400,7 +400,7 @@ PluginDescriptor describe() {
   d.name = "ode";
   d.version = "1.1.0";  // 1.1: flap speed limit
   d.doc = "ODE 0.16.2: hinged flaps, kinematic sphere grippers, a cloth of spheres joined by soft distance joints";
-  d.capabilities = {"rigid", "articulated", "cloth"};
+  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated), std::string(capability::cloth)};
   d.params = backend_specs();
   d.libraries = {"ode 0.16.2"};
   d.create_backend = [](const ParamMap& p) { return std::make_unique<OdeBackend>(p); };

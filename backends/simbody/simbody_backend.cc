@@ -554,7 +554,7 @@ PluginDescriptor describe() {
   d.version = "1.0.0";
   d.doc = "Simbody 3.7: pinned flaps with joint stops pushed by prescribed grippers through compliant contact; "
           "a cloth of point masses driven by one custom spring-and-contact force at a fixed explicit step";
-  d.capabilities = {"rigid", "articulated", "cloth"};
+  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated), std::string(capability::cloth)};
   d.params = backend_specs();
   d.libraries = {"simbody 3.7"};
   d.create_backend = [](const ParamMap& p) { return std::make_unique<SimbodyBackend>(p); };

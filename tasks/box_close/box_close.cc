@@ -118,30 +118,22 @@ std::vector<double> member_scales(uint64_t group_seed, int member) {
   return sample_scales(rng, 3);
 }
 
+constexpr int kPretrainGroupSize = 2;  // members per pre-training group
+
 class BoxClose final : public Task {
  public:
-  TaskInfo info() const override {
-    TaskInfo i;
-    i.setups = evaluation_setups();
-    i.requires_caps = {"rigid", "articulated"};
-    i.mesh_vertices = kParts * 98;
-    i.pretrain_group_size = 2;
-    i.pretrain_snapshots = true;
-    return i;
-  }
-
   Status make_episode(const EpisodeRequest& req, EpisodeScene* out) const override {
     EpisodeScene& e = *out;
     e = EpisodeScene();
     if (Status s = apply_observation_and_physics(req.params, param_specs(), &e); !s) return s;
     Params p(req.params, param_specs());
-    const bool pretrain = req.kind == "pretrain";
-    SetupSample sample = sample_setup(req.kind == "eval" ? req.setup : "original", 3, req.seed);
+    const bool pretrain = req.kind == EpisodeKind::pretrain;
+    SetupSample sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", 3, req.seed);
     std::array<double, 3> q0{0, 0, 0};
     if (pretrain) {
       sample.scales = member_scales(req.group_seed, req.member);
       Rng script(req.group_seed, "script");
-      const int members = info().pretrain_group_size;
+      const int members = kPretrainGroupSize;
       while (true) {
         for (double& q : q0) q = script.uniform(0.0, geo::kPi);
         bool ok = true;
@@ -181,8 +173,8 @@ class BoxClose final : public Task {
       h.initial_angle = q0[f];
       e.scene.hinges.push_back(h);
     }
-    const bool contents = req.kind == "demo" || (pretrain && p.boolean("pretrain.contents")) ||
-                          (req.kind == "eval" && p.boolean("eval.contents"));
+    const bool contents = req.kind == EpisodeKind::demo || (pretrain && p.boolean("pretrain.contents")) ||
+                          (req.kind == EpisodeKind::eval && p.boolean("eval.contents"));
     if (contents) add_contents(g, pl, static_cast<int>(p.integer("box.contents")), req.seed, &e);
     if (!pretrain) {  // snapshots have no grippers
       const double radius = p.number("gripper.radius") * geometric_mean(sample.scales);
@@ -204,7 +196,7 @@ class BoxClose final : public Task {
     e.camera = pretrain ? pretrain_camera(req.seed, -70, -25, distance, target)
                         : camera_from_spherical(45.0 * geo::kPi / 180.0 + sample.camera_yaw, -45.0 * geo::kPi / 180.0, distance, target);
     record_sample(sample, {"x", "y", "z"}, &e);
-    e.info["kind"] = req.kind;
+    e.info["kind"] = episode_kind_name(req.kind);
     e.info["sweep_x"] = p.text("expert.sweep_x");
     for (int f = 0; f < 3; ++f) e.info["q0_" + std::to_string(f)] = exact(q0[f]);
     return Status::success();
@@ -281,7 +273,11 @@ PluginDescriptor describe() {
   d.name = "box_close";
   d.version = "1.0.0";
   d.doc = "Box Closing: push the two side flaps shut, then the lid; reward = mean flap angle / pi (T = 100)";
-  d.capabilities = {"rigid", "articulated"};
+  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated)};
+  d.task.setups = evaluation_setups();
+  d.task.mesh_vertices = kParts * 98;
+  d.task.pretrain_group_size = kPretrainGroupSize;
+  d.task.pretrain_snapshots = true;
   d.params = param_specs();
   d.create_task = [] { return std::make_unique<BoxClose>(); };
   return d;

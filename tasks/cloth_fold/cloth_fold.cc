@@ -28,21 +28,13 @@ const std::vector<ParamSpec>& param_specs() {
 
 class ClothFold final : public Task {
  public:
-  TaskInfo info() const override {
-    TaskInfo i;
-    i.setups = evaluation_setups();
-    i.requires_caps = {"cloth"};
-    i.mesh_vertices = kClothGrid * kClothGrid;
-    return i;
-  }
-
   Status make_episode(const EpisodeRequest& req, EpisodeScene* out) const override {
     EpisodeScene& e = *out;
     e = EpisodeScene();
     if (Status s = apply_observation_and_physics(req.params, param_specs(), &e); !s) return s;
     Params p(req.params, param_specs());
-    const bool pretrain = req.kind == "pretrain";
-    SetupSample sample = sample_setup(req.kind == "eval" ? req.setup : "original", 2, req.seed);
+    const bool pretrain = req.kind == EpisodeKind::pretrain;
+    SetupSample sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", 2, req.seed);
     if (pretrain) {  // own scale factors, canonical pose; the camera supplies the rotation
       Rng rng(req.seed, "scene");
       sample.scales = sample_scales(rng, 2);
@@ -68,7 +60,7 @@ class ClothFold final : public Task {
     e.camera = pretrain ? pretrain_camera(req.seed, -85, -45, distance, target)
                         : camera_from_spherical(sample.camera_yaw, -75.0 * geo::kPi / 180.0, distance, target);
     record_sample(sample, {"cloth_x", "cloth_y"}, &e);
-    e.info["kind"] = req.kind;
+    e.info["kind"] = episode_kind_name(req.kind);
     e.info["radius"] = exact(radius);
     if (pretrain) record_script(draw_cloth_script(req.group_seed, -1.5, 1.0, unit_frame(), unit_start()), &e);
     return Status::success();
@@ -120,7 +112,9 @@ PluginDescriptor describe() {
   d.name = "cloth_fold";
   d.version = "1.0.0";
   d.doc = "Cloth Folding: grasp the two +y corners and lay them on the -y corners (T = 50)";
-  d.capabilities = {"cloth"};
+  d.capabilities = {std::string(capability::cloth)};
+  d.task.setups = evaluation_setups();
+  d.task.mesh_vertices = kClothGrid * kClothGrid;
   d.params = param_specs();
   d.create_task = [] { return std::make_unique<ClothFold>(); };
   return d;

@@ -109,21 +109,13 @@ namespace {
 
 class ObjectCover final : public Task {
  public:
-  TaskInfo info() const override {
-    TaskInfo i;
-    i.setups = evaluation_setups();
-    i.requires_caps = {"cloth", "rigid"};
-    i.mesh_vertices = kClothGrid * kClothGrid + 218;
-    return i;
-  }
-
   Status make_episode(const EpisodeRequest& req, EpisodeScene* out) const override {
     EpisodeScene& e = *out;
     e = EpisodeScene();
     if (Status s = apply_observation_and_physics(req.params, param_specs(), &e); !s) return s;
     Params p(req.params, param_specs());
-    const bool pretrain = req.kind == "pretrain";
-    SetupSample sample = sample_setup(req.kind == "eval" ? req.setup : "original", 5, req.seed);
+    const bool pretrain = req.kind == EpisodeKind::pretrain;
+    SetupSample sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", 5, req.seed);
     if (pretrain) {
       Rng rng(req.seed, "scene");
       sample.scales = sample_scales(rng, 5);
@@ -157,7 +149,7 @@ class ObjectCover final : public Task {
     e.camera = pretrain ? pretrain_camera(req.seed, -85, -45, distance, target)
                         : camera_from_spherical(sample.camera_yaw, -75.0 * geo::kPi / 180.0, distance, target);
     record_sample(sample, {"box_x", "box_y", "box_z", "cloth_x", "cloth_y"}, &e);
-    e.info["kind"] = req.kind;
+    e.info["kind"] = episode_kind_name(req.kind);
     e.info["radius"] = exact(radius);
     e.info["rest_gap"] = p.text("cloth.rest_gap");
     if (pretrain) record_script(draw_cloth_script(req.group_seed, -0.5, 3.0, unit_frame(), unit_start()), &e);
@@ -209,7 +201,9 @@ PluginDescriptor describe() {
   d.name = "object_cover";
   d.version = "1.0.0";
   d.doc = "Object Covering: drag a cloth over a box; reward = box volume inside the cloth's hull (T = 50)";
-  d.capabilities = {"cloth", "rigid"};
+  d.capabilities = {std::string(capability::cloth), std::string(capability::rigid)};
+  d.task.setups = evaluation_setups();
+  d.task.mesh_vertices = kClothGrid * kClothGrid + 218;
   d.params = param_specs();
   d.create_task = [] { return std::make_unique<ObjectCover>(); };
   return d;

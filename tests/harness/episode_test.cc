@@ -73,7 +73,7 @@ class FixtureEpisode : public ::testing::Test {
     reg_.scan({FIXTURE_PLUGIN_DIR});
     task_ = reg_.find(PluginKind::task, "fixture_reach")->descriptor->create_task();
     backend_d_ = reg_.find(PluginKind::backend, "fixture_points")->descriptor;
-    EpisodeRequest req{"eval", "rot", 3, -1, episode_seed(0, "fixture_reach", "eval", "rot", "3"), 0, {}};
+    const EpisodeRequest req = EpisodeRequest::evaluation(0, "fixture_reach", "rot", 3);
     ASSERT_TRUE(task_->make_episode(req, &scene_).ok);
     std::string why;
     observer_ = make_observer(*backend_d_, &why);

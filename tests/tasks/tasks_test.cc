@@ -24,8 +24,8 @@ const PluginDescriptor& plugin(PluginKind kind, const std::string& name) {
   return *p->descriptor;
 }
 
-EpisodeScene episode(const Task& task, const std::string& setup, int i, const std::string& kind = "eval") {
-  EpisodeRequest req{kind, setup, i, -1, episode_seed(0, "t", kind, setup, std::to_string(i)), 0, {}};
+EpisodeScene episode(const Task& task, const std::string& setup, int i, EpisodeKind kind = EpisodeKind::eval) {
+  EpisodeRequest req = kind == EpisodeKind::demo ? EpisodeRequest::demonstration(0, "t", i) : EpisodeRequest::evaluation(0, "t", setup, i);
   EpisodeScene scene;
   Status s = task.make_episode(req, &scene);
   if (!s) throw std::runtime_error(s.message);
@@ -262,7 +262,7 @@ TEST(Episodes, EvaluationSceneDependsOnlyOnSetupAndIndex) {
   const EpisodeScene a = episode(*task, "large", 3), b = episode(*task, "large", 3);
   EXPECT_EQ(a.info, b.info);
   EXPECT_EQ(a.scene.boxes.size(), 8u);  // no contents at test time
-  const EpisodeScene demo = episode(*task, "original", 0, "demo");
+  const EpisodeScene demo = episode(*task, "original", 0, EpisodeKind::demo);
   EXPECT_EQ(demo.scene.boxes.size(), 8u + 3u);  // contents in demonstrations
 }
 
@@ -302,7 +302,8 @@ TEST(Setups, RotViewSeesTheOriginalSceneTurnedAndRotDoesNot) {
   for (const std::string name : {"cloth_fold", "object_cover", "box_close"}) {
     auto task = plugin(PluginKind::task, name).create_task();
     auto make = [&](const std::string& setup) {
-      EpisodeRequest req{"eval", setup, 0, -1, 1234, 0, {}};
+      EpisodeRequest req = EpisodeRequest::evaluation(0, name, setup, 0);
+      req.seed = 1234;  // one seed for all three setups: the same yaw in rot and rot_view
       EpisodeScene scene;
       if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
       return scene;

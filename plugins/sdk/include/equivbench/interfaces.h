@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "equivbench/plugin.h"
+#include "equivbench/random.h"
 
 namespace equivbench {
 
@@ -176,14 +177,59 @@ struct EpisodeScene {
   ParamMap info;                  // sampled values for the record: psi, dx, dy, scales, ...
 };
 
+enum class EpisodeKind : uint32_t { eval = 1, demo = 2, pretrain = 3 };
+inline const char* episode_kind_name(EpisodeKind k) {
+  switch (k) {
+    case EpisodeKind::eval: return "eval";
+    case EpisodeKind::demo: return "demo";
+    case EpisodeKind::pretrain: return "pretrain";
+  }
+  return "?";
+}
+
+// What a task is asked to sample. Build one with the three constructors below: they hold the seeding
+// rule (random.h: "<study seed>/<task>/<kind>/<a>/<b>"), so every caller draws the same scene.
 struct EpisodeRequest {
-  std::string kind;   // "eval", "demo", "pretrain"
-  std::string setup;  // evaluation setup name
-  int64_t index = 0;  // episode (or attempt, or pre-training group) index
+  EpisodeKind kind = EpisodeKind::eval;
+  std::string setup = "original";  // evaluation setup name ("original" for demos and pre-training)
+  int64_t index = 0;        // episode (or attempt, or pre-training group) index
   int32_t member = -1;      // pre-training: member of the group
   uint64_t seed = 0;        // episode seed (random.h)
   uint64_t group_seed = 0;  // pre-training: seed of the draws the group's members share
-  ParamMap params;    // task configuration (validated against the task's ParamSpecs)
+  ParamMap params;          // task configuration (validated against the task's ParamSpecs)
+
+  // Evaluation episode `index` of `setup`: the same scene for every method and training seed.
+  static EpisodeRequest evaluation(uint64_t study_seed, std::string_view task, const std::string& setup, int64_t index,
+                                   ParamMap params = {}) {
+    EpisodeRequest r;
+    r.kind = EpisodeKind::eval;
+    r.setup = setup;
+    r.index = index;
+    r.seed = episode_seed(study_seed, task, "eval", setup, std::to_string(index));
+    r.params = std::move(params);
+    return r;
+  }
+  // Demonstration attempt `attempt` of the canonical scene.
+  static EpisodeRequest demonstration(uint64_t study_seed, std::string_view task, int64_t attempt, ParamMap params = {}) {
+    EpisodeRequest r;
+    r.kind = EpisodeKind::demo;
+    r.index = attempt;
+    r.seed = episode_seed(study_seed, task, "demo", "original", std::to_string(attempt));
+    r.params = std::move(params);
+    return r;
+  }
+  // Member `member` of pre-training group `group`: own scale and camera, shared script or state.
+  static EpisodeRequest pretraining(uint64_t study_seed, std::string_view task, int64_t group, int32_t member,
+                                    ParamMap params = {}) {
+    EpisodeRequest r;
+    r.kind = EpisodeKind::pretrain;
+    r.index = group;
+    r.member = member;
+    r.seed = episode_seed(study_seed, task, "pretrain", std::to_string(group), std::to_string(member));
+    r.group_seed = episode_seed(study_seed, task, "pretrain", std::to_string(group), "group");
+    r.params = std::move(params);
+    return r;
+  }
 };
 
 // A scripted expert for one episode: also evaluated as the oracle row.
@@ -194,21 +240,9 @@ class Expert {
   virtual bool finished() const = 0;  // past the sketch's last segment
 };
 
-struct TaskInfo {
-  std::vector<std::string> setups;        // evaluation setups it supports
-  std::vector<std::string> requires_caps; // backend capabilities it needs
-  int32_t effectors = 2;
-  int32_t mesh_vertices = 0;              // pre-training mesh size V (0 = none)
-  int32_t pretrain_group_size = 2;        // members per pre-training group
-  // true: a pre-training sample is one rendered frame of the sampled (kinematic) state;
-  // false: the expert script runs and every control step is a frame
-  bool pretrain_snapshots = false;
-};
-
 class Task {
  public:
   virtual ~Task() = default;
-  virtual TaskInfo info() const = 0;
   virtual Status make_episode(const EpisodeRequest& request, EpisodeScene* out) const = 0;
   virtual std::unique_ptr<Expert> make_expert(const EpisodeScene& scene) const = 0;
   // Reward in [0, 1] of a state (the metric uses the state after the last control step).

@@ -20,11 +20,12 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 // Bump on any change to a type in this header or in interfaces.h that an existing plugin could notice.
-#define EQUIVBENCH_ABI_VERSION 1
-#define EQUIVBENCH_SDK_VERSION "0.1.0"
+#define EQUIVBENCH_ABI_VERSION 2
+#define EQUIVBENCH_SDK_VERSION "0.2.0"
 
 #if defined(_WIN32)
 #define EQUIVBENCH_EXPORT __declspec(dllexport)
@@ -71,6 +72,27 @@ struct RecipeSpec {
   std::vector<ParamSpec> params;
 };
 
+// Capability names. A backend lists what it can simulate or deliver; a task lists what it needs from
+// its backend; a policy's capabilities are free-form labels ("equivariant", "pretrain").
+namespace capability {
+inline constexpr std::string_view rigid = "rigid";              // boxes, spheres, floor contact
+inline constexpr std::string_view articulated = "articulated";  // hinged flaps with stops
+inline constexpr std::string_view cloth = "cloth";              // particle cloths, grasped by node
+inline constexpr std::string_view hardware = "hardware";        // a real robot: no resets to sampled states
+inline constexpr std::string_view observation = "observation";  // delivers its own clouds (Backend::observe)
+}  // namespace capability
+
+// What a task is, for the harness to validate and plan a study without instantiating the task.
+struct TaskInfo {
+  std::vector<std::string> setups;  // evaluation setups it supports
+  int32_t effectors = 2;
+  int32_t mesh_vertices = 0;        // pre-training mesh size V (0 = none)
+  int32_t pretrain_group_size = 2;  // members per pre-training group
+  // true: a pre-training sample is one rendered frame of the sampled (kinematic) state;
+  // false: the expert script runs and every control step is a frame
+  bool pretrain_snapshots = false;
+};
+
 // One methods-worth of factory: policy plugins may register several methods from one .so, each is a
 // configuration of the same factory (see policies/methods.yaml).
 struct PluginDescriptor {
@@ -82,17 +104,23 @@ struct PluginDescriptor {
   std::string name;     // unique within its kind, e.g. "bullet", "equivact", "cloth_fold"
   std::string version;  // the plugin's own semantic version; part of every cell key it touches
   std::string doc;      // one line
-  // backends: "rigid", "articulated", "cloth", "hardware", "observation" (delivers its own clouds)
-  // tasks: the backend capabilities they need; policies: free-form ("equivariant", "pretrain")
+  // backends: what they offer; tasks: the backend capabilities they need (names in `capability`)
   std::vector<std::string> capabilities;
   std::vector<ParamSpec> params;     // configuration keys accepted by create_*/train
   std::vector<RecipeSpec> recipes;   // policies only: pre-training recipes
   std::vector<std::string> libraries;  // "name version" of the main libraries it links, for the results context
+  TaskInfo task;                       // tasks only
   // factories: exactly the one matching `kind` is set
   std::function<std::unique_ptr<Policy>()> create_policy;
   std::function<std::unique_ptr<Backend>(const ParamMap&)> create_backend;
   std::function<std::unique_ptr<Task>()> create_task;
 };
+
+inline bool has_capability(const PluginDescriptor& d, std::string_view name) {
+  for (const auto& c : d.capabilities)
+    if (c == name) return true;
+  return false;
+}
 
 // The C-layout prefix the loader reads before trusting anything else.
 struct PluginHeader {
