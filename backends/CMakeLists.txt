@@ -1,4 +1,5 @@
-# Backend plugins, one folder each (docs/design/physics.md). Each engine is optional.
+# Backend plugins, one folder each (docs/design/physics.md), and what they share (common/). Each engine is optional.
+add_subdirectory(common)
 if(EQUIVBENCH_WITH_BULLET)
   add_subdirectory(bullet)
 endif()

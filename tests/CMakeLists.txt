@@ -34,9 +34,10 @@ add_executable(equivbench_tests
   tasks/camera_test.cc
   tasks/tasks_test.cc
   backends/engine_test.cc
+  backends/backend_kit_test.cc
   policies/equivact_test.cc
   policies/baselines_test.cc)
-target_link_libraries(equivbench_tests PRIVATE equivbench_core GTest::gtest_main)
+target_link_libraries(equivbench_tests PRIVATE equivbench_core equivbench_backend_kit GTest::gtest_main)
 target_include_directories(equivbench_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # main_registry.h
 add_dependencies(equivbench_tests equivbench fixture_points fixture_reach fixture_needs_cloth fixture_faulty
   bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc bullet cloth_fold object_cover box_close)

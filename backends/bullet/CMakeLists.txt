@@ -2,3 +2,4 @@
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 equivbench_add_plugin(bullet KIND backend SOURCES bullet_backend.cc)
 target_link_libraries(bullet PRIVATE PkgConfig::BULLET)
+target_link_libraries(bullet PRIVATE equivbench_backend_kit)

@@ -12,6 +12,7 @@
 #include <memory>
 #include <set>
 
+#include "backend_kit.h"
 #include "equivbench/cloth.h"
 #include "equivbench/geometry.h"
 #include "equivbench/interfaces.h"
@@ -28,8 +29,7 @@ enum Group : int { kStatic = 1, kDynamic = 2, kGripper = 4, kSoft = 8 };
 const std::vector<ParamSpec>& backend_specs() {
   static const std::vector<ParamSpec> s = {
       {"solver_iterations", ParamType::integer, "10", "rigid constraint solver iterations"},
-      {"flap_max_speed", ParamType::number, "40",
-       "flap speed limit (rad/s), enforced after every physics step: a kinematic gripper wedging a flap against a wall drives it at hundreds of rad/s, which a force-limited real gripper cannot (docs/tasks.md)"},
+      backend_kit::flap_speed_limit_spec(),
   };
   return s;
 }
@@ -136,105 +136,86 @@ class BulletBackend final : public Backend {
       gripper_bodies_.push_back(body);
       gripper_pos_.push_back(g.position);
     }
-    held_.assign(scene.grippers.size(), -1);
-    held_offset_.assign(scene.grippers.size(), Vec3{0, 0, 0});
+    grasps_.reset(scene.grippers.size());
     cloth_rest_.clear();
     for (const ClothPatch& c : scene.cloths) cloth_rest_.push_back(cloth::bounds_of(c.rest_positions));
-    failed_ = false;
-    failure_.clear();
+    latch_.reset();
     return Status::success();
   }
 
   Status advance(const std::vector<std::array<double, 3>>& velocity, int substeps) override {
     if (!world_) return Status::error("bullet: advance before build");
-    if (failed_) return Status::error("bullet: this world blew up earlier (" + failure_ + ") and is never stepped again");
+    if (Status s = latch_.guard("bullet"); !s) return s;
     const double h = scene_.dt;
     for (int k = 0; k < substeps; ++k) {
       for (size_t g = 0; g < gripper_bodies_.size(); ++g) {
         Vec3& p = gripper_pos_[g];
-        for (int d = 0; d < 3; ++d) p[d] += h * velocity[g][d];
-        p[2] = std::max(p[2], scene_.grippers[g].min_height);
+        p = backend_kit::gripper_after(p, velocity[g], h, scene_.grippers[g].min_height);
         btTransform t(btQuaternion::getIdentity(), bt(p));
         gripper_bodies_[g]->getMotionState()->setWorldTransform(t);
         gripper_bodies_[g]->setWorldTransform(t);
         // a pinned node follows its gripper exactly: velocity that lands it on the target
-        if (held_[g] >= 0) {
-          btSoftBody::Node& n = cloths_[0]->m_nodes[held_[g]];
-          n.m_v = (bt(geo::add(p, held_offset_[g])) - n.m_x) / static_cast<btScalar>(h);
+        if (const int node = grasps_.held(static_cast<int>(g)); node >= 0) {
+          btSoftBody::Node& n = cloths_[0]->m_nodes[node];
+          n.m_v = (bt(grasps_.pinned_target(static_cast<int>(g), p)) - n.m_x) / static_cast<btScalar>(h);
         }
       }
       world_->stepSimulation(static_cast<btScalar>(h), 0, static_cast<btScalar>(h));
       if (self_collision_) repel_nodes();
       limit_flap_speeds();
-      if (Status s = check_blow_up(); !s) {
-        failed_ = true;
-        failure_ = s.message;
-        return s;
-      }
+      if (Status s = latch_.trip(check_blow_up()); !s) return s;
     }
     return Status::success();
   }
 
   Status attach(int gripper, int cloth, int node) override {
-    if (cloth != 0 || cloths_.empty()) return Status::error("bullet: no cloth " + std::to_string(cloth));
+    const size_t nodes = cloths_.empty() ? 0 : static_cast<size_t>(cloths_[0]->m_nodes.size());
+    if (Status s = grasps_.check_attach("bullet", gripper, cloth, node, nodes); !s) return s;
     btSoftBody* c = cloths_[0];
-    if (node < 0 || node >= c->m_nodes.size()) return Status::error("bullet: no cloth node " + std::to_string(node));
-    held_offset_[gripper] = geo::sub(vec(c->m_nodes[node].m_x), gripper_pos_[gripper]);
-    held_[gripper] = node;
+    grasps_.pin(gripper, node, geo::sub(vec(c->m_nodes[node].m_x), gripper_pos_[gripper]));
     c->setMass(node, 0);  // pinned: the solver never moves it
     return Status::success();
   }
 
   Status release(int gripper) override {
-    if (held_[gripper] < 0) return Status::success();
+    const int node = grasps_.unpin(gripper);
+    if (node < 0) return Status::success();
     btSoftBody* c = cloths_[0];
-    btSoftBody::Node& n = c->m_nodes[held_[gripper]];
-    c->setMass(held_[gripper], static_cast<btScalar>(scene_.cloths[0].mass / c->m_nodes.size()));
-    n.m_v = btVector3(0, 0, 0);
-    held_[gripper] = -1;
+    c->setMass(node, static_cast<btScalar>(scene_.cloths[0].mass / c->m_nodes.size()));
+    c->m_nodes[node].m_v = btVector3(0, 0, 0);
     return Status::success();
   }
 
   void read_state(WorldState* s) const override {
     *s = WorldState();
     for (const btSoftBody* c : cloths_) s->cloth_nodes.push_back(node_positions(*c));
-    for (const btRigidBody* b : box_bodies_) {
-      const btTransform& t = b->getWorldTransform();
-      Pose p;
-      p.position = vec(t.getOrigin());
-      p.rotation = quat(t.getRotation());
-      s->box_poses.push_back(p);
-    }
+    s->box_poses = box_poses();
     for (const auto& h : hinges_) s->joint_angles.push_back(joint_angle(h));
-    for (const Vec3& p : gripper_pos_) s->gripper_positions.insert(s->gripper_positions.end(), p.begin(), p.end());
-    s->held_node = held_;
-    s->failed = failed_;
-    s->failure = failure_;
+    backend_kit::report(gripper_pos_, grasps_, latch_, s);
   }
 
   Status set_joint_angles(const std::vector<double>& angles) override {
-    if (angles.size() != hinges_.size())
-      return Status::error("bullet: " + std::to_string(angles.size()) + " angles for " + std::to_string(hinges_.size()) + " hinges");
+    if (Status s = backend_kit::check_joint_angles("bullet", angles, hinges_.size()); !s) return s;
     for (size_t i = 0; i < hinges_.size(); ++i) place_at(hinges_[i], angles[i]);
     return Status::success();
   }
 
   void triangles(TriangleSoup* soup) const override {
-    soup->clear();
-    for (size_t i = 0; i < box_bodies_.size(); ++i) {
-      const btTransform& t = box_bodies_[i]->getWorldTransform();
-      Pose p;
-      p.position = vec(t.getOrigin());
-      p.rotation = quat(t.getRotation());
-      geo::append_box(p, scene_.boxes[i].half_extents, scene_.boxes[i].label, soup);
-    }
-    for (size_t c = 0; c < cloths_.size(); ++c)
-      geo::append_cloth(node_positions(*cloths_[c]), scene_.cloths[c].triangles, scene_.cloths[c].label, soup);
-    for (size_t g = 0; g < gripper_pos_.size(); ++g)
-      geo::append_sphere(gripper_pos_[g], scene_.grippers[g].radius, kLabelGripper, soup);
+    std::vector<std::vector<double>> cloths;
+    for (const btSoftBody* c : cloths_) cloths.push_back(node_positions(*c));
+    backend_kit::scene_triangles(scene_, box_poses(), cloths, gripper_pos_, soup);
   }
 
  private:
+  std::vector<Pose> box_poses() const {
+    std::vector<Pose> poses;
+    for (const btRigidBody* b : box_bodies_) {
+      const btTransform& t = b->getWorldTransform();
+      poses.push_back({vec(t.getOrigin()), quat(t.getRotation())});
+    }
+    return poses;
+  }
+
   static std::vector<double> node_positions(const btSoftBody& c) { return gather(c, &btSoftBody::Node::m_x); }
   static std::vector<double> node_velocities(const btSoftBody& c) { return gather(c, &btSoftBody::Node::m_v); }
   static std::vector<double> gather(const btSoftBody& c, btVector3 btSoftBody::Node::*field) {
@@ -417,22 +398,19 @@ class BulletBackend final : public Backend {
   void limit_flap_speeds() {
     for (const auto& h : hinges_) {
       btRigidBody* b = box_bodies_[h.body];
-      const btScalar w = b->getAngularVelocity().length();
-      if (std::isfinite(w) && w > flap_max_speed_) b->setAngularVelocity(b->getAngularVelocity() * static_cast<btScalar>(flap_max_speed_ / w));
+      b->setAngularVelocity(bt(backend_kit::limit_speed(vec(b->getAngularVelocity()), flap_max_speed_)));
     }
   }
 
   Status check_blow_up() const {
     for (size_t c = 0; c < cloths_.size(); ++c) {
-      const std::vector<int32_t> held = c == 0 ? held_ : std::vector<int32_t>{};  // grasps hold cloth 0
+      const std::vector<int32_t> held = c == 0 ? grasps_.nodes() : std::vector<int32_t>{};  // grasps hold cloth 0
       if (Status s = cloth::check_blow_up(node_positions(*cloths_[c]), node_velocities(*cloths_[c]), held, cloth_rest_[c]); !s)
         return s;
     }
     for (const auto& h : hinges_) {
       const btRigidBody* b = box_bodies_[h.body];
-      const btVector3& p = b->getWorldTransform().getOrigin();
-      if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) return Status::error("a flap is not finite");
-      if (!std::isfinite(b->getAngularVelocity().length())) return Status::error("a flap's angular velocity is not finite");
+      if (Status s = backend_kit::check_flap(vec(b->getWorldTransform().getOrigin()), vec(b->getAngularVelocity())); !s) return s;
     }
     return Status::success();
   }
@@ -479,11 +457,9 @@ class BulletBackend final : public Backend {
   std::vector<btSoftBody*> cloths_;
   std::vector<HingeInfo> hinges_;
   std::vector<Vec3> gripper_pos_;
-  std::vector<int32_t> held_;
-  std::vector<Vec3> held_offset_;
+  backend_kit::Grasps grasps_;
   std::vector<cloth::Bounds> cloth_rest_;  // per cloth, for the blow-up rule
-  bool failed_ = false;
-  std::string failure_;
+  backend_kit::FailureLatch latch_;
   bool self_collision_ = false;
   std::vector<double> rest_;
   double spacing_ = 0;

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <set>
 
+#include "backend_kit.h"
 #include "equivbench/cloth.h"
 #include "equivbench/geometry.h"
 #include "equivbench/interfaces.h"
@@ -24,8 +25,7 @@ using geo::Vec3;
 const std::vector<ParamSpec>& backend_specs() {
   static const std::vector<ParamSpec> s = {
       {"iterations", ParamType::integer, "20", "dWorldQuickStep iterations"},
-      {"flap_max_speed", ParamType::number, "40",
-       "flap speed limit (rad/s), enforced after every physics step: a kinematic gripper wedging a flap against a wall drives it at hundreds of rad/s, which a force-limited real gripper cannot (docs/tasks.md)"},
+      backend_kit::flap_speed_limit_spec(),
       {"cloth.k", ParamType::number, "2000", "stiffness of structural and shear links (N/m)"},
       {"cloth.k_bend", ParamType::number, "20", "stiffness of the distance-2 bending links (N/m)"},
       {"cloth.damping", ParamType::number, "0.05", "damping of every link (N s/m)"},
@@ -105,53 +105,48 @@ class OdeBackend final : public Backend {
       gripper_bodies_.push_back(body);
       gripper_pos_.push_back(gr.position);
     }
-    held_.assign(scene.grippers.size(), -1);
-    held_offset_.assign(scene.grippers.size(), Vec3{0, 0, 0});
-    failed_ = false;
-    failure_.clear();
+    grasps_.reset(scene.grippers.size());
+    latch_.reset();
     return Status::success();
   }
 
   Status advance(const std::vector<std::array<double, 3>>& velocity, int substeps) override {
     if (!world_) return Status::error("ode: advance before build");
-    if (failed_) return Status::error("ode: this world blew up earlier (" + failure_ + ") and is never stepped again");
+    if (Status s = latch_.guard("ode"); !s) return s;
     const double h = scene_.dt;
     for (int k = 0; k < substeps; ++k) {
       for (size_t g = 0; g < gripper_bodies_.size(); ++g) {
-        Vec3 target = gripper_pos_[g];
-        for (int d = 0; d < 3; ++d) target[d] += h * velocity[g][d];
-        target[2] = std::max(target[2], scene_.grippers[g].min_height);
+        const Vec3 target = backend_kit::gripper_after(gripper_pos_[g], velocity[g], h, scene_.grippers[g].min_height);
         drive(gripper_bodies_[g], target, h);
         gripper_pos_[g] = target;
-        if (held_[g] >= 0) drive(nodes_[held_[g]], geo::add(target, held_offset_[g]), h);  // pinned node
+        if (const int node = grasps_.held(static_cast<int>(g)); node >= 0)
+          drive(nodes_[node], grasps_.pinned_target(static_cast<int>(g), target), h);  // pinned node
       }
       // ODE aborts on a NaN or huge body inside the collision pass: check first (docs/design/physics.md 5)
-      if (Status s = check_bodies(); !s) return fail(s);
+      if (Status s = latch_.trip(check_bodies()); !s) return s;
       dSpaceCollide(space_, this, &OdeBackend::near_callback);
       dWorldQuickStep(world_, h);
       dJointGroupEmpty(contacts_);
-      if (Status s = check_bodies(); !s) return fail(s);
+      if (Status s = latch_.trip(check_bodies()); !s) return s;
     }
     return Status::success();
   }
 
   Status attach(int gripper, int cloth, int node) override {
-    if (cloth != 0 || nodes_.empty()) return Status::error("ode: no cloth " + std::to_string(cloth));
-    if (node < 0 || node >= static_cast<int>(nodes_.size())) return Status::error("ode: no cloth node " + std::to_string(node));
+    if (Status s = grasps_.check_attach("ode", gripper, cloth, node, nodes_.size()); !s) return s;
     const dReal* p = dBodyGetPosition(nodes_[node]);
-    held_offset_[gripper] = geo::sub({p[0], p[1], p[2]}, gripper_pos_[gripper]);
-    held_[gripper] = node;
+    grasps_.pin(gripper, node, geo::sub({p[0], p[1], p[2]}, gripper_pos_[gripper]));
     dBodySetKinematic(nodes_[node]);  // pinned: follows the gripper exactly
     return Status::success();
   }
 
   Status release(int gripper) override {
-    if (held_[gripper] < 0) return Status::success();
-    dBodyID b = nodes_[held_[gripper]];
+    const int node = grasps_.unpin(gripper);
+    if (node < 0) return Status::success();
+    dBodyID b = nodes_[node];
     dBodySetDynamic(b);
     dBodySetLinearVel(b, 0, 0, 0);
     dBodySetAngularVel(b, 0, 0, 0);
-    held_[gripper] = -1;
     return Status::success();
   }
 
@@ -160,25 +155,21 @@ class OdeBackend final : public Backend {
     if (!nodes_.empty()) s->cloth_nodes.push_back(node_positions());
     for (dGeomID g : box_geoms_) s->box_poses.push_back(pose_of(g));
     for (const auto& h : hinges_) s->joint_angles.push_back(joint_angle(h));
-    for (const Vec3& p : gripper_pos_) s->gripper_positions.insert(s->gripper_positions.end(), p.begin(), p.end());
-    s->held_node = held_;
-    s->failed = failed_;
-    s->failure = failure_;
+    backend_kit::report(gripper_pos_, grasps_, latch_, s);
   }
 
   Status set_joint_angles(const std::vector<double>& angles) override {
-    if (angles.size() != hinges_.size())
-      return Status::error("ode: " + std::to_string(angles.size()) + " angles for " + std::to_string(hinges_.size()) + " hinges");
+    if (Status s = backend_kit::check_joint_angles("ode", angles, hinges_.size()); !s) return s;
     for (size_t i = 0; i < hinges_.size(); ++i) place_at(hinges_[i], angles[i]);
     return Status::success();
   }
 
   void triangles(TriangleSoup* soup) const override {
-    soup->clear();
-    for (size_t i = 0; i < box_geoms_.size(); ++i)
-      geo::append_box(pose_of(box_geoms_[i]), scene_.boxes[i].half_extents, scene_.boxes[i].label, soup);
-    if (!nodes_.empty()) geo::append_cloth(node_positions(), scene_.cloths[0].triangles, scene_.cloths[0].label, soup);
-    for (size_t g = 0; g < gripper_pos_.size(); ++g) geo::append_sphere(gripper_pos_[g], scene_.grippers[g].radius, kLabelGripper, soup);
+    std::vector<Pose> boxes;
+    for (dGeomID g : box_geoms_) boxes.push_back(pose_of(g));
+    std::vector<std::vector<double>> cloths;
+    if (!nodes_.empty()) cloths.push_back(node_positions());
+    backend_kit::scene_triangles(scene_, boxes, cloths, gripper_pos_, soup);
   }
 
  private:
@@ -337,13 +328,12 @@ class OdeBackend final : public Backend {
 
   Status check_bodies() const {
     if (!nodes_.empty())
-      if (Status s = cloth::check_blow_up(node_positions(), node_velocities(), held_, cloth_rest_); !s) return s;
+      if (Status s = cloth::check_blow_up(node_positions(), node_velocities(), grasps_.nodes(), cloth_rest_); !s) return s;
     for (const auto& h : hinges_) {
       dBodyID b = box_bodies_[h.body];
       const dReal* p = dBodyGetPosition(b);
       const dReal* w = dBodyGetAngularVel(b);
-      for (int d = 0; d < 3; ++d)
-        if (!std::isfinite(p[d]) || !std::isfinite(w[d]) || std::abs(p[d]) > 1e3) return Status::error("a flap is not finite");
+      if (Status s = backend_kit::check_flap({p[0], p[1], p[2]}, {w[0], w[1], w[2]}); !s) return s;
     }
     for (dBodyID b : gripper_bodies_) {
       const dReal* p = dBodyGetPosition(b);
@@ -351,12 +341,6 @@ class OdeBackend final : public Backend {
         if (!std::isfinite(p[d]) || std::abs(p[d]) > 1e3) return Status::error("a gripper is not finite");
     }
     return Status::success();
-  }
-
-  Status fail(const Status& s) {
-    failed_ = true;
-    failure_ = s.message;
-    return s;
   }
 
   void destroy() {
@@ -387,11 +371,9 @@ class OdeBackend final : public Backend {
   std::vector<dBodyID> box_bodies_, nodes_, gripper_bodies_;
   std::vector<HingeInfo> hinges_;
   std::vector<Vec3> gripper_pos_;
-  std::vector<int32_t> held_;
-  std::vector<Vec3> held_offset_;
+  backend_kit::Grasps grasps_;
   cloth::Bounds cloth_rest_;
-  bool failed_ = false;
-  std::string failure_;
+  backend_kit::FailureLatch latch_;
 };
 
 PluginDescriptor describe() {

@@ -5,3 +5,4 @@ target_include_directories(simbody SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 target_link_libraries(simbody PRIVATE ${Simbody_LIBRARIES})
 # Simbody 3.7's index types define operator== in a way C++20's reversed candidates make ambiguous
 set_target_properties(simbody PROPERTIES CXX_STANDARD 17)
+target_link_libraries(simbody PRIVATE equivbench_backend_kit)

@@ -18,6 +18,7 @@
 #include <memory>
 #include <string>
 
+#include "backend_kit.h"
 #include "equivbench/cloth.h"
 #include "equivbench/geometry.h"
 #include "equivbench/interfaces.h"
@@ -73,10 +74,7 @@ struct GripperPaths {
   std::vector<Vec3> offset;
 
   Vec3 position(int g, double t) const {
-    Vec3 p = start[g];
-    for (int d = 0; d < 3; ++d) p[d] += velocity[g][d] * (t - t0);
-    p[2] = std::max(p[2], min_height[g]);
-    return p;
+    return backend_kit::gripper_after(start[g], velocity[g], t - t0, min_height[g]);
   }
   Vec3 speed(int g, double t) const {
     Vec3 v = velocity[g];
@@ -252,7 +250,7 @@ class SimbodyBackend final : public Backend {
 
   Status advance(const std::vector<std::array<double, 3>>& velocity, int substeps) override {
     if (!world_) return Status::error("simbody: advance before build");
-    if (failed_) return Status::error("simbody: this world blew up earlier (" + failure_ + ") and is never stepped again");
+    if (Status s = latch_.guard("simbody"); !s) return s;
     try {
       // the grippers' paths change only here: restart the integrator on the new prescribed motion
       SimTK::State s = world_->integrator->getState();
@@ -265,38 +263,35 @@ class SimbodyBackend final : public Backend {
       world_->integrator->initialize(s);
       for (int k = 1; k <= substeps; ++k) {
         step_to(t + k * scene_.dt);
-        if (Status st = check_bodies(); !st) return fail(st);
+        if (Status st = latch_.trip(check_bodies()); !st) return st;
       }
     } catch (const std::exception& e) {
-      return fail(Status::error(std::string("simbody: integration failed: ") + e.what()));
+      return latch_.trip(Status::error(std::string("simbody: integration failed: ") + e.what()));
     }
     return Status::success();
   }
 
   Status attach(int gripper, int cloth, int node) override {
-    if (cloth != 0 || world_->nodes.empty()) return Status::error("simbody: no cloth " + std::to_string(cloth));
-    if (node < 0 || node >= static_cast<int>(world_->nodes.size())) return Status::error("simbody: no cloth node " + std::to_string(node));
-    if (gripper < 0 || gripper >= static_cast<int>(held_.size())) return Status::error("simbody: no gripper " + std::to_string(gripper));
+    if (Status st = grasps_.check_attach("simbody", gripper, cloth, node, world_->nodes.size()); !st) return st;
     SimTK::State s = world_->integrator->getState();
     const double t = s.getTime();
     paths_->offset[node] = geo::sub(ours(world_->nodes[node].getQ(s)), paths_->position(gripper, t));
     paths_->holder[node] = gripper;
     world_->node_motions[node].enable(s);  // an Instance-stage change: the integrator starts again
     world_->system.realize(s, SimTK::Stage::Instance);
-    held_[gripper] = node;
+    grasps_.pin(gripper, node, paths_->offset[node]);
     world_->integrator->initialize(s);
     return Status::success();
   }
 
   Status release(int gripper) override {
-    if (gripper < 0 || gripper >= static_cast<int>(held_.size()) || held_[gripper] < 0) return Status::success();
-    const int node = held_[gripper];
+    const int node = grasps_.unpin(gripper);
+    if (node < 0) return Status::success();
     SimTK::State s = world_->integrator->getState();
     world_->node_motions[node].disable(s);
     world_->system.realize(s, SimTK::Stage::Instance);
     world_->nodes[node].setU(s, SimTK::Vec3(0));
     paths_->holder[node] = -1;
-    held_[gripper] = -1;
     world_->integrator->initialize(s);
     return Status::success();
   }
@@ -308,20 +303,13 @@ class SimbodyBackend final : public Backend {
       if (!world_->nodes.empty()) out->cloth_nodes.push_back(node_positions(s));
       for (size_t i = 0; i < scene_.boxes.size(); ++i) out->box_poses.push_back(box_pose(s, i));
       for (const auto& f : world_->flaps) out->joint_angles.push_back(f.getOneQ(s, 0));
-      for (size_t g = 0; g < world_->grippers.size(); ++g) {
-        const Vec3 p = paths_->position(static_cast<int>(g), s.getTime());
-        out->gripper_positions.insert(out->gripper_positions.end(), p.begin(), p.end());
-      }
     }
-    out->held_node = held_;
-    out->failed = failed_;
-    out->failure = failure_;
+    backend_kit::report(gripper_positions(), grasps_, latch_, out);
   }
 
   Status set_joint_angles(const std::vector<double>& angles) override {
     if (!world_) return Status::error("simbody: set_joint_angles before build");
-    if (angles.size() != world_->flaps.size())
-      return Status::error("simbody: " + std::to_string(angles.size()) + " angles for " + std::to_string(world_->flaps.size()) + " hinges");
+    if (Status st = backend_kit::check_joint_angles("simbody", angles, world_->flaps.size()); !st) return st;
     SimTK::State s = world_->integrator->getState();
     for (size_t i = 0; i < angles.size(); ++i) {
       world_->flaps[i].setOneQ(s, 0, angles[i]);
@@ -335,19 +323,26 @@ class SimbodyBackend final : public Backend {
     soup->clear();
     if (!world_) return;
     const SimTK::State& s = world_->integrator->getState();
-    for (size_t i = 0; i < scene_.boxes.size(); ++i)
-      geo::append_box(box_pose(s, i), scene_.boxes[i].half_extents, scene_.boxes[i].label, soup);
-    if (!world_->nodes.empty()) geo::append_cloth(node_positions(s), scene_.cloths[0].triangles, scene_.cloths[0].label, soup);
-    for (size_t g = 0; g < world_->grippers.size(); ++g)
-      geo::append_sphere(paths_->position(static_cast<int>(g), s.getTime()), scene_.grippers[g].radius, kLabelGripper, soup);
+    std::vector<Pose> boxes;
+    for (size_t i = 0; i < scene_.boxes.size(); ++i) boxes.push_back(box_pose(s, i));
+    std::vector<std::vector<double>> cloths;
+    if (!world_->nodes.empty()) cloths.push_back(node_positions(s));
+    backend_kit::scene_triangles(scene_, boxes, cloths, gripper_positions(), soup);
   }
 
  private:
+  std::vector<Vec3> gripper_positions() const {
+    std::vector<Vec3> out;
+    if (!world_) return out;
+    const double t = world_->integrator->getState().getTime();
+    for (size_t g = 0; g < world_->grippers.size(); ++g) out.push_back(paths_->position(static_cast<int>(g), t));
+    return out;
+  }
+
   Status build_world(const SceneDesc& scene) {
     world_.reset();
     scene_ = scene;
-    failed_ = false;
-    failure_.clear();
+    latch_.reset();
     if (scene.cloths.size() > 1) return Status::error("simbody: one cloth per scene");
     auto w = std::make_unique<World>();
     SimTK::Force::UniformGravity(w->forces, w->matter, sim(scene.gravity));
@@ -402,7 +397,7 @@ class SimbodyBackend final : public Backend {
       SimTK::Motion::Custom(mobod, new FollowGripper(paths_, static_cast<int>(g), -1));
       w->grippers.push_back(mobod);
     }
-    held_.assign(scene.grippers.size(), -1);
+    grasps_.reset(scene.grippers.size());
 
     if (!scene.cloths.empty()) {
       if (!w->flaps.empty()) return Status::error("simbody: a cloth touching moving rigid bodies is not modelled");
@@ -520,7 +515,7 @@ class SimbodyBackend final : public Backend {
   Status check_bodies() const {
     const SimTK::State& s = world_->integrator->getState();
     if (!world_->nodes.empty())
-      if (Status st = cloth::check_blow_up(node_positions(s), node_velocities(s), held_, cloth_rest_); !st) return st;
+      if (Status st = cloth::check_blow_up(node_positions(s), node_velocities(s), grasps_.nodes(), cloth_rest_); !st) return st;
     for (const auto& f : world_->flaps) {
       const double q = f.getOneQ(s, 0), u = f.getOneU(s, 0);
       if (!std::isfinite(q) || !std::isfinite(u)) return Status::error("a flap is not finite");
@@ -529,22 +524,15 @@ class SimbodyBackend final : public Backend {
     return Status::success();
   }
 
-  Status fail(const Status& s) {
-    failed_ = true;
-    failure_ = s.message;
-    return s;
-  }
-
   Params p_;
   SceneDesc scene_;
   std::unique_ptr<World> world_;
   std::shared_ptr<GripperPaths> paths_;
   std::shared_ptr<ClothModel> cloth_;
   double cloth_step_ = 1.0 / 240;
-  std::vector<int32_t> held_;
+  backend_kit::Grasps grasps_;
   cloth::Bounds cloth_rest_;
-  bool failed_ = false;
-  std::string failure_;
+  backend_kit::FailureLatch latch_;
 };
 
 PluginDescriptor describe() {
