@@ -18,25 +18,31 @@ data:
   pretrain: 40
   tasks:
     box_close: {pretrain: 2000}
+# Run at 1,000 policy steps, the quick profile of the time (it is 3,000 since H9): pinned here so that
+# a rerun gives the numbers recorded in results/reference/investigations/README.md.
 variants:
+  equivact_text_1k:
+    base: equivact_text
+    label: "EquivAct (paper's text)"
+    params: {policy.steps: 1000}
   equivact_eef:
     base: equivact_text
     label: "EquivAct + eef channels"
     color: "#8c564b"
-    params: {head.velocity_input: local_eef}
+    params: {head.velocity_input: local_eef, policy.steps: 1000}
   equivact_eef_draws:
     base: equivact_text
     label: "EquivAct + eef channels, 4 cached draws"
     color: "#e377c2"
-    params: {head.velocity_input: local_eef, policy.cache_draws: 4}
+    params: {head.velocity_input: local_eef, policy.cache_draws: 4, policy.steps: 1000}
   equivact_eef_global:
     base: equivact_text
     label: "EquivAct + eef and global channels"
     color: "#17becf"
-    params: {head.velocity_input: local_eef, head.velocity_global: true}
+    params: {head.velocity_input: local_eef, head.velocity_global: true, policy.steps: 1000}
 artefacts:
   - name: h1
     title: "H1: the paper's velocity read-out against end-effector channels"
     tasks: [cloth_fold, object_cover, box_close]
-    methods: [equivact_text, equivact_eef, equivact_eef_draws, equivact_eef_global]
+    methods: [equivact_text_1k, equivact_eef, equivact_eef_draws, equivact_eef_global]
     setups: [original, rot, scale, rot_scale]

@@ -17,26 +17,33 @@ data:
   pretrain: 40
   tasks:
     box_close: {pretrain: 2000}
+# Run at 1,000 policy steps, the quick profile of the time (it is 3,000 since H9): pinned here so that
+# a rerun gives the numbers recorded in results/reference/investigations/README.md.
 variants:
+  equivact_text_1k:
+    base: equivact_text
+    label: "EquivAct (paper's text)"
+    params: {policy.steps: 1000}
   equivact_eef_global:
     base: equivact_text
     label: "EquivAct + eef and global channels"
     color: "#17becf"
-    params: {head.velocity_input: local_eef, head.velocity_global: true}
+    params: {head.velocity_input: local_eef, head.velocity_global: true, policy.steps: 1000}
   equivact_lf:
     base: equivact_text
     label: "EquivAct, local-feature decoder"
     color: "#bcbd22"
     recipe_params: {decoder.local_features: true}
+    params: {policy.steps: 1000}
   equivact_lf_eef_global:
     base: equivact_text
     label: "EquivAct, local-feature decoder + eef and global channels"
     color: "#7f7f7f"
     recipe_params: {decoder.local_features: true}
-    params: {head.velocity_input: local_eef, head.velocity_global: true}
+    params: {head.velocity_input: local_eef, head.velocity_global: true, policy.steps: 1000}
 artefacts:
   - name: h2
     title: "H2: the decoder's inputs in pre-training"
     tasks: [cloth_fold, object_cover, box_close]
-    methods: [equivact_text, equivact_eef_global, equivact_lf, equivact_lf_eef_global]
+    methods: [equivact_text_1k, equivact_eef_global, equivact_lf, equivact_lf_eef_global]
     setups: [original, rot, scale, rot_scale]

@@ -18,16 +18,22 @@ data:
   demo_length: horizon
   tasks:
     box_close: {pretrain: 2000}
+# Run at 1,000 policy steps, the quick profile of the time (it is 3,000 since H9): pinned here so that
+# a rerun gives the numbers recorded in results/reference/investigations/README.md.
 variants:
+  equivact_text_1k:
+    base: equivact_text
+    label: "EquivAct (paper's text)"
+    params: {policy.steps: 1000}
   equivact_lf_eef_global:
     base: equivact_text
     label: "EquivAct, local-feature decoder + eef and global channels"
     color: "#7f7f7f"
     recipe_params: {decoder.local_features: true}
-    params: {head.velocity_input: local_eef, head.velocity_global: true}
+    params: {head.velocity_input: local_eef, head.velocity_global: true, policy.steps: 1000}
 artefacts:
   - name: h8
     title: "H8: demonstrations recorded to the horizon"
     tasks: [cloth_fold, object_cover, box_close]
-    methods: [equivact_text, equivact_lf_eef_global]
+    methods: [equivact_text_1k, equivact_lf_eef_global]
     setups: [original, rot, scale, rot_scale]
