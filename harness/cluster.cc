@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "atomic_file.h"
+#include "exit_status.h"
 #include "shell.h"
 
 namespace fs = std::filesystem;
@@ -128,10 +129,13 @@ std::vector<SlurmJob> submit_slurm(const Study& study, const Plan& plan, const R
     text += "cd " + shell_quote(fs::current_path().string()) + "\n";
     text += shell_quote(exe) + " run " + shell_quote(study_abs) + joined(run_args) + " --stage " + job.stage + " --shard \"${SLURM_ARRAY_TASK_ID}/" +
             std::to_string(job.array_size) + "\"" + fmt::format(" -j {} --threads {} --plain\n", o.cpus_per_task, o.cpus_per_task);
-    text += "status=$?\n"
-            "# 2: some cells failed; they are recorded (NULL rows, reasons) and the next stage still runs\n"
-            "if [ \"$status\" -eq 2 ]; then exit 0; fi\n"
-            "exit \"$status\"\n";
+    text += fmt::format(
+        "status=$?\n"
+        "# {0}: some cells failed; they are recorded (NULL rows, reasons) and the next stage still runs\n"
+        "# (an invalid study, {1}, or an error stops the chain)\n"
+        "if [ \"$status\" -eq {0} ]; then exit 0; fi\n"
+        "exit \"$status\"\n",
+        static_cast<int>(kExitCellsFailed), static_cast<int>(kExitInvalidStudy));
     write_file_atomic(job.script, text);
     fs::permissions(job.script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
     jobs.push_back(job);

@@ -12,6 +12,7 @@
 #include "datagen.h"
 #include "camera.h"
 #include "episode.h"
+#include "exit_status.h"
 #include "fit.h"
 #include "picture.h"
 #include "equivbench/random.h"
@@ -117,8 +118,7 @@ void print_report_paths(const RunPaths& paths) {
   std::cout << "        " << (fs::path(paths.report) / "report.md").string() << "\n";
 }
 
-// Exit status: 0 all done, 2 some cells failed (recorded), 3 some cells wait on another stage or
-// shard, 130 interrupted.
+// Exit status (exit_status.h): done, cells failed, cells waiting, or interrupted.
 int cmd_run(const StudyArgs& a, RunOptions opt) {
   PluginRegistry reg;
   reg.scan_default();
@@ -140,7 +140,7 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   RunSummary s = run_plan(study, plan, reg, store, opt);
   if (s.interrupted) {
     std::cout << "stopped; nothing finished was lost. Resume with the same command.\n";
-    return 130;
+    return kExitInterrupted;
   }
   std::cout << fmt::format("{} cells ran, {} imported from the cache, {} already done, {} failed\n", s.done - s.imported,
                            s.imported, s.skipped_cached, s.failed);
@@ -152,9 +152,9 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   }
   if (s.waiting) {
     std::cout << s.waiting << " cells wait on inputs of another stage or shard: run those first\n";
-    return 3;
+    return kExitCellsWaiting;
   }
-  return s.failed ? 2 : 0;
+  return s.failed ? kExitCellsFailed : kExitOk;
 }
 
 int cmd_merge(const StudyArgs& a, const std::string& command_line) {
@@ -461,6 +461,7 @@ int cmd_rollout(const RolloutArgs& a) {
 
 int main(int argc, char** argv) {
   CLI::App app{"EquivBench: the EquivAct comparison matrix as a benchmark harness"};
+  app.footer(exit_status_help());
   app.require_subcommand(1);
   std::string command_line;
   for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
@@ -609,10 +610,10 @@ int main(int argc, char** argv) {
     if (*exec) return exec_cell(spec);
   } catch (const StudyError& e) {
     std::cerr << "error: " << e.what() << "\nnothing was run.\n";
-    return 2;
+    return kExitInvalidStudy;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
-    return 1;
+    return kExitError;
   }
   return 0;
 }
