@@ -23,7 +23,9 @@ set_target_properties(bad_plugin_1 PROPERTIES OUTPUT_NAME old_abi)
 set_target_properties(bad_plugin_2 PROPERTIES OUTPUT_NAME not_a_plugin)
 set_target_properties(bad_plugin_3 PROPERTIES OUTPUT_NAME unresolved_symbol)
 
-add_executable(equivbench_tests
+# The suites that need no engine and no network run in every configuration (the `minimal` preset
+# included); the task, engine and policy suites need Bullet (and the policy suites LibTorch).
+set(core_tests
   plugins/loader_test.cc
   plugins/dataset_test.cc
   plugins/random_test.cc
@@ -31,22 +33,24 @@ add_executable(equivbench_tests
   harness/store_report_test.cc
   harness/episode_test.cc
   harness/runner_test.cc
-  tasks/camera_test.cc
-  tasks/tasks_test.cc
-  backends/engine_test.cc
-  backends/backend_kit_test.cc
-  policies/equivact_test.cc
-  policies/baselines_test.cc)
+  backends/backend_kit_test.cc)
+if(EQUIVBENCH_WITH_BULLET)
+  list(APPEND core_tests tasks/camera_test.cc tasks/tasks_test.cc backends/engine_test.cc)
+endif()
+if(EQUIVBENCH_WITH_BULLET AND EQUIVBENCH_WITH_TORCH)
+  list(APPEND core_tests policies/equivact_test.cc policies/baselines_test.cc)
+endif()
+add_executable(equivbench_tests ${core_tests})
 target_link_libraries(equivbench_tests PRIVATE equivbench_core equivbench_backend_kit GTest::gtest_main)
 target_include_directories(equivbench_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # main_registry.h
 add_dependencies(equivbench_tests equivbench fixture_points fixture_reach fixture_needs_cloth fixture_faulty
-  bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc bullet cloth_fold object_cover box_close)
-if(EQUIVBENCH_WITH_ODE)
-  add_dependencies(equivbench_tests ode)
-endif()
-if(EQUIVBENCH_WITH_SIMBODY)
-  add_dependencies(equivbench_tests simbody)
-endif()
+  bad_plugin_1 bad_plugin_2 bad_plugin_3 knn_bc cloth_fold object_cover box_close)
+foreach(engine bullet ode simbody)
+  string(TOUPPER ${engine} option)
+  if(EQUIVBENCH_WITH_${option})
+    add_dependencies(equivbench_tests ${engine})
+  endif()
+endforeach()
 if(EQUIVBENCH_WITH_TORCH)
   add_dependencies(equivbench_tests equivact pointnet_bc pointcontrast_bc)
 endif()

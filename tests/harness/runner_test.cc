@@ -153,23 +153,6 @@ TEST_F(Runner, PlanListsEveryCellAndItsState) {
   EXPECT_NE(slurp(log).find("summary: 23 done\n"), std::string::npos) << slurp(log);
 }
 
-// Scripts tell "fix the study file" from "some cells failed" by the exit status (exit_status.h).
-TEST_F(Runner, AnInvalidStudyExitsWithItsOwnStatusAndRunsNothing) {
-  fs::create_directories(root_ / "studies");
-  const fs::path study = root_ / "studies" / "bad.yaml", results = root_ / "results", log = root_ / "bad.log";
-  std::string text = slurp(fs::path(FIXTURE_DIR) / "studies" / "fixture.yaml");
-  text.replace(text.find("episodes:"), 9, "episodez:");
-  {
-    std::ofstream(study) << text;
-  }
-  // the fixture's methods file is named relative to the study file
-  fs::copy_file(fs::path(FIXTURE_DIR) / "methods.yaml", root_ / "methods.yaml", fs::copy_options::overwrite_existing);
-  const int rc = wait_exit(spawn({"run", study.string(), "--results", results.string()}, log));
-  EXPECT_EQ(rc, kExitInvalidStudy) << slurp(log);
-  EXPECT_NE(slurp(log).find("episodez"), std::string::npos) << slurp(log);
-  EXPECT_FALSE(fs::exists(results / "fixture" / "results.sqlite"));
-}
-
 TEST_F(Runner, FaultyPluginsFailOnlyTheirOwnCells) {
   const fs::path results = root_ / "results";
   EXPECT_EQ(run("faults.yaml", results, root_ / "run.log", {"-j", "2"}), kExitCellsFailed) << slurp(root_ / "run.log");
@@ -249,7 +232,8 @@ TEST_F(Runner, InvalidStudyRunsNothing) {
                        << "/methods.yaml\nepisodes: many\nartefacts:\n  - name: a\n    tasks: [fixture_reach]\n"
                           "    methods: [knn]\n    setups: [original]\n";
   const fs::path log = root_ / "bad.log";
-  EXPECT_EQ(wait_exit(spawn({"run", study.string(), "--results", (root_ / "results").string()}, log)), 2);
+  // its own status, not that of failed cells: scripts tell "fix the study file" from "some cells failed"
+  EXPECT_EQ(wait_exit(spawn({"run", study.string(), "--results", (root_ / "results").string()}, log)), kExitInvalidStudy);
   const std::string out = slurp(log);
   EXPECT_NE(out.find(fs::canonical(study).string() + ":4: 'episodes'"), std::string::npos) << out;
   EXPECT_NE(out.find("nothing was run"), std::string::npos);
