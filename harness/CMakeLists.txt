@@ -17,7 +17,7 @@ add_library(equivbench_core STATIC
 target_include_directories(equivbench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(equivbench_core PUBLIC
   equivbench_sdk equivbench_loader equivbench_dataset equivbench_taskkit
-  yaml-cpp nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog SQLite::SQLite3 PNG::PNG PkgConfig::HDF5_SERIAL Threads::Threads)
+  yaml-cpp nlohmann_json::nlohmann_json fmt::fmt SQLite::SQLite3 PNG::PNG PkgConfig::HDF5_SERIAL Threads::Threads)
 target_compile_definitions(equivbench_core PRIVATE
   EQUIVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EQUIVBENCH_VERSION="${PROJECT_VERSION}")

@@ -13,7 +13,6 @@
 
 #include <H5public.h>
 #include <fmt/format.h>
-#include <spdlog/version.h>
 #include <sqlite3.h>
 
 #include <algorithm>
@@ -134,7 +133,6 @@ json run_context(const Study& study, const PluginRegistry& registry, const std::
           {"libraries",
            {{"sqlite", sqlite3_libversion()},
             {"hdf5", fmt::format("{}.{}.{}", h5maj, h5min, h5rel)},
-            {"spdlog", fmt::format("{}.{}.{}", SPDLOG_VER_MAJOR, SPDLOG_VER_MINOR, SPDLOG_VER_PATCH)},
             {"fmt", std::to_string(FMT_VERSION)},
             {"nlohmann_json", fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
                                           NLOHMANN_JSON_VERSION_PATCH)}}},
