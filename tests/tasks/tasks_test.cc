@@ -313,11 +313,10 @@ TEST(Setups, RotViewSeesTheOriginalSceneTurnedAndRotDoesNot) {
     ASSERT_EQ(view.info.at("psi"), rot.info.at("psi")) << name;  // same stream, same yaw
     ASSERT_GT(std::abs(std::sin(psi / 2)), 0.3) << name << ": pick a seed with a real turn";
     std::vector<float> turned = first_cloud(*task, original);
-    const double c = std::cos(psi), s = std::sin(psi);
+    const geo::Quat yaw = geo::quat_yaw(psi);
     for (size_t i = 0; i < turned.size(); i += 3) {  // the pivot is the origin in both setups
-      const double x = turned[i], y = turned[i + 1];
-      turned[i] = static_cast<float>(c * x - s * y);
-      turned[i + 1] = static_cast<float>(s * x + c * y);
+      const geo::Vec3 p = geo::rotate(yaw, {turned[i], turned[i + 1], turned[i + 2]});
+      for (int d = 0; d < 3; ++d) turned[i + d] = static_cast<float>(p[d]);
     }
     // two point draws of the same cloud differ by about half the point spacing: the noise floor
     const double draws = chamfer(first_cloud(*task, original, 11), first_cloud(*task, original, 12));
