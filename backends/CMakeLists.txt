@@ -1,10 +1,14 @@
-# Backend plugins, one folder each (docs/design/physics.md), and what they share (common/). Each engine is optional.
+# Backend plugins, one folder each (docs/design/physics.md), and what they share (common/). Each engine is
+# optional; remote/ is the robot backend (docs/hardware.md).
 add_subdirectory(common)
 if(EQUIVBENCH_WITH_BULLET)
   add_subdirectory(bullet)
 endif()
 if(EQUIVBENCH_WITH_ODE)
   add_subdirectory(ode)
+endif()
+if(EQUIVBENCH_WITH_REMOTE)
+  add_subdirectory(remote)
 endif()
 if(EQUIVBENCH_WITH_SIMBODY)
   add_subdirectory(simbody)

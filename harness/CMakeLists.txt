@@ -22,6 +22,13 @@ target_compile_definitions(equivbench_core PRIVATE
   EQUIVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EQUIVBENCH_VERSION="${PROJECT_VERSION}")
 
+if(EQUIVBENCH_WITH_REMOTE)  # `equivbench robot-server`
+  target_sources(equivbench_core PRIVATE robot_server.cc)
+  target_link_libraries(equivbench_core PUBLIC equivbench_robot_protocol)
+  target_compile_definitions(equivbench_core PUBLIC EQUIVBENCH_WITH_REMOTE=1)
+endif()
+
 add_executable(equivbench main.cc)
 target_link_libraries(equivbench PRIVATE equivbench_core CLI11::CLI11)
+set_target_properties(equivbench PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS equivbench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -167,12 +167,13 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
       policy->reset(stream_seed(req.seed, "policy"));
       controller = [&](const Observation& ob, Action* a) { return policy->act(ob, a); };
     }
-    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene, controller, req.seed, EpisodeOptions{});
+    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene, controller, req.seed, episode_options(backend_d, task_d.name, req));
     json row = {{"episode", i},
                 {"reward", o.reward},
                 {"steps", o.steps},
                 {"wall_s", o.wall_s},
                 {"failure", o.failure},
+                {"scored_by", o.scored_by},
                 {"info", {{"empty_cloud_events", o.empty_cloud_events}, {"nonfinite_actions", o.nonfinite_actions}}}};
     for (size_t j = 0; j < o.final_state.joint_angles.size(); ++j)
       row["info"]["joint_" + std::to_string(j)] = o.final_state.joint_angles[j];

@@ -90,7 +90,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       EpisodeScene scene;
       check(task->make_episode(req, &scene));
       auto expert = task->make_expert(scene);
-      EpisodeOptions opt;
+      EpisodeOptions opt = episode_options(backend_d, task_name, req);
       opt.execution_noise = true;
       opt.record = true;
       if (!r.demos_to_horizon) opt.done = [&] { return expert->finished(); };
@@ -119,7 +119,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
         PretrainMember member;
         std::vector<float> mesh;
         if (info.pretrain_snapshots) {
-          check(backend->build(scene.scene));
+          check(backend->begin_episode(scene, episode_options(backend_d, task_name, req).start));
           Observation ob;
           Rng rng(req.seed, "points");
           check(observer->observe(*backend, scene, rng, &ob));
@@ -132,7 +132,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
           member.points = ob.num_points();
         } else {
           auto expert = task->make_expert(scene);
-          EpisodeOptions opt;
+          EpisodeOptions opt = episode_options(backend_d, task_name, req);
           opt.done = [&] { return expert->finished(); };
           opt.on_step = [&](const Observation& ob, const Action&, const WorldState&) {
             member.points_xyz.insert(member.points_xyz.end(), ob.points.begin(), ob.points.end());

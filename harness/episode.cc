@@ -35,6 +35,17 @@ std::unique_ptr<Observer> make_observer(const PluginDescriptor& backend, std::st
   return std::make_unique<CameraObserver>();
 }
 
+EpisodeOptions episode_options(const PluginDescriptor& backend, std::string_view task, const EpisodeRequest& request) {
+  EpisodeOptions o;
+  o.start.task = std::string(task);
+  o.start.setup = request.setup;
+  o.start.kind = episode_kind_name(request.kind);
+  o.start.index = request.index;
+  o.start.seed = request.seed;
+  o.backend_grips = has_capability(backend, capability::grips);
+  return o;
+}
+
 Status apply_grasp(Backend& backend, const WorldState& state, const std::vector<bool>& closed) {
   if (state.cloth_nodes.empty()) return Status::success();  // no cloth: contact pushing only
   const auto& nodes = state.cloth_nodes[0];
@@ -71,14 +82,22 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
                            const Controller& controller, uint64_t episode_seed, const EpisodeOptions& options) {
   EpisodeOutcome out;
   const auto start = std::chrono::steady_clock::now();
+  EpisodeEnd end;
+  bool started = false;
+  // every exit after a successful start ends the episode, so a robot stops and goes inactive
   auto finish = [&](EpisodeOutcome& o) -> EpisodeOutcome& {
+    if (started) {
+      started = false;
+      if (Status s = backend.end_episode(&end); !s && o.failure.empty()) o.failure = "robot_error: " + s.message;
+    }
     o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return o;
   };
-  if (Status s = backend.build(scene.scene); !s) {
+  if (Status s = backend.begin_episode(scene, options.start); !s) {
     out.failure = "build_error: " + s.message;
     return finish(out);
   }
+  started = true;
   Rng points_rng(episode_seed, "points");
   Rng noise_rng(episode_seed, "noise");
   if (options.execution_noise) out.noise_u = noise_rng.uniform();
@@ -135,8 +154,13 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
       closed[e] = g >= 0.5f;
     }
 
-    // grasp rules, then execution noise (the saved action stays clean)
-    if (Status s = apply_grasp(backend, state, closed); !s) {
+    // grasp rules (or the robot's own grippers), then execution noise (the saved action stays clean)
+    if (options.backend_grips) {
+      if (Status s = backend.grip(closed); !s) {
+        out.failure = "robot_error: " + s.message;
+        return finish(out);
+      }
+    } else if (Status s = apply_grasp(backend, state, closed); !s) {
       out.failure = "physics_failure: " + s.message;
       return finish(out);
     }
@@ -170,7 +194,12 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
   rec.steps = out.steps;
   out.reward = task.reward(scene, state);
   out.final_state = state;
-  return finish(out);
+  finish(out);
+  if (end.scored && out.failure.empty()) {
+    out.reward = end.score;
+    out.scored_by = end.scored_by;
+  }
+  return out;
 }
 
 }  // namespace equivbench

@@ -26,6 +26,8 @@ std::unique_ptr<Observer> make_observer(const PluginDescriptor& backend, std::st
 using Controller = std::function<Status(const Observation& obs, Action* action)>;
 
 struct EpisodeOptions {
+  EpisodeStart start;            // what the backend is told (task, setup, index, seed)
+  bool backend_grips = false;    // the backend has the "grips" capability: no harness grasp rule
   bool execution_noise = false;  // demonstrations only
   bool record = false;           // keep every frame (datasets, rollouts)
   bool reward_every_step = false;
@@ -37,7 +39,10 @@ struct EpisodeOutcome {
   double reward = 0.0;
   int steps = 0;
   double wall_s = 0.0;
-  std::string failure;  // "" or "physics_failure: ..." or "policy_error: ..." or "observation_error: ..."
+  // "" or "build_error: ...", "physics_failure: ...", "policy_error: ...", "observation_error: ...",
+  // "robot_error: ..." (a backend's begin/grip/end refused)
+  std::string failure;
+  std::string scored_by;  // "" (Task::reward of the final state) or who scored it (EpisodeEnd)
   int empty_cloud_events = 0;
   int nonfinite_actions = 0;
   double noise_u = 0.0;
@@ -48,6 +53,9 @@ struct EpisodeOutcome {
 constexpr double kGraspRadius = 0.15;  // metres, fixed (docs/design/tasks.md 2.2)
 constexpr float kVelocityClip = 1.0f;  // m/s per component
 constexpr int kMinCloudPoints = 16;
+
+// Options for an episode of `request` on `backend`: what the backend is told, and whether it grips itself.
+EpisodeOptions episode_options(const PluginDescriptor& backend, std::string_view task, const EpisodeRequest& request);
 
 // Runs one episode of `scene` on a freshly built world. `episode_seed` feeds the noise and points
 // streams. Expected outcomes (a blow-up, a policy error) are values in the outcome, not exceptions.

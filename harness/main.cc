@@ -20,6 +20,9 @@
 #include "plan.h"
 #include "plugin_loader.h"
 #include "report.h"
+#ifdef EQUIVBENCH_WITH_REMOTE
+#include "robot_server.h"
+#endif
 #include "cluster.h"
 #include "runner.h"
 #include "store.h"
@@ -258,7 +261,7 @@ int cmd_expert(const ExpertArgs& a) {
     auto expert = task->make_expert(scene);
     EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
                                    [&](const Observation& ob, Action* act) { *act = expert->act(ob); return Status::success(); },
-                                   req.seed, EpisodeOptions{});
+                                   req.seed, episode_options(*tb.backend, a.task, req));
     total += o.reward;
     nlohmann::json row = {{"episode", i}, {"reward", o.reward}, {"steps", o.steps}, {"wall_s", o.wall_s},
                           {"failure", o.failure}, {"empty_cloud_events", o.empty_cloud_events}};
@@ -438,7 +441,7 @@ int cmd_rollout(const RolloutArgs& a) {
   for (size_t e = 0; e < scene.scene.grippers.size(); ++e) csv << fmt::format(",x{0},y{0},z{0},vx{0},vy{0},vz{0},g{0}", e);
   for (size_t h = 0; h < scene.scene.hinges.size(); ++h) csv << ",q" << h;
   csv << "\r\n";
-  EpisodeOptions opt;
+  EpisodeOptions opt = episode_options(*tb.backend, a.episode.task, req);
   opt.on_step = [&](const Observation& ob, const Action& act, const WorldState& st) {
     csv << ob.t << "," << task->reward(scene, st);
     for (size_t e = 0; e < scene.scene.grippers.size(); ++e) {
@@ -574,6 +577,24 @@ int main(int argc, char** argv) {
   rollout->add_option("--out", ra.out, "output directory")->required();
   rollout->add_flag("!--no-images", ra.images, "skip the PNG pictures");
 
+#ifdef EQUIVBENCH_WITH_REMOTE
+  RobotServerOptions rs;
+  std::vector<std::string> rs_backend_params;
+  auto* robot_server = app.add_subcommand("robot-server", "serve a simulated robot over the robot protocol (docs/hardware.md)");
+  robot_server->add_option("--endpoint", rs.endpoint, "ZeroMQ address to bind (default tcp://127.0.0.1:5555)");
+  robot_server->add_option("--backend", rs.backend, "physics backend plugin that simulates the robot's world (default bullet)");
+  robot_server->add_option("--backend-param", rs_backend_params, "backend parameter key=value (repeatable)");
+  robot_server->add_option("--name", rs.robot, "robot name reported to clients");
+  robot_server->add_flag("--realtime", rs.realtime, "move on the wall clock, as hardware does (default: lock-step, deterministic)");
+  robot_server->add_option("--watchdog-ms", rs.watchdog_ms, "stop every end effector this long after the last valid command (default 200)");
+  robot_server->add_option("--max-speed", rs.max_speed, "refuse commands faster than this, m/s per component (default 1)");
+  robot_server->add_flag("--score", rs.score, "score episodes on the robot side with the task's reward");
+  robot_server->add_option("--point-noise", rs.point_noise_std, "Gaussian noise per point coordinate, m (default 0)");
+  robot_server->add_option("--drop-points", rs.drop_fraction, "fraction of cloud points dropped (default 0)");
+  robot_server->add_option("--capture-latency-ms", rs.capture_latency_ms, "delay before each capture (default 0)");
+  robot_server->add_option("--command-latency-ms", rs.command_latency_ms, "delay before each command is executed (default 0)");
+#endif
+
   std::string spec;
   auto* exec = app.add_subcommand("exec-cell", "run one cell (the runner's child process)");
   exec->group("");  // internal
@@ -608,6 +629,16 @@ int main(int argc, char** argv) {
       return cmd_fit(*p->descriptor, fo, fit_json);
     }
     if (*exec) return exec_cell(spec);
+#ifdef EQUIVBENCH_WITH_REMOTE
+    if (*robot_server) {
+      PluginRegistry reg;
+      reg.scan_default();
+      const LoadedPlugin* b = reg.find(PluginKind::backend, rs.backend);
+      if (!b) throw std::runtime_error("no backend plugin '" + rs.backend + "' (available: " + joined(reg.names(PluginKind::backend)) + ")");
+      rs.backend_params = parse_params(rs_backend_params, b->descriptor->params, "backend " + rs.backend);
+      return serve_robot_until_signalled(rs);
+    }
+#endif
   } catch (const StudyError& e) {
     std::cerr << "error: " << e.what() << "\nnothing was run.\n";
     return kExitInvalidStudy;

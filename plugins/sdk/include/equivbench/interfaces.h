@@ -125,6 +125,45 @@ struct TriangleSoup {
   }
 };
 
+struct Camera {
+  std::array<double, 3> eye{0, -1, 1};
+  std::array<double, 3> target{0, 0, 0};
+  std::array<double, 3> up{0, 0, 1};
+  double fov_deg = 30.0;
+  int32_t width = 256, height = 256;
+};
+
+// One episode's sampled scene: immutable once made.
+struct EpisodeScene {
+  SceneDesc scene;
+  Camera camera;
+  std::vector<int32_t> segments;  // labels kept in the observation cloud
+  int32_t n_points = 1024;         // points per observation (obs.n_points)
+  std::string sampler = "fps";     // "fps" (farthest point) or "random" (uniform without replacement)
+  bool voxel = true;               // voxel pre-filter, leaf 0.004 x camera distance
+  int32_t horizon = 50;           // control steps T
+  double control_dt = 0.2;        // seconds per control step
+  std::array<double, 3> pivot{0, 0, 0};
+  ParamMap info;                  // sampled values for the record: psi, dx, dy, scales, ...
+};
+
+// What a backend is told when an episode starts (Backend::begin_episode).
+struct EpisodeStart {
+  std::string task;
+  std::string setup = "original";
+  std::string kind = "eval";  // episode_kind_name(): eval, demo, pretrain
+  int64_t index = 0;
+  uint64_t seed = 0;          // the episode seed (random.h); a simulated robot draws its cloud points from it
+  std::string instructions;   // for an operator who sets the scene up by hand (hardware)
+};
+
+// How an episode ended, as the backend saw it (Backend::end_episode).
+struct EpisodeEnd {
+  bool scored = false;  // true: `score` replaces Task::reward of the final state
+  double score = 0.0;   // in [0, 1]
+  std::string scored_by;  // "robot", "operator:<name>"
+};
+
 // ---------------------------------------------------------------------------------------------
 // Backend: a physics engine or a real robot.
 
@@ -150,32 +189,28 @@ class Backend {
     (void)obs;
     return Status::error("this backend does not deliver observations; use the camera");
   }
+  // Starts an episode. The harness calls this, never build() directly: a simulator builds the
+  // scene; a robot is told the task, setup and camera (and, if it can reset, the sampled scene).
+  virtual Status begin_episode(const EpisodeScene& episode, const EpisodeStart& start) {
+    (void)start;
+    return build(episode.scene);
+  }
+  // Backends with the "grips" capability close their own grippers: the harness sends the commanded
+  // gripper states here before each advance() instead of applying its nearest-node grasp rule.
+  virtual Status grip(const std::vector<bool>& closed) {
+    (void)closed;
+    return Status::error("this backend does not close its own grippers");
+  }
+  // Ends the episode after its last control step. A robot may score it (end->scored); otherwise
+  // the harness scores the final state with Task::reward.
+  virtual Status end_episode(EpisodeEnd* end) {
+    (void)end;
+    return Status::success();
+  }
 };
 
 // ---------------------------------------------------------------------------------------------
 // Task: scene, expert and reward, written once against the Backend interface.
-
-struct Camera {
-  std::array<double, 3> eye{0, -1, 1};
-  std::array<double, 3> target{0, 0, 0};
-  std::array<double, 3> up{0, 0, 1};
-  double fov_deg = 30.0;
-  int32_t width = 256, height = 256;
-};
-
-// One episode's sampled scene: immutable once made.
-struct EpisodeScene {
-  SceneDesc scene;
-  Camera camera;
-  std::vector<int32_t> segments;  // labels kept in the observation cloud
-  int32_t n_points = 1024;         // points per observation (obs.n_points)
-  std::string sampler = "fps";     // "fps" (farthest point) or "random" (uniform without replacement)
-  bool voxel = true;               // voxel pre-filter, leaf 0.004 x camera distance
-  int32_t horizon = 50;           // control steps T
-  double control_dt = 0.2;        // seconds per control step
-  std::array<double, 3> pivot{0, 0, 0};
-  ParamMap info;                  // sampled values for the record: psi, dx, dy, scales, ...
-};
 
 enum class EpisodeKind : uint32_t { eval = 1, demo = 2, pretrain = 3 };
 inline const char* episode_kind_name(EpisodeKind k) {

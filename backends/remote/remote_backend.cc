@@ -1,0 +1,210 @@
+// The `remote` backend: a robot (real, or the reference server's simulated one) behind the robot
+// protocol (docs/hardware.md). The robot delivers its own clouds ("observation") and closes its own
+// grippers ("grips"); this side paces the control loop and keeps the robot's watchdog fed.
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "equivbench/params.h"
+#include "equivbench/plugin.h"
+#include "robot_protocol.h"
+
+namespace equivbench {
+namespace {
+
+namespace pb = robot::pb;
+
+std::vector<ParamSpec> remote_specs() {
+  return {
+      {"endpoint", ParamType::text, "tcp://127.0.0.1:5555", "the robot server's ZeroMQ address"},
+      {"timeout_ms", ParamType::integer, "5000", "longest wait for one reply before the episode fails, ms"},
+      {"control_rate_hz", ParamType::number, "0", "real-time robots: control steps per second (0 = the task's 1/control_dt)"},
+      {"keepalive_ms", ParamType::integer, "50", "real-time robots: resend the held command this often within a step, ms"},
+  };
+}
+
+class RemoteBackend final : public Backend {
+ public:
+  explicit RemoteBackend(const ParamMap& values) {
+    Params p(values, remote_specs());
+    endpoint_ = p.text("endpoint");
+    timeout_ms_ = static_cast<int>(p.integer("timeout_ms"));
+    control_rate_hz_ = p.number("control_rate_hz");
+    keepalive_ms_ = static_cast<int>(p.integer("keepalive_ms"));
+    if (timeout_ms_ <= 0 || keepalive_ms_ <= 0 || control_rate_hz_ < 0)
+      throw BadParam("remote: timeout_ms and keepalive_ms must be > 0 and control_rate_hz >= 0");
+  }
+
+  Status build(const SceneDesc&) override {
+    return Status::error("the remote backend starts episodes with begin_episode (it needs the camera and the task)");
+  }
+
+  Status begin_episode(const EpisodeScene& episode, const EpisodeStart& start) override {
+    if (Status s = connect(static_cast<uint32_t>(episode.scene.grippers.size())); !s) return s;
+    if (!hello_.can_reset())
+      return Status::error("robot '" + hello_.robot() + "' cannot reset to a sampled scene; operator-run episodes are not built yet");
+    pb::Request req;
+    robot::encode_start(episode, start, req.mutable_start_episode());
+    pb::Reply rep;
+    if (Status s = link_->call(req, &rep); !s) return s;
+    effectors_ = static_cast<uint32_t>(episode.scene.grippers.size());
+    control_dt_ = control_rate_hz_ > 0 ? 1.0 / control_rate_hz_ : episode.control_dt;
+    physics_dt_ = episode.scene.dt;
+    closed_.assign(effectors_, false);
+    state_ = WorldState();
+    for (const GripperBody& g : episode.scene.grippers) state_.gripper_positions.insert(state_.gripper_positions.end(), g.position.begin(), g.position.end());
+    state_.held_node.assign(effectors_, -1);
+    active_ = true;
+    return Status::success();
+  }
+
+  Status observe(Observation* obs) override {
+    pb::Request req;
+    req.mutable_observe();
+    pb::Reply rep;
+    if (Status s = link_->call(req, &rep); !s) return s;
+    const pb::Observation& o = rep.observation();
+    if (o.points_size() % 3 != 0 || static_cast<uint32_t>(o.ee_pos_size()) != 3 * effectors_)
+      return Status::error("robot observation: " + std::to_string(o.points_size()) + " point values, " +
+                           std::to_string(o.ee_pos_size()) + " end-effector values for " + std::to_string(effectors_) + " effectors");
+    for (float x : o.points())
+      if (!std::isfinite(x)) return Status::error("robot observation: a point is not finite");
+    obs->points.assign(o.points().begin(), o.points().end());
+    obs->ee_pos.assign(o.ee_pos().begin(), o.ee_pos().end());
+    return take_state(o.has_state() ? &o.state() : nullptr, o.ee_pos());
+  }
+
+  Status grip(const std::vector<bool>& closed) override {
+    if (closed.size() != effectors_) return Status::error("grip: " + std::to_string(closed.size()) + " states for " + std::to_string(effectors_) + " effectors");
+    closed_ = closed;
+    return Status::success();
+  }
+
+  Status advance(const std::vector<std::array<double, 3>>& velocity, int substeps) override {
+    if (!active_) return Status::error("no episode is running on the robot");
+    pb::Request req;
+    pb::Command* cmd = req.mutable_command();
+    for (const auto& v : velocity)
+      for (double c : v) cmd->add_velocity(std::clamp(c, -hello_.limits().max_speed(), hello_.limits().max_speed()));
+    for (bool c : closed_) cmd->add_closed(c);
+    const double duration = hello_.realtime() ? control_dt_ : substeps * physics_dt_;
+    cmd->set_duration_s(duration);
+    const auto start = std::chrono::steady_clock::now();
+    const auto until = start + std::chrono::duration<double>(duration);
+    pb::Reply rep;
+    for (;;) {
+      cmd->set_seq(++seq_);
+      if (Status s = link_->call(req, &rep); !s) return s;
+      if (!hello_.realtime()) break;
+      // a real-time robot moves while we wait: keep its watchdog fed until the step is over
+      const auto next = std::chrono::steady_clock::now() + std::chrono::milliseconds(keepalive_ms_);
+      if (next >= until) {
+        std::this_thread::sleep_until(until);
+        break;
+      }
+      std::this_thread::sleep_until(next);
+    }
+    if (rep.command().has_state())
+      if (Status s = take_state(&rep.command().state(), {}); !s) return s;
+    if (state_.failed) return Status::error(state_.failure);
+    return Status::success();
+  }
+
+  Status end_episode(EpisodeEnd* end) override {
+    if (!active_) return Status::success();
+    active_ = false;
+    pb::Request req;
+    req.mutable_stop_episode();
+    pb::Reply rep;
+    if (Status s = link_->call(req, &rep); !s) return s;
+    if (rep.stop().scored()) {
+      end->scored = true;
+      end->score = rep.stop().score();
+      end->scored_by = rep.stop().scored_by().empty() ? "robot" : rep.stop().scored_by();
+    }
+    return Status::success();
+  }
+
+  Status attach(int, int, int) override { return Status::error("the remote robot closes its own grippers (grip)"); }
+  Status release(int) override { return Status::error("the remote robot opens its own grippers (grip)"); }
+  void read_state(WorldState* state) const override { *state = state_; }
+  Status set_joint_angles(const std::vector<double>&) override {
+    return Status::error("a robot cannot set joint angles kinematically (pre-training snapshots need a simulator)");
+  }
+  void triangles(TriangleSoup* soup) const override { soup->clear(); }
+
+  ~RemoteBackend() override {
+    if (active_) {  // an episode cut short (an exception in the harness): stop the robot
+      EpisodeEnd end;
+      (void)end_episode(&end);
+    }
+  }
+
+ private:
+  Status connect(uint32_t effectors) {
+    if (link_) return Status::success();
+    link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_);
+    pb::Request req;
+    req.mutable_hello()->set_client("equivbench remote backend");
+    req.mutable_hello()->set_effectors(effectors);
+    pb::Reply rep;
+    if (Status s = link_->call(req, &rep); !s) {
+      link_.reset();
+      return s;
+    }
+    hello_ = rep.hello();
+    if (hello_.effectors() != effectors) {
+      link_.reset();
+      return Status::error("robot '" + hello_.robot() + "' has " + std::to_string(hello_.effectors()) + " end effectors; the task needs " +
+                           std::to_string(effectors));
+    }
+    return Status::success();
+  }
+
+  // The state after an observation or command: the robot's full state when it has one, else what a
+  // real robot knows (its gripper positions).
+  Status take_state(const pb::State* full, const google::protobuf::RepeatedField<float>& ee_pos) {
+    if (full) {
+      if (Status s = robot::decode_state(*full, &state_); !s) return Status::error("robot " + s.message);
+      return Status::success();
+    }
+    if (!ee_pos.empty()) state_.gripper_positions.assign(ee_pos.begin(), ee_pos.end());
+    return Status::success();
+  }
+
+  std::string endpoint_;
+  int timeout_ms_ = 5000;
+  double control_rate_hz_ = 0;
+  int keepalive_ms_ = 50;
+  std::unique_ptr<robot::RobotLink> link_;
+  pb::HelloReply hello_;
+  uint32_t effectors_ = 0;
+  double control_dt_ = 0.2, physics_dt_ = 1.0 / 240;
+  std::vector<bool> closed_;
+  uint64_t seq_ = 0;
+  bool active_ = false;
+  WorldState state_;
+};
+
+PluginDescriptor describe() {
+  PluginDescriptor d;
+  d.kind = PluginKind::backend;
+  d.name = "remote";
+  d.version = "0.1.0";
+  d.doc = "a robot behind the EquivBench robot protocol (ZeroMQ + protobuf); `equivbench robot-server` is a simulated one";
+  // what the robot's world holds is the robot side's business: the task's needs are not checked here
+  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated), std::string(capability::cloth),
+                    std::string(capability::hardware), std::string(capability::observation), std::string(capability::grips)};
+  d.params = remote_specs();
+  d.libraries = {"libzmq " + std::to_string(ZMQ_VERSION_MAJOR) + "." + std::to_string(ZMQ_VERSION_MINOR) + "." +
+                     std::to_string(ZMQ_VERSION_PATCH),
+                 "protobuf " + std::to_string(GOOGLE_PROTOBUF_VERSION / 1000000) + "." +
+                     std::to_string(GOOGLE_PROTOBUF_VERSION / 1000 % 1000) + "." + std::to_string(GOOGLE_PROTOBUF_VERSION % 1000)};
+  d.create_backend = [](const ParamMap& p) { return std::make_unique<RemoteBackend>(p); };
+  return d;
+}
+
+}  // namespace
+}  // namespace equivbench
+
+EQUIVBENCH_PLUGIN(equivbench::describe())
