@@ -1,6 +1,9 @@
 #include "robot_server.h"
 
 #include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <cmath>
@@ -296,13 +299,20 @@ int run_robot_server(const RobotServerOptions& o, const std::atomic<bool>& stop)
     zmq::socket_t socket(context, zmq::socket_type::rep);
     socket.set(zmq::sockopt::linger, 0);
     socket.bind(o.endpoint);
+    // the bound address, with the port the system chose for tcp://127.0.0.1:* (tests read it from here)
     std::cerr << "robot-server: " << o.robot << " (" << o.backend << ", " << (o.realtime ? "real time" : "lock-step")
-              << ", watchdog " << o.watchdog_ms << " ms) serving protocol " << robot::kProtocolVersion << " on " << o.endpoint << std::endl;
+              << ", watchdog " << o.watchdog_ms << " ms) serving protocol " << robot::kProtocolVersion << " on "
+              << socket.get(zmq::sockopt::last_endpoint) << std::endl;
     std::thread physics;
     if (o.realtime) physics = std::thread([&] { robot.physics_loop(stop); });
     zmq::pollitem_t items[] = {{socket.handle(), 0, ZMQ_POLLIN, 0}};
     while (!stop) {
-      zmq::poll(items, 1, std::chrono::milliseconds(50));
+      try {
+        zmq::poll(items, 1, std::chrono::milliseconds(50));
+      } catch (const zmq::error_t& e) {
+        if (e.num() == EINTR) continue;  // the stop signal
+        throw;
+      }
       if (!(items[0].revents & ZMQ_POLLIN)) continue;
       zmq::message_t frame;
       if (!socket.recv(frame, zmq::recv_flags::dontwait)) continue;
@@ -311,6 +321,8 @@ int run_robot_server(const RobotServerOptions& o, const std::atomic<bool>& stop)
       socket.send(robot::to_frame(rep), zmq::send_flags::none);
     }
     if (physics.joinable()) physics.join();
+    socket.close();
+    if (o.endpoint.rfind("ipc://", 0) == 0) ::unlink(o.endpoint.substr(6).c_str());
     std::cerr << "robot-server: stopped" << std::endl;
     return kExitOk;
   } catch (const zmq::error_t& e) {

@@ -37,6 +37,9 @@ set(core_tests
 if(EQUIVBENCH_WITH_BULLET)
   list(APPEND core_tests tasks/camera_test.cc tasks/tasks_test.cc backends/engine_test.cc)
 endif()
+if(EQUIVBENCH_WITH_BULLET AND EQUIVBENCH_WITH_REMOTE)
+  list(APPEND core_tests backends/remote_test.cc)
+endif()
 if(EQUIVBENCH_WITH_BULLET AND EQUIVBENCH_WITH_TORCH)
   list(APPEND core_tests policies/equivact_test.cc policies/baselines_test.cc)
 endif()
@@ -51,6 +54,9 @@ foreach(engine bullet ode simbody)
     add_dependencies(equivbench_tests ${engine})
   endif()
 endforeach()
+if(EQUIVBENCH_WITH_REMOTE)
+  add_dependencies(equivbench_tests remote)
+endif()
 if(EQUIVBENCH_WITH_TORCH)
   add_dependencies(equivbench_tests equivact pointnet_bc pointcontrast_bc)
 endif()
@@ -59,7 +65,9 @@ target_compile_definitions(equivbench_tests PRIVATE
   BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}"
   MAIN_PLUGIN_DIR="${EQUIVBENCH_PLUGIN_OUTPUT_DIR}"
   FIXTURE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
-  EQUIVBENCH_EXE="$<TARGET_FILE:equivbench>")
+  EQUIVBENCH_EXE="$<TARGET_FILE:equivbench>"
+  PROJECT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PROTO_DIR="${PROJECT_SOURCE_DIR}/backends/remote/proto")
 gtest_discover_tests(equivbench_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # An out-of-tree plugin: install the SDK into a prefix, build plugins/example against it with

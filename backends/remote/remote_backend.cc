@@ -1,8 +1,16 @@
 // The `remote` backend: a robot (real, or the reference server's simulated one) behind the robot
 // protocol (docs/hardware.md). The robot delivers its own clouds ("observation") and closes its own
 // grippers ("grips"); this side paces the control loop and keeps the robot's watchdog fed.
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <thread>
 
 #include "equivbench/params.h"
@@ -20,8 +28,55 @@ std::vector<ParamSpec> remote_specs() {
       {"timeout_ms", ParamType::integer, "5000", "longest wait for one reply before the episode fails, ms"},
       {"control_rate_hz", ParamType::number, "0", "real-time robots: control steps per second (0 = the task's 1/control_dt)"},
       {"keepalive_ms", ParamType::integer, "50", "real-time robots: resend the held command this often within a step, ms"},
+      {"serve", ParamType::text, "", "start a reference robot server over this physics backend for the run (ignores endpoint)"},
   };
 }
+
+// A reference robot server started for this backend's lifetime (`serve: bullet`): a child process
+// `equivbench robot-server` on a private ipc:// endpoint, so parallel cells never share a robot.
+class ServedRobot {
+ public:
+  ServedRobot(const std::string& physics, std::string* endpoint) {
+    static std::atomic<int> counter{0};
+    *endpoint = "ipc:///tmp/equivbench-robot-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+    const std::string exe = executable();
+    const std::string name = "reference-" + physics;  // no allocation after fork: other threads may hold malloc's lock
+    const pid_t parent = ::getpid();
+    pid_ = ::fork();
+    if (pid_ < 0) throw std::runtime_error("remote: cannot start the robot server (fork failed)");
+    if (pid_ == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the cell that started it
+      if (::getppid() != parent) ::_exit(1);
+      ::execl(exe.c_str(), exe.c_str(), "robot-server", "--backend", physics.c_str(), "--endpoint", endpoint->c_str(), "--name",
+              name.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  ~ServedRobot() {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+  }
+  // true while the child runs; else the reason it ended
+  bool alive(std::string* why) {
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == 0) return true;
+    *why = WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status)) : "was killed by a signal";
+    pid_ = -1;
+    return false;
+  }
+
+ private:
+  // the equivbench executable: this process when it is one, else $EQUIVBENCH_EXE (tests)
+  static std::string executable() {
+    if (const char* e = std::getenv("EQUIVBENCH_EXE")) return e;
+    std::error_code ec;
+    const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec && self.filename() == "equivbench") return self.string();
+    throw std::runtime_error("remote: `serve` needs the equivbench executable; set EQUIVBENCH_EXE");
+  }
+  pid_t pid_ = -1;
+};
 
 class RemoteBackend final : public Backend {
  public:
@@ -33,6 +88,7 @@ class RemoteBackend final : public Backend {
     keepalive_ms_ = static_cast<int>(p.integer("keepalive_ms"));
     if (timeout_ms_ <= 0 || keepalive_ms_ <= 0 || control_rate_hz_ < 0)
       throw BadParam("remote: timeout_ms and keepalive_ms must be > 0 and control_rate_hz >= 0");
+    serve_ = p.text("serve");
   }
 
   Status build(const SceneDesc&) override {
@@ -143,15 +199,30 @@ class RemoteBackend final : public Backend {
  private:
   Status connect(uint32_t effectors) {
     if (link_) return Status::success();
-    link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_);
+    if (!serve_.empty() && !served_) {
+      try {
+        served_ = std::make_unique<ServedRobot>(serve_, &endpoint_);
+      } catch (const std::exception& e) {
+        return Status::error(e.what());
+      }
+    }
     pb::Request req;
     req.mutable_hello()->set_client("equivbench remote backend");
     req.mutable_hello()->set_effectors(effectors);
     pb::Reply rep;
-    if (Status s = link_->call(req, &rep); !s) {
-      link_.reset();
-      return s;
+    // a server just started needs a moment to load its plugins: retry Hello briefly
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(served_ ? 30 : 0);
+    for (;;) {
+      link_ = std::make_unique<robot::RobotLink>(endpoint_, served_ ? 500 : timeout_ms_);
+      Status s = link_->call(req, &rep);
+      if (s) break;
+      std::string why;
+      if (!served_ || std::chrono::steady_clock::now() > give_up || !served_->alive(&why)) {
+        link_.reset();
+        return served_ && !why.empty() ? Status::error("the reference robot server (" + serve_ + ") " + why) : s;
+      }
     }
+    link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_);
     hello_ = rep.hello();
     if (hello_.effectors() != effectors) {
       link_.reset();
@@ -176,6 +247,8 @@ class RemoteBackend final : public Backend {
   int timeout_ms_ = 5000;
   double control_rate_hz_ = 0;
   int keepalive_ms_ = 50;
+  std::string serve_;
+  std::unique_ptr<ServedRobot> served_;  // declared before link_: the link closes before the server stops
   std::unique_ptr<robot::RobotLink> link_;
   pb::HelloReply hello_;
   uint32_t effectors_ = 0;

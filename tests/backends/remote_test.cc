@@ -1,0 +1,402 @@
+// The robot path (docs/hardware.md): the remote backend against reference robot servers in child
+// processes. Loopback episodes equal the wrapped engine's; every robot side passes one conformance
+// suite (bad frames, bad commands, lifecycle, emergency stop); the watchdog stops a killed client.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "episode.h"
+#include "exit_status.h"
+#include "main_registry.h"
+#include "robot_protocol.h"
+
+namespace fs = std::filesystem;
+using namespace equivbench;
+namespace pb = equivbench::robot::pb;
+
+namespace {
+
+const PluginRegistry& registry() { return equivbench::testing::main_registry(); }
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A robot side in a child process, bound to a port the system chose; the endpoint is read from the
+// line every robot side prints when it is ready: "... serving protocol 1 on tcp://127.0.0.1:PORT".
+class RobotProcess {
+ public:
+  explicit RobotProcess(std::vector<std::string> argv) {
+    log_ = fs::temp_directory_path() / ("eb_robot_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++) + ".log");
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      FILE* f = std::freopen(log_.c_str(), "w", stderr);
+      (void)f;
+      std::vector<char*> args;
+      for (auto& a : argv) args.push_back(a.data());
+      args.push_back(nullptr);
+      ::execvp(args[0], args.data());
+      ::_exit(127);
+    }
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    const std::string marker = "serving protocol " + std::to_string(robot::kProtocolVersion) + " on ";
+    while (std::chrono::steady_clock::now() < give_up) {
+      const std::string text = slurp(log_);
+      if (auto at = text.find(marker); at != std::string::npos && text.find('\n', at) != std::string::npos) {
+        endpoint_ = text.substr(at + marker.size(), text.find('\n', at) - at - marker.size());
+        return;
+      }
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ADD_FAILURE() << "the robot side did not come up: " << slurp(log_);
+  }
+  ~RobotProcess() {
+    stop(SIGTERM);
+    fs::remove(log_);
+  }
+  void stop(int sig) {
+    if (pid_ <= 0) return;
+    ::kill(pid_, sig);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+  const std::string& endpoint() const { return endpoint_; }
+  std::string log() const { return slurp(log_); }
+
+ private:
+  static inline int counter_ = 0;
+  fs::path log_;
+  pid_t pid_ = -1;
+  std::string endpoint_;
+};
+
+std::vector<std::string> reference_server(std::vector<std::string> extra = {}) {
+  std::vector<std::string> argv = {EQUIVBENCH_EXE, "robot-server", "--endpoint", "tcp://127.0.0.1:*"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return argv;
+}
+
+// One request, and the reply whether the robot accepted it or not.
+pb::Reply call(robot::RobotLink& link, pb::Request req) {
+  pb::Reply rep;
+  Status s = link.call(req, &rep);
+  if (!s && rep.error().empty()) ADD_FAILURE() << s.message;  // a link failure, not a refusal
+  return rep;
+}
+
+pb::Request hello() {
+  pb::Request r;
+  r.mutable_hello()->set_client("remote_test");
+  r.mutable_hello()->set_effectors(2);
+  return r;
+}
+
+pb::Request start(const std::string& task = "object_cover") {
+  const auto* t = registry().find(PluginKind::task, task);
+  EpisodeScene scene;
+  const EpisodeRequest req = EpisodeRequest::evaluation(0, task, "original", 0);
+  EXPECT_TRUE(t->descriptor->create_task()->make_episode(req, &scene).ok);
+  EpisodeStart st;
+  st.task = task;
+  st.seed = req.seed;
+  pb::Request r;
+  robot::encode_start(scene, st, r.mutable_start_episode());
+  return r;
+}
+
+pb::Request command(uint64_t seq, std::array<double, 3> v0, double duration = 0.2) {
+  pb::Request r;
+  pb::Command* c = r.mutable_command();
+  c->set_seq(seq);
+  for (double x : v0) c->add_velocity(x);
+  for (int d = 0; d < 3; ++d) c->add_velocity(0.0);
+  c->add_closed(false);
+  c->add_closed(false);
+  c->set_duration_s(duration);
+  return r;
+}
+
+pb::Request heartbeat() {
+  pb::Request r;
+  r.mutable_heartbeat();
+  return r;
+}
+
+std::vector<double> gripper_positions(robot::RobotLink& link) {
+  pb::Reply rep = call(link, heartbeat());
+  return {rep.heartbeat().gripper_positions().begin(), rep.heartbeat().gripper_positions().end()};
+}
+
+// Sends raw bytes as one frame and parses the reply.
+pb::Reply raw_call(const std::string& endpoint, const std::string& bytes) {
+  zmq::context_t ctx(1);
+  zmq::socket_t s(ctx, zmq::socket_type::req);
+  s.set(zmq::sockopt::linger, 0);
+  s.set(zmq::sockopt::rcvtimeo, 5000);
+  s.connect(endpoint);
+  s.send(zmq::buffer(bytes), zmq::send_flags::none);
+  zmq::message_t frame;
+  pb::Reply rep;
+  EXPECT_TRUE(s.recv(frame, zmq::recv_flags::none)) << "no reply to a bad frame: the robot side stopped serving";
+  EXPECT_TRUE(robot::parse_frame(frame, &rep));
+  return rep;
+}
+
+class RemoteTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!registry().find(PluginKind::backend, "bullet")) GTEST_SKIP() << "the reference server wraps Bullet; not built";
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// loopback: the same episodes through the protocol as on the engine itself
+
+TEST_F(RemoteTest, LoopbackEpisodesEqualTheWrappedEngineExactly) {
+  RobotProcess server(reference_server());
+  const PluginDescriptor& bullet = *registry().find(PluginKind::backend, "bullet")->descriptor;
+  const PluginDescriptor& remote = *registry().find(PluginKind::backend, "remote")->descriptor;
+  for (const std::string task_name : {"cloth_fold", "object_cover", "box_close"}) {
+    const PluginDescriptor& td = *registry().find(PluginKind::task, task_name)->descriptor;
+    auto task = td.create_task();
+    const EpisodeRequest req = EpisodeRequest::evaluation(0, task_name, "rot_scale", 1);
+    EpisodeScene scene;
+    ASSERT_TRUE(task->make_episode(req, &scene).ok);
+    std::vector<EpisodeOutcome> outcomes;
+    for (const PluginDescriptor* d : {&bullet, &remote}) {
+      auto backend = d->create_backend(d == &remote ? ParamMap{{"endpoint", server.endpoint()}} : ParamMap{});
+      std::string why;
+      auto observer = make_observer(*d, &why);
+      auto expert = task->make_expert(scene);
+      EpisodeOptions opt = episode_options(*d, task_name, req);
+      opt.record = true;
+      outcomes.push_back(run_episode(
+          *task, *backend, *observer, scene, [&](const Observation& o, Action* a) { *a = expert->act(o); return Status::success(); },
+          req.seed, opt));
+    }
+    const EpisodeOutcome &sim = outcomes[0], &robot = outcomes[1];
+    EXPECT_EQ(robot.failure, "") << task_name;
+    EXPECT_GT(sim.reward, 0.9) << task_name;
+    EXPECT_EQ(robot.reward, sim.reward) << task_name;  // exactly: same engine, same steps, same points
+    EXPECT_EQ(robot.steps, sim.steps) << task_name;
+    EXPECT_EQ(robot.record.obs_points, sim.record.obs_points) << task_name << ": the clouds differ";
+    EXPECT_EQ(robot.final_state.gripper_positions, sim.final_state.gripper_positions) << task_name;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// conformance: what every robot side must do (the reference server here; other robot sides with
+// the same suite below)
+
+class RobotConformance : public RemoteTest, public ::testing::WithParamInterface<std::string> {
+ protected:
+  std::vector<std::string> argv() const {
+    if (GetParam() == "reference") return reference_server();
+    // Debian's interpreter: python3-zmq and python3-protobuf are installed for it
+    return {"/usr/bin/python3", std::string(PROJECT_SOURCE_DIR) + "/examples/robot_side/fake_arm.py", "--endpoint", "tcp://127.0.0.1:*",
+            "--proto-dir", PROTO_DIR};
+  }
+};
+
+TEST_P(RobotConformance, RefusesBadFramesAndWrongVersionsAndKeepsServing) {
+  RobotProcess server(argv());
+  pb::Reply r = raw_call(server.endpoint(), std::string("\xff\xff\xff\xff garbage", 13));
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("not a robot protocol message"), std::string::npos) << r.error();
+  pb::Request full = start();
+  full.set_protocol(robot::kProtocolVersion);
+  const std::string bytes = full.SerializeAsString();
+  r = raw_call(server.endpoint(), bytes.substr(0, bytes.size() / 2));  // truncated
+  EXPECT_FALSE(r.ok());
+  pb::Request wrong = hello();
+  wrong.set_protocol(robot::kProtocolVersion + 1);
+  r = raw_call(server.endpoint(), wrong.SerializeAsString());
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("protocol version " + std::to_string(robot::kProtocolVersion + 1)), std::string::npos) << r.error();
+  robot::RobotLink link(server.endpoint(), 5000);
+  EXPECT_TRUE(call(link, hello()).ok()) << "the robot side stopped serving after bad frames";
+  EXPECT_GE(call(link, heartbeat()).heartbeat().refused(), 3u);
+}
+
+TEST_P(RobotConformance, RefusesBadCommandsAndNeverExecutesThem) {
+  RobotProcess server(argv());
+  robot::RobotLink link(server.endpoint(), 5000);
+  pb::Reply r = call(link, command(1, {0.1, 0, 0}));
+  EXPECT_FALSE(r.ok()) << "a command before any episode";
+  ASSERT_TRUE(call(link, hello()).ok());
+  r = call(link, command(1, {0.1, 0, 0}));
+  EXPECT_FALSE(r.ok()) << "motion only when active";
+  EXPECT_EQ(r.lifecycle(), pb::INACTIVE);
+  ASSERT_TRUE(call(link, start()).ok());
+  const std::vector<double> before = gripper_positions(link);
+  ASSERT_EQ(before.size(), 6u);
+  EXPECT_FALSE(call(link, command(1, {std::nan(""), 0, 0})).ok()) << "NaN velocity";
+  EXPECT_FALSE(call(link, command(2, {0, 5.0, 0})).ok()) << "over the speed limit";
+  pb::Request short_cmd = command(3, {0.1, 0, 0});
+  short_cmd.mutable_command()->mutable_velocity()->RemoveLast();
+  EXPECT_FALSE(call(link, short_cmd).ok()) << "wrong number of components";
+  EXPECT_EQ(gripper_positions(link), before) << "a refused command moved the robot";
+  r = call(link, command(10, {0.05, 0, 0}));
+  ASSERT_TRUE(r.ok()) << r.error();
+  const std::vector<double> moved = gripper_positions(link);
+  EXPECT_NE(moved, before) << "a valid command did not move the robot";
+  r = call(link, command(9, {0.05, 0, 0}));
+  EXPECT_FALSE(r.ok()) << "sequence number going backwards";
+  EXPECT_NE(r.error().find("seq"), std::string::npos) << r.error();
+  EXPECT_EQ(gripper_positions(link), moved);
+  EXPECT_TRUE(call(link, heartbeat()).ok());
+}
+
+TEST_P(RobotConformance, EmergencyStopLatchesUntilReset) {
+  RobotProcess server(argv());
+  robot::RobotLink link(server.endpoint(), 5000);
+  ASSERT_TRUE(call(link, hello()).ok());
+  ASSERT_TRUE(call(link, start()).ok());
+  pb::Request estop;
+  estop.mutable_emergency_stop()->set_reason("test");
+  pb::Reply r = call(link, estop);
+  EXPECT_TRUE(r.ok());
+  EXPECT_TRUE(r.estopped());
+  EXPECT_NE(r.lifecycle(), pb::ACTIVE) << "an e-stop ends the episode";
+  const std::vector<double> held = gripper_positions(link);
+  for (uint64_t seq = 1; seq <= 3; ++seq) {
+    r = call(link, command(seq, {0.05, 0, 0}));
+    EXPECT_FALSE(r.ok()) << "command " << seq << " after the e-stop";
+    EXPECT_TRUE(r.estopped());
+  }
+  EXPECT_FALSE(call(link, start()).ok()) << "no new episode while the e-stop is latched";
+  EXPECT_TRUE(call(link, hello()).estopped()) << "Hello must not clear the e-stop";
+  EXPECT_EQ(gripper_positions(link), held);
+  pb::Request reset;
+  reset.mutable_reset_emergency_stop();
+  r = call(link, reset);
+  EXPECT_TRUE(r.ok());
+  EXPECT_FALSE(r.estopped());
+  ASSERT_TRUE(call(link, hello()).ok());
+  ASSERT_TRUE(call(link, start()).ok());
+  EXPECT_TRUE(call(link, command(1, {0.05, 0, 0})).ok());
+}
+
+TEST_P(RobotConformance, LifecycleGoesUnconfiguredInactiveActiveInactive) {
+  RobotProcess server(argv());
+  robot::RobotLink link(server.endpoint(), 5000);
+  EXPECT_EQ(call(link, heartbeat()).lifecycle(), pb::UNCONFIGURED);
+  EXPECT_FALSE(call(link, start()).ok()) << "an episode before Hello";
+  EXPECT_EQ(call(link, hello()).lifecycle(), pb::INACTIVE);
+  EXPECT_EQ(call(link, start()).lifecycle(), pb::ACTIVE);
+  EXPECT_FALSE(call(link, start()).ok()) << "a second episode while one runs";
+  pb::Request observe;
+  observe.mutable_observe();
+  pb::Reply r = call(link, observe);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_GT(r.observation().points_size(), 0);
+  EXPECT_EQ(r.observation().points_size() % 3, 0);
+  EXPECT_EQ(r.observation().ee_pos_size(), 6);
+  pb::Request stop;
+  stop.mutable_stop_episode();
+  EXPECT_EQ(call(link, stop).lifecycle(), pb::INACTIVE);
+  EXPECT_FALSE(call(link, command(1, {0.05, 0, 0})).ok()) << "motion after the episode";
+}
+
+INSTANTIATE_TEST_SUITE_P(RobotSides, RobotConformance, ::testing::Values("reference", "python"),
+                         [](const auto& info) { return info.param; });
+
+// ---------------------------------------------------------------------------------------------
+// safety on the wall clock
+
+// A client that streams a command every 50 ms until it is killed.
+pid_t streaming_client(const std::string& endpoint) {
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  robot::RobotLink link(endpoint, 2000);
+  pb::Reply rep;
+  pb::Request h = hello(), s = start();
+  if (!link.call(h, &rep) || !link.call(s, &rep)) ::_exit(2);
+  for (uint64_t seq = 1;; ++seq) {
+    pb::Request c = command(seq, {0, 0, 0.05});
+    (void)link.call(c, &rep);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+TEST_F(RemoteTest, WatchdogStopsTheEffectorsOfAKilledClient) {
+  const int watchdog_ms = 200;
+  const double control_period_s = 0.2;  // the tasks' control step
+  RobotProcess server(reference_server({"--realtime", "--watchdog-ms", std::to_string(watchdog_ms)}));
+  const pid_t client = streaming_client(server.endpoint());
+  robot::RobotLink link(server.endpoint(), 5000);
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  const std::vector<double> a = gripper_positions(link);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::vector<double> b = gripper_positions(link);
+  ASSERT_EQ(a.size(), 6u);
+  EXPECT_GT(b[2], a[2] + 0.005) << "the streamed command did not move the gripper";
+  ::kill(client, SIGKILL);
+  int status = 0;
+  ::waitpid(client, &status, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(watchdog_ms + 400));
+  pb::Reply r = call(link, heartbeat());
+  EXPECT_GE(r.heartbeat().watchdog_trips(), 1u);
+  // measured on the robot side's own clock: last valid command -> effectors stopped
+  EXPECT_LE(r.heartbeat().last_stop_delay_s(), watchdog_ms / 1000.0 + control_period_s + 0.05);
+  const std::vector<double> c = gripper_positions(link);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(gripper_positions(link), c) << "the gripper still moves after the watchdog";
+  std::cout << "watchdog: stopped " << 1000 * r.heartbeat().last_stop_delay_s() << " ms after the last command" << std::endl;
+}
+
+TEST_F(RemoteTest, ServerRefusesANonLoopbackEndpointWithoutKeys) {
+  const std::string cmd = std::string(EQUIVBENCH_EXE) + " robot-server --endpoint tcp://0.0.0.0:5999 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int rc = ::pclose(p);
+  EXPECT_EQ(WEXITSTATUS(rc), kExitError);
+  EXPECT_NE(out.find("not a loopback address"), std::string::npos) << out;
+}
+
+TEST_F(RemoteTest, AnEpisodeOnAStoppedServerFailsWithTheEndpointInTheReason) {
+  std::string endpoint;
+  {
+    RobotProcess server(reference_server());
+    endpoint = server.endpoint();
+  }  // stopped
+  const PluginDescriptor& remote = *registry().find(PluginKind::backend, "remote")->descriptor;
+  auto backend = remote.create_backend({{"endpoint", endpoint}, {"timeout_ms", "300"}});
+  auto task = registry().find(PluginKind::task, "object_cover")->descriptor->create_task();
+  const EpisodeRequest req = EpisodeRequest::evaluation(0, "object_cover", "original", 0);
+  EpisodeScene scene;
+  ASSERT_TRUE(task->make_episode(req, &scene).ok);
+  std::string why;
+  auto observer = make_observer(remote, &why);
+  auto expert = task->make_expert(scene);
+  EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
+                                 [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); }, req.seed,
+                                 episode_options(remote, "object_cover", req));
+  EXPECT_NE(o.failure.find("build_error"), std::string::npos) << o.failure;
+  EXPECT_NE(o.failure.find(endpoint), std::string::npos) << o.failure;
+  EXPECT_NE(o.failure.find("no reply within 300 ms"), std::string::npos) << o.failure;
+}
+
+}  // namespace
