@@ -168,6 +168,8 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
       controller = [&](const Observation& ob, Action* a) { return policy->act(ob, a); };
     }
     EpisodeOutcome o = run_episode(*task, *backend, *observer, scene, controller, req.seed, episode_options(backend_d, task_d.name, req));
+    if (o.failure.find(kBackendUnavailable) != std::string::npos)
+      throw CellFailure("episode " + std::to_string(i) + ": " + o.failure + " (the cell reruns with --retry-failed)");
     json row = {{"episode", i},
                 {"reward", o.reward},
                 {"steps", o.steps},

@@ -98,6 +98,8 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
                                      [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); },
                                      req.seed, opt);
       ++attempts;
+      if (o.failure.find(kBackendUnavailable) != std::string::npos)
+        throw DataFailure("demonstration attempt " + std::to_string(k) + ": " + o.failure);
       if (!o.failure.empty() || o.empty_cloud_events > 0 || o.reward < 0.9) {
         ++discarded;
         std::cout << "demo attempt " << k << " discarded: reward " << o.reward << " " << o.failure << std::endl;
@@ -151,6 +153,8 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
                 return Status::success();
               },
               req.seed, opt);
+          if (o.failure.find(kBackendUnavailable) != std::string::npos)
+            throw DataFailure("pre-training group " + std::to_string(g) + ": " + o.failure);
           if (!o.failure.empty()) {
             ++discarded;
             std::cout << "pretrain group " << g << " member " << m << " discarded: " << o.failure << std::endl;

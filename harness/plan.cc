@@ -108,7 +108,7 @@ class Builder {
     c.task = task;
     c.seed = seed;
     c.backend = backend;
-    c.inputs = {data_cell(task, "pretrain", backend)};
+    c.inputs = {data_cell(task, "pretrain", pretrain_backend(backend))};
     c.spec = {{"policy", plugin_id(reg_, PluginKind::policy, m.plugin)},
               {"recipe", m.recipe},
               {"params", m.recipe_params},
@@ -126,7 +126,7 @@ class Builder {
     c.backend = backend;
     c.inputs = {data_cell(task, "demos", backend)};
     // methods that use the pre-training data as a count (or to augment) read it too
-    c.inputs.push_back(data_cell(task, "pretrain", backend));
+    c.inputs.push_back(data_cell(task, "pretrain", pretrain_backend(backend)));
     if (!m.recipe.empty()) c.inputs.push_back(pretrain_cell(task, m, seed, backend));
     c.spec = {{"policy", plugin_id(reg_, PluginKind::policy, m.plugin)},
               {"params", m.params},
@@ -162,6 +162,11 @@ class Builder {
   }
 
   Plan finish() { return std::move(plan_); }
+
+  // pre-training data of a study on a robot comes from the simulator the study names
+  std::string pretrain_backend(const std::string& backend) const {
+    return study_.pretrain_backend.empty() ? backend : study_.pretrain_backend;
+  }
 
  private:
   const Study& study_;

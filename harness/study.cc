@@ -376,7 +376,8 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   }
   if (root["oracle"]) c.as(root["oracle"], "oracle", &study.oracle, "true or false");
   if (const auto d = root["data"]) {
-    if (c.expect_map(d, "data", {"demos", "pretrain", "demo_length", "tasks"})) {
+    if (c.expect_map(d, "data", {"demos", "pretrain", "demo_length", "tasks", "pretrain_backend"})) {
+      if (d["pretrain_backend"]) c.scalar(d["pretrain_backend"], "pretrain_backend", &study.pretrain_backend);
       auto read_count = [&](const YAML::Node& n, const std::string& key, int* out) {
         std::string text;
         if (resolve_param(c, n, key, study.profile, &text) && !parse_count(text, out))
@@ -433,6 +434,19 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
 
   if (const auto bc = root["backend_config"])
     check_params(c, bc, "backend " + study.backend, study.profile, backend ? &backend->params : nullptr, &study.backend_params);
+
+  // pre-training data comes from a simulator: a robot cannot pose sampled states (the paper's recipe)
+  if (!study.pretrain_backend.empty()) {
+    const PluginDescriptor* pb = find_plugin(registry, PluginKind::backend, study.pretrain_backend);
+    if (registry && !pb)
+      c.fail(root["data"]["pretrain_backend"], "pretrain_backend",
+             "no backend plugin '" + study.pretrain_backend + "' (" + available(registry, PluginKind::backend) + ")");
+    else if (pb && has_capability(*pb, capability::hardware))
+      c.fail(root["data"]["pretrain_backend"], "pretrain_backend", "'" + study.pretrain_backend + "' is not a simulator");
+  } else if (backend && has_capability(*backend, capability::hardware)) {
+    c.fail(root["backend"], "backend",
+           "backend '" + study.backend + "' is a robot; pre-training data needs a simulator: set data.pretrain_backend (e.g. bullet)");
+  }
 
   // --- artefacts (with includes) ---
   std::vector<std::string> seen = {study.file};

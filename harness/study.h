@@ -67,6 +67,7 @@ struct Study {
   int demos = 0;               // demonstrations per task
   bool demos_to_horizon = false;  // data.demo_length: horizon (record the expert's hold to T), else the sketch
   int pretrain = 0;            // pre-training episodes (or samples, per task) per task
+  std::string pretrain_backend;  // data.pretrain_backend: the simulator of the pre-training data ("" = the cells' backend)
   std::map<std::string, std::map<std::string, int>> data_per_task;  // task -> {demos|pretrain -> n}
   std::map<std::string, ParamMap> task_params;  // task -> configuration
   Limits limits;

@@ -219,7 +219,7 @@ class RemoteBackend final : public Backend {
       std::string why;
       if (!served_ || std::chrono::steady_clock::now() > give_up || !served_->alive(&why)) {
         link_.reset();
-        return served_ && !why.empty() ? Status::error("the reference robot server (" + serve_ + ") " + why) : s;
+        return served_ && !why.empty() ? Status::error(std::string(kBackendUnavailable) + "the reference robot server (" + serve_ + ") " + why) : s;
       }
     }
     link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_);

@@ -279,20 +279,21 @@ Status RobotLink::call(pb::Request& request, pb::Reply* reply) {
   try {
     if (!socket_->send(to_frame(request), zmq::send_flags::none)) {
       connect();
-      return Status::error("robot " + endpoint_ + ": could not send within " + std::to_string(timeout_ms_) + " ms");
+      return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": could not send within " + std::to_string(timeout_ms_) + " ms");
     }
     zmq::message_t frame;
     if (!socket_->recv(frame, zmq::recv_flags::none)) {
       connect();  // a REQ socket that missed its reply cannot send again
-      return Status::error("robot " + endpoint_ + ": no reply within " + std::to_string(timeout_ms_) +
+      return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": no reply within " + std::to_string(timeout_ms_) +
                            " ms (is the robot server running?)");
     }
-    if (!parse_frame(frame, reply)) return Status::error("robot " + endpoint_ + ": the reply is not a protocol message");
+    if (!parse_frame(frame, reply)) return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": the reply is not a protocol message");
   } catch (const zmq::error_t& e) {
     connect();
-    return Status::error("robot " + endpoint_ + ": " + e.what());
+    return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": " + e.what());
   }
-  if (!reply->ok()) return Status::error("robot " + endpoint_ + " refused: " + reply->error());
+  if (!reply->ok())  // a latched emergency stop ends the cell, not just the episode
+    return Status::error(std::string(reply->estopped() ? kBackendUnavailable : "") + "robot " + endpoint_ + " refused: " + reply->error());
   return Status::success();
 }
 

@@ -2,7 +2,6 @@
 // processes. Loopback episodes equal the wrapped engine's; every robot side passes one conformance
 // suite (bad frames, bad commands, lifecycle, emergency stop); the watchdog stops a killed client.
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -20,6 +19,7 @@
 #include "exit_status.h"
 #include "main_registry.h"
 #include "robot_protocol.h"
+#include "store.h"
 
 namespace fs = std::filesystem;
 using namespace equivbench;
@@ -397,6 +397,125 @@ TEST_F(RemoteTest, AnEpisodeOnAStoppedServerFailsWithTheEndpointInTheReason) {
   EXPECT_NE(o.failure.find("build_error"), std::string::npos) << o.failure;
   EXPECT_NE(o.failure.find(endpoint), std::string::npos) << o.failure;
   EXPECT_NE(o.failure.find("no reply within 300 ms"), std::string::npos) << o.failure;
+  EXPECT_NE(o.failure.find(kBackendUnavailable), std::string::npos) << "a lost robot must fail the cell, not score 0: " << o.failure;
+}
+
+// ---------------------------------------------------------------------------------------------
+// studies on a robot
+
+// A small study of the example kNN-BC plugin and the experts on two tasks, on `backend`.
+fs::path write_study(const fs::path& dir, const std::string& name, const std::string& backend_lines) {
+  const fs::path file = dir / (name + ".yaml");
+  std::ofstream(file) << "study: " << name << "\nprofile: smoke\n" << backend_lines
+                      << "methods_file: " << FIXTURE_DIR << "/methods.yaml\n"
+                         "seeds: [0]\nepisodes: 2\ndata: {demos: 2, pretrain: 2, pretrain_backend: bullet,"
+                         " tasks: {box_close: {pretrain: 4}}}\n"
+                         "tasks: [object_cover, box_close]\nmethods: [knn]\nsetups: [original, rot]\n";
+  return file;
+}
+
+int run_equivbench(const std::vector<std::string>& args, const fs::path& log) {
+  std::string cmd = EQUIVBENCH_EXE;
+  for (const auto& a : args) cmd += " '" + a + "'";
+  const int rc = std::system((cmd + " > '" + log.string() + "' 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// (task, method, setup, episode) -> reward of a study's evaluation cells
+std::map<std::string, double> eval_rewards(const fs::path& store_file) {
+  ResultsStore store(store_file.string());
+  std::map<std::string, double> out;
+  for (const CellRow& c : store.cells()) {
+    if (c.stage != "eval") continue;
+    for (const EpisodeRow& e : store.episodes(c.key))
+      out[c.task + "/" + c.method + "/" + c.setup + "/" + std::to_string(e.episode)] = e.reward.value_or(-1);
+  }
+  return out;
+}
+
+class RemoteStudy : public RemoteTest {
+ protected:
+  void SetUp() override {
+    RemoteTest::SetUp();
+    if (IsSkipped()) return;
+    root_ = fs::temp_directory_path() / ("eb_remote_" + std::to_string(::getpid()) + "_" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  fs::path root_;
+};
+
+TEST_F(RemoteStudy, AStudyOnTheReferenceRobotEqualsTheSameStudyOnBullet) {
+  const fs::path sim = write_study(root_, "on_bullet", "backend: bullet\n");
+  const fs::path bot = write_study(root_, "on_robot", "backend: remote\nbackend_config: {serve: bullet}\n");
+  ASSERT_EQ(run_equivbench({"run", sim.string(), "--results", (root_ / "r").string(), "--plain"}, root_ / "sim.log"), kExitOk)
+      << slurp(root_ / "sim.log");
+  ASSERT_EQ(run_equivbench({"run", bot.string(), "--results", (root_ / "r").string(), "--plain"}, root_ / "bot.log"), kExitOk)
+      << slurp(root_ / "bot.log");
+  const auto a = eval_rewards(root_ / "r" / "on_bullet" / "results.sqlite");
+  const auto b = eval_rewards(root_ / "r" / "on_robot" / "results.sqlite");
+  EXPECT_EQ(a.size(), 2u * 2 * 2 * 2);  // tasks x (knn, oracle) x setups x episodes
+  EXPECT_EQ(a, b) << "per-episode rewards through the robot protocol differ from the engine's";
+}
+
+TEST_F(RemoteStudy, ARobotCrashFailsOnlyItsCellsAndARerunCompletesWithoutDuplicates) {
+  // a fixed port, so that the restarted robot has the same endpoint (and the cells the same keys)
+  int port = 0;
+  {
+    zmq::context_t ctx(1);
+    zmq::socket_t probe(ctx, zmq::socket_type::rep);
+    probe.bind("tcp://127.0.0.1:*");
+    const std::string ep = probe.get(zmq::sockopt::last_endpoint);
+    port = std::stoi(ep.substr(ep.rfind(':') + 1));
+  }
+  const std::string endpoint = "tcp://127.0.0.1:" + std::to_string(port);
+  const fs::path study = write_study(root_, "crash", "backend: remote\nbackend_config: {endpoint: '" + endpoint + "', timeout_ms: 2000}\n");
+  const fs::path store = root_ / "r" / "crash" / "results.sqlite";
+  {
+    RobotProcess robot({EQUIVBENCH_EXE, "robot-server", "--endpoint", endpoint});
+    // the robot dies once both training cells are in the cache (after the data cells, before any
+    // evaluation: -j 1 runs the stages in order)
+    std::thread killer([&] {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+      auto trained = [&] {
+        std::error_code ec;
+        int n = 0;
+        for (auto it = fs::directory_iterator(root_ / "r" / "cache" / "train", ec); !ec && it != fs::directory_iterator(); ++it) ++n;
+        return n;
+      };
+      while (std::chrono::steady_clock::now() < give_up && trained() < 2) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      robot.stop(SIGKILL);
+    });
+    const int rc = run_equivbench({"run", study.string(), "--results", (root_ / "r").string(), "--plain", "-j", "1"}, root_ / "first.log");
+    killer.join();
+    EXPECT_EQ(rc, kExitCellsFailed) << slurp(root_ / "first.log");
+  }
+  int done = 0, failed = 0;
+  {
+    ResultsStore s(store.string());
+    for (const CellRow& c : s.cells()) {
+      if (c.status == "done") ++done;
+      if (c.status != "failed") continue;
+      ++failed;
+      EXPECT_NE(c.reason.find(endpoint), std::string::npos) << c.key << ": " << c.reason;
+    }
+  }
+  EXPECT_GT(done, 0) << "nothing was kept from before the crash";
+  EXPECT_GT(failed, 0) << "the crash failed no cell";
+  RobotProcess robot({EQUIVBENCH_EXE, "robot-server", "--endpoint", endpoint});
+  ASSERT_EQ(run_equivbench({"run", study.string(), "--results", (root_ / "r").string(), "--plain", "--retry-failed"}, root_ / "second.log"),
+            kExitOk)
+      << slurp(root_ / "second.log");
+  ResultsStore s(store.string());
+  int evals = 0;
+  for (const CellRow& c : s.cells()) {
+    EXPECT_EQ(c.status, "done") << c.key << " " << c.reason;
+    evals += c.stage == "eval";
+  }
+  EXPECT_EQ(evals, 2 * 2 * 2);
+  EXPECT_EQ(s.count_episode_rows(), 2 * 2 * 2 * 2) << "duplicate or missing episode rows";
 }
 
 }  // namespace

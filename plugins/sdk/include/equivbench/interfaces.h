@@ -164,6 +164,11 @@ struct EpisodeEnd {
   std::string scored_by;  // "robot", "operator:<name>"
 };
 
+// A backend error that starts with this prefix means the backend cannot go on (a lost robot link, a
+// latched emergency stop), not that the episode failed: the harness fails the whole cell, so that a
+// rerun repeats it, instead of scoring the episode 0.
+inline constexpr std::string_view kBackendUnavailable = "backend unavailable: ";
+
 // ---------------------------------------------------------------------------------------------
 // Backend: a physics engine or a real robot.
 
