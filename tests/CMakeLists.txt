@@ -89,6 +89,11 @@ if(EQUIVBENCH_WITH_TORCH AND EQUIVBENCH_WITH_BULLET)
   add_test(NAME studies.smoke_end_to_end
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/smoke_study.sh $<TARGET_FILE:equivbench> ${PROJECT_SOURCE_DIR}/studies)
   set_tests_properties(studies.smoke_end_to_end PROPERTIES TIMEOUT 1200)
+  if(EQUIVBENCH_WITH_REMOTE)  # Table I through the robot protocol equals Table I on Bullet
+    add_test(NAME studies.hardware_smoke
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/hardware_study.sh $<TARGET_FILE:equivbench> ${PROJECT_SOURCE_DIR}/studies)
+    set_tests_properties(studies.hardware_smoke PROPERTIES TIMEOUT 1200)
+  endif()
 endif()
 
 # The Slurm path on a real single-node Slurm from Debian (scripts/slurm-single-node.sh): one job

@@ -212,6 +212,12 @@ class RobotConformance : public RemoteTest, public ::testing::WithParamInterface
  protected:
   std::vector<std::string> argv() const {
     if (GetParam() == "reference") return reference_server();
+    if (GetParam() == "custom") {  // EQUIVBENCH_ROBOT_SIDE="program args..." (space-separated; docs/hardware.md)
+      std::vector<std::string> argv;
+      std::istringstream in(std::getenv("EQUIVBENCH_ROBOT_SIDE"));
+      for (std::string word; in >> word;) argv.push_back(word);
+      return argv;
+    }
     // Debian's interpreter: python3-zmq and python3-protobuf are installed for it
     return {"/usr/bin/python3", std::string(PROJECT_SOURCE_DIR) + "/examples/robot_side/fake_arm.py", "--endpoint", "tcp://127.0.0.1:*",
             "--proto-dir", PROTO_DIR};
@@ -318,7 +324,13 @@ TEST_P(RobotConformance, LifecycleGoesUnconfiguredInactiveActiveInactive) {
   EXPECT_FALSE(call(link, command(1, {0.05, 0, 0})).ok()) << "motion after the episode";
 }
 
-INSTANTIATE_TEST_SUITE_P(RobotSides, RobotConformance, ::testing::Values("reference", "python"),
+// A lab checks its own robot side with EQUIVBENCH_ROBOT_SIDE set: the suite then runs it as "custom".
+std::vector<std::string> robot_sides() {
+  std::vector<std::string> sides = {"reference", "python"};
+  if (std::getenv("EQUIVBENCH_ROBOT_SIDE")) sides.push_back("custom");
+  return sides;
+}
+INSTANTIATE_TEST_SUITE_P(RobotSides, RobotConformance, ::testing::ValuesIn(robot_sides()),
                          [](const auto& info) { return info.param; });
 
 // ---------------------------------------------------------------------------------------------
