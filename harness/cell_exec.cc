@@ -89,6 +89,7 @@ json run_data(const json& spec, const fs::path& work, ProgressPipe& progress) {
   req.kind = spec.at("kind");
   req.count = spec.at("count");
   req.demos_to_horizon = spec.value("demo_length", std::string("sketch")) == "horizon";
+  req.demo_noise = spec.value("demo_noise", kDemoExecutionNoise);
   req.study_seed = spec.at("study_seed");
   req.task_params = params_of(spec.value("task_params", json::object()));
   req.backend_params = params_of(spec.value("backend_params", json::object()));

@@ -74,6 +74,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
   file_attrs.texts["env_args"] = json{{"task", task_name}, {"backend", backend_d.name}, {"params", task_params}}.dump();
   file_attrs.numbers["study_seed"] = static_cast<double>(study_seed);
   if (kind == "demos") file_attrs.texts["demo_length"] = r.demos_to_horizon ? "horizon" : "sketch";
+  if (kind == "demos") file_attrs.texts["demo_noise"] = std::to_string(r.demo_noise);
   const std::string tmp = r.path + ".partial";
   DatasetWriter writer;
   check(writer.open(tmp, file_attrs));
@@ -91,7 +92,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       check(task->make_episode(req, &scene));
       auto expert = task->make_expert(scene);
       EpisodeOptions opt = episode_options(backend_d, task_name, req);
-      opt.execution_noise = true;
+      opt.execution_noise = r.demo_noise;
       opt.record = true;
       if (!r.demos_to_horizon) opt.done = [&] { return expert->finished(); };
       EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,

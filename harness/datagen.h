@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "episode.h"
 #include "equivbench/interfaces.h"
 
 namespace equivbench {
@@ -20,6 +21,7 @@ struct DataRequest {
   // expert does past its sketch (zero velocity, the last gripper value), so that the states a policy
   // meets at the end of an evaluation episode are demonstrated too.
   bool demos_to_horizon = false;
+  double demo_noise = kDemoExecutionNoise;  // m/s, scale of the execution noise (EpisodeOptions)
   uint64_t study_seed = 0;
   ParamMap task_params, backend_params;
   std::string path;  // written under a temporary name, renamed when complete

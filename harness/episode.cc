@@ -100,7 +100,7 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
   started = true;
   Rng points_rng(episode_seed, "points");
   Rng noise_rng(episode_seed, "noise");
-  if (options.execution_noise) out.noise_u = noise_rng.uniform();
+  if (options.execution_noise > 0) out.noise_u = noise_rng.uniform();
   const int E = static_cast<int>(scene.scene.grippers.size());
   const int substeps = std::max(1, static_cast<int>(std::lround(scene.control_dt / scene.scene.dt)));
   std::vector<float> gripper_state(E, 0.f);
@@ -164,9 +164,9 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
       out.failure = "physics_failure: " + s.message;
       return finish(out);
     }
-    if (options.execution_noise)
+    if (options.execution_noise > 0)
       for (auto& v : velocity)
-        for (double& c : v) c += noise_rng.normal(0.0, 0.02 * out.noise_u);
+        for (double& c : v) c += noise_rng.normal(0.0, options.execution_noise * out.noise_u);
 
     if (options.record) {
       rec.obs_points.insert(rec.obs_points.end(), obs.points.begin(), obs.points.end());

@@ -28,7 +28,9 @@ using Controller = std::function<Status(const Observation& obs, Action* action)>
 struct EpisodeOptions {
   EpisodeStart start;            // what the backend is told (task, setup, index, seed)
   bool backend_grips = false;    // the backend has the "grips" capability: no harness grasp rule
-  bool execution_noise = false;  // demonstrations only
+  // demonstrations only: each episode draws u ~ U[0, 1) and adds N(0, (execution_noise * u)^2) m/s to
+  // every velocity component it executes (0 = none)
+  double execution_noise = 0.0;
   bool record = false;           // keep every frame (datasets, rollouts)
   bool reward_every_step = false;
   std::function<bool()> done;  // checked before each control step (demos stop at the sketch's end)
@@ -50,6 +52,7 @@ struct EpisodeOutcome {
   WorldState final_state;
 };
 
+constexpr double kDemoExecutionNoise = 0.02;  // m/s: the default scale of execution_noise (tasks.md 2.7)
 constexpr double kGraspRadius = 0.15;  // metres, fixed (docs/design/tasks.md 2.2)
 constexpr float kVelocityClip = 1.0f;  // m/s per component
 constexpr int kMinCloudPoints = 16;

@@ -99,6 +99,7 @@ class Builder {
     c.spec["count"] = kind == "demos" ? study_.demos_for(task) : study_.pretrain_for(task);
     // only when set, so that the keys of sketch-length demonstrations stay what they were
     if (kind == "demos" && study_.demos_to_horizon) c.spec["demo_length"] = "horizon";
+    if (kind == "demos" && study_.demo_noise != kDemoExecutionNoise) c.spec["demo_noise"] = study_.demo_noise;
     return add(std::move(c));
   }
 

@@ -376,7 +376,7 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   }
   if (root["oracle"]) c.as(root["oracle"], "oracle", &study.oracle, "true or false");
   if (const auto d = root["data"]) {
-    if (c.expect_map(d, "data", {"demos", "pretrain", "demo_length", "tasks", "pretrain_backend"})) {
+    if (c.expect_map(d, "data", {"demos", "pretrain", "demo_length", "demo_noise", "tasks", "pretrain_backend"})) {
       if (d["pretrain_backend"]) c.scalar(d["pretrain_backend"], "pretrain_backend", &study.pretrain_backend);
       auto read_count = [&](const YAML::Node& n, const std::string& key, int* out) {
         std::string text;
@@ -385,6 +385,15 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
       };
       if (d["demos"]) read_count(d["demos"], "demos", &study.demos);
       if (d["pretrain"]) read_count(d["pretrain"], "pretrain", &study.pretrain);
+      if (d["demo_noise"]) {
+        std::string text;
+        if (resolve_param(c, d["demo_noise"], "demo_noise", study.profile, &text)) {
+          char* end = nullptr;
+          study.demo_noise = std::strtod(text.c_str(), &end);
+          if (text.empty() || *end || !(study.demo_noise >= 0 && study.demo_noise <= 0.5))
+            c.fail(d["demo_noise"], "demo_noise", "expected a noise scale in [0, 0.5] m/s, got '" + text + "'");
+        }
+      }
       if (d["demo_length"]) {
         std::string text;
         if (resolve_param(c, d["demo_length"], "demo_length", study.profile, &text)) {

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "episode.h"
 #include "equivbench/plugin.h"
 
 namespace equivbench {
@@ -66,6 +67,7 @@ struct Study {
   bool oracle = true;          // evaluate the task's expert as a reference row
   int demos = 0;               // demonstrations per task
   bool demos_to_horizon = false;  // data.demo_length: horizon (record the expert's hold to T), else the sketch
+  double demo_noise = kDemoExecutionNoise;  // data.demo_noise: m/s, scale of the demonstrations' execution noise
   int pretrain = 0;            // pre-training episodes (or samples, per task) per task
   std::string pretrain_backend;  // data.pretrain_backend: the simulator of the pre-training data ("" = the cells' backend)
   std::map<std::string, std::map<std::string, int>> data_per_task;  // task -> {demos|pretrain -> n}

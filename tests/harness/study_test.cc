@@ -202,4 +202,24 @@ TEST_F(StudyFiles, VariantsChangeTheirBaseMethodAndAreChecked) {
   EXPECT_TRUE(any_contains(p, file() + ":10: 'kk': unknown parameter of plugin knn_bc")) << all(p);
 }
 
+// data.demo_noise changes only the demonstrations' cells, and only when it differs from the default;
+// data.pretrain_backend must name a simulator.
+TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
+  const std::string art = "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n";
+  auto keys = [&](const std::string& data) {
+    Study s = load_study(write(std::string(kHeader) + data + art), registry_);
+    std::map<std::string, std::string> k;
+    for (const auto& c : make_plan(s, *registry_).cells) k[std::string(stage_name(c.stage)) + "/" + c.kind] = c.key;
+    return k;
+  };
+  const auto shipped = keys("");
+  EXPECT_EQ(keys("data: {demo_noise: 0.02}\n"), shipped) << "the default must keep every key";
+  const auto noisy = keys("data: {demo_noise: 0.06}\n");
+  EXPECT_NE(noisy.at("data/demos"), shipped.at("data/demos"));
+  EXPECT_EQ(noisy.at("data/pretrain"), shipped.at("data/pretrain")) << "pre-training data does not depend on demo noise";
+  auto p = problems(std::string(kHeader) + "data: {demo_noise: 2, pretrain_backend: no_such_engine}\n" + art);
+  EXPECT_TRUE(any_contains(p, "'demo_noise': expected a noise scale in [0, 0.5] m/s, got '2'")) << all(p);
+  EXPECT_TRUE(any_contains(p, "'pretrain_backend': no backend plugin 'no_such_engine'")) << all(p);
+}
+
 }  // namespace
