@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <new>
 
 #include <nlohmann/json.hpp>
@@ -154,8 +155,25 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
   const std::string setup = spec.at("setup");
   const int episodes = spec.at("episodes");
   const uint64_t study_seed = spec.at("study_seed");
+  // Finished episodes survive a failed or interrupted cell (a lost robot, an aborted episode, Ctrl-C):
+  // the rerun starts at the next unfinished episode, never in the middle of one. Episodes are
+  // independent (each has its own seed and a freshly built world), so the result is the same.
+  const fs::path kept_file = spec.at("final_dir").get<std::string>() + ".episodes.jsonl";
+  std::map<int, json> kept;
+  if (std::ifstream in(kept_file); in)
+    for (std::string line; std::getline(in, line);) {
+      const json row = json::parse(line, nullptr, false);
+      if (!row.is_discarded() && row.contains("episode")) kept[row["episode"].get<int>()] = row;  // a torn last line is dropped
+    }
+  if (!kept.empty()) std::cout << kept.size() << " finished episodes kept from an earlier run (" << kept_file.string() << ")" << std::endl;
+  std::FILE* keep = std::fopen(kept_file.c_str(), "a");
+  if (!keep) throw CellFailure("cannot append to " + kept_file.string());
   json rows = json::array();
   for (int i = 0; i < episodes; ++i) {
+    if (kept.count(i)) {
+      rows.push_back(kept[i]);
+      continue;
+    }
     const EpisodeRequest req = EpisodeRequest::evaluation(study_seed, task_d.name, setup, i, task_params);
     EpisodeScene scene;
     check(task->make_episode(req, &scene));
@@ -170,7 +188,8 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
     }
     EpisodeOutcome o = run_episode(*task, *backend, *observer, scene, controller, req.seed, episode_options(backend_d, task_d.name, req));
     if (o.failure.find(kBackendUnavailable) != std::string::npos)
-      throw CellFailure("episode " + std::to_string(i) + ": " + o.failure + " (the cell reruns with --retry-failed)");
+      throw CellFailure("episode " + std::to_string(i) + " aborted: " + o.failure + " (" + std::to_string(rows.size()) +
+                        " finished episodes are kept; --retry-failed resumes at this one)");
     json row = {{"episode", i},
                 {"reward", o.reward},
                 {"steps", o.steps},
@@ -181,9 +200,14 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
     for (size_t j = 0; j < o.final_state.joint_angles.size(); ++j)
       row["info"]["joint_" + std::to_string(j)] = o.final_state.joint_angles[j];
     rows.push_back(row);
+    const std::string line = row.dump() + "\n";
+    std::fwrite(line.data(), 1, line.size(), keep);
+    std::fflush(keep);
+    ::fsync(fileno(keep));
     std::cout << "episode " << i << ": reward " << o.reward << " steps " << o.steps << " " << o.failure << std::endl;
     progress.send({static_cast<double>(i + 1) / episodes, -1, "episode " + std::to_string(i + 1) + "/" + std::to_string(episodes)});
   }
+  std::fclose(keep);
   write_file_atomic((work / "episodes.json").string(), rows.dump(1));
   return {{"episodes", "episodes.json"}};
 }
@@ -215,6 +239,7 @@ int exec_cell(const std::string& spec_path) {
     const fs::path final_dir = spec.at("final_dir").get<std::string>();
     fs::remove_all(final_dir);
     fs::rename(work, final_dir);
+    fs::remove(final_dir.string() + ".episodes.jsonl");  // folded into episodes.json
     return kCellOk;
   } catch (const std::bad_alloc&) {
     std::cerr << "error: out of memory" << std::endl;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "camera.h"
 
@@ -76,6 +77,12 @@ Status apply_grasp(Backend& backend, const WorldState& state, const std::vector<
       if (Status s = backend.attach(static_cast<int>(g), 0, best_node); !s) return s;
   }
   return Status::success();
+}
+
+// A robot reports only what it measures; the task's reward needs the whole world state.
+static bool state_is_complete(const SceneDesc& scene, const WorldState& state) {
+  return state.box_poses.size() == scene.boxes.size() && state.cloth_nodes.size() == scene.cloths.size() &&
+         state.joint_angles.size() == scene.hinges.size();
 }
 
 EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observer, const EpisodeScene& scene,
@@ -188,16 +195,22 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
       out.final_state = state;
       return finish(out);
     }
-    if (options.record || options.reward_every_step) rec.rewards.push_back(static_cast<float>(task.reward(scene, state)));
+    if (options.record || options.reward_every_step)  // NaN: unknown, the robot measures no world state
+      rec.rewards.push_back(state_is_complete(scene.scene, state) ? static_cast<float>(task.reward(scene, state))
+                                                                  : std::numeric_limits<float>::quiet_NaN());
     if (options.on_step) options.on_step(obs, action, state);
   }
   rec.steps = out.steps;
-  out.reward = task.reward(scene, state);
   out.final_state = state;
-  finish(out);
+  finish(out);  // ends the episode: a robot or its operator may score it
   if (end.scored && out.failure.empty()) {
     out.reward = end.score;
     out.scored_by = end.scored_by;
+    if (!rec.rewards.empty()) rec.rewards.back() = static_cast<float>(end.score);
+  } else if (state_is_complete(scene.scene, state)) {
+    out.reward = task.reward(scene, state);
+  } else if (out.failure.empty()) {
+    out.failure = "robot_error: the robot reports no world state and nobody scored the episode";
   }
   return out;
 }

@@ -589,6 +589,7 @@ int main(int argc, char** argv) {
   robot_server->add_option("--watchdog-ms", rs.watchdog_ms, "stop every end effector this long after the last valid command (default 200)");
   robot_server->add_option("--max-speed", rs.max_speed, "refuse commands faster than this, m/s per component (default 1)");
   robot_server->add_flag("--score", rs.score, "score episodes on the robot side with the task's reward");
+  robot_server->add_flag("--like-hardware", rs.like_hardware, "cannot reset (an operator sets up) and reports no world state");
   robot_server->add_option("--point-noise", rs.point_noise_std, "Gaussian noise per point coordinate, m (default 0)");
   robot_server->add_option("--drop-points", rs.drop_fraction, "fraction of cloud points dropped (default 0)");
   robot_server->add_option("--capture-latency-ms", rs.capture_latency_ms, "delay before each capture (default 0)");

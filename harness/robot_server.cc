@@ -123,9 +123,9 @@ class SimulatedRobot {
     for (double x : o_.workspace_min) l->add_workspace_min(x);
     for (double x : o_.workspace_max) l->add_workspace_max(x);
     l->set_watchdog_ms(o_.watchdog_ms);
-    m->set_can_reset(true);
+    m->set_can_reset(!o_.like_hardware);
     m->set_can_score(o_.score);
-    m->set_privileged_state(true);
+    m->set_privileged_state(!o_.like_hardware);
     m->set_realtime(o_.realtime);
   }
 
@@ -178,7 +178,7 @@ class SimulatedRobot {
     for (bool c : closed_) m->add_gripper(c ? 1.f : 0.f);
     m->set_capture_time_s(captured);
     m->set_capture_latency_s(monotonic_s() - captured);
-    robot::encode_state(st, m->mutable_state());
+    if (!o_.like_hardware) robot::encode_state(st, m->mutable_state());
   }
 
   void command(const pb::Command& cmd, pb::Reply* rep) {
@@ -221,7 +221,7 @@ class SimulatedRobot {
     const int steps = std::max(1, static_cast<int>(std::lround(cmd.duration_s() / episode_.scene.dt)));
     step(steps);
     backend_->read_state(&st);
-    robot::encode_state(st, rep->mutable_command()->mutable_state());
+    if (!o_.like_hardware) robot::encode_state(st, rep->mutable_command()->mutable_state());
   }
 
   void stop_episode(const pb::StopEpisode& msg, pb::Reply* rep) {

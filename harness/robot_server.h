@@ -25,6 +25,9 @@ struct RobotServerOptions {
   double max_speed = 1.0;  // m/s per component
   std::array<double, 3> workspace_min{-2, -2, 0}, workspace_max{2, 2, 2};
   bool score = false;  // score episodes on the robot side with the task plugin's reward
+  // behave like a real robot: cannot reset (an operator sets the scene up; here the simulation
+  // still builds it) and reports no world state
+  bool like_hardware = false;
   // camera and link imperfections
   double point_noise_std = 0.0;  // m, Gaussian per point coordinate
   double drop_fraction = 0.0;    // of the cloud's points

@@ -1,7 +1,9 @@
 // The `remote` backend: a robot (real, or the reference server's simulated one) behind the robot
 // protocol (docs/hardware.md). The robot delivers its own clouds ("observation") and closes its own
 // grippers ("grips"); this side paces the control loop and keeps the robot's watchdog fed.
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +13,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "equivbench/params.h"
@@ -29,8 +32,45 @@ std::vector<ParamSpec> remote_specs() {
       {"control_rate_hz", ParamType::number, "0", "real-time robots: control steps per second (0 = the task's 1/control_dt)"},
       {"keepalive_ms", ParamType::integer, "50", "real-time robots: resend the held command this often within a step, ms"},
       {"serve", ParamType::text, "", "start a reference robot server over this physics backend for the run (ignores endpoint)"},
+      {"operator", ParamType::text, "", "who sets up and scores episodes on a robot that cannot reset or score (\"\" = nobody)"},
+      {"operator_console", ParamType::text, "/dev/tty", "where the operator reads instructions and answers (a file of answers for scripted runs)"},
   };
 }
+
+// The operator of a robot that cannot reset: reads the set-up instructions and answers on a console
+// (the terminal; a file of prepared answers in scripted runs). One line per answer.
+class Operator {
+ public:
+  Operator(std::string name, const std::string& console) : name_(std::move(name)), in_(console), out_(console == "/dev/tty" ? console : "/dev/stderr", std::ios::app) {
+    if (!in_) throw std::runtime_error("remote: operator '" + name_ + "' has no console: cannot open " + console);
+  }
+  const std::string& name() const { return name_; }
+  void say(const std::string& text) { out_ << text << std::flush; }
+  // next answer, or "" at the end of the console's input
+  bool answer(std::string* line) { return static_cast<bool>(std::getline(in_, *line)); }
+
+ private:
+  std::string name_;
+  std::ifstream in_;
+  std::ofstream out_;
+};
+
+// One episode at a time on a robot: cells running in parallel take turns (an advisory lock per
+// endpoint, held from begin_episode to end_episode).
+class RobotTurn {
+ public:
+  explicit RobotTurn(const std::string& endpoint) {
+    const std::string path = "/tmp/equivbench-robot-" + std::to_string(std::hash<std::string>{}(endpoint)) + ".lock";
+    fd_ = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0600);
+    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  }
+  ~RobotTurn() {
+    if (fd_ >= 0) ::close(fd_);  // releases the lock
+  }
+
+ private:
+  int fd_ = -1;
+};
 
 // A reference robot server started for this backend's lifetime (`serve: bullet`): a child process
 // `equivbench robot-server` on a private ipc:// endpoint, so parallel cells never share a robot.
@@ -89,6 +129,8 @@ class RemoteBackend final : public Backend {
     if (timeout_ms_ <= 0 || keepalive_ms_ <= 0 || control_rate_hz_ < 0)
       throw BadParam("remote: timeout_ms and keepalive_ms must be > 0 and control_rate_hz >= 0");
     serve_ = p.text("serve");
+    operator_name_ = p.text("operator");
+    operator_console_ = p.text("operator_console");
   }
 
   Status build(const SceneDesc&) override {
@@ -97,10 +139,20 @@ class RemoteBackend final : public Backend {
 
   Status begin_episode(const EpisodeScene& episode, const EpisodeStart& start) override {
     if (Status s = connect(static_cast<uint32_t>(episode.scene.grippers.size())); !s) return s;
-    if (!hello_.can_reset())
-      return Status::error("robot '" + hello_.robot() + "' cannot reset to a sampled scene; operator-run episodes are not built yet");
+    if (!hello_.can_reset() && operator_name_.empty())
+      return Status::error(std::string(kBackendUnavailable) + "robot '" + hello_.robot() +
+                           "' cannot reset to a sampled scene: name the person who sets it up (backend parameter operator)");
+    turn_ = std::make_unique<RobotTurn>(endpoint_);
     pb::Request req;
     robot::encode_start(episode, start, req.mutable_start_episode());
+    if (!hello_.can_reset()) {
+      const std::string text = instructions(episode, start);
+      req.mutable_start_episode()->set_instructions(text);
+      if (Status s = ask_to_set_up(text); !s) {
+        turn_.reset();
+        return s;
+      }
+    }
     pb::Reply rep;
     if (Status s = link_->call(req, &rep); !s) return s;
     effectors_ = static_cast<uint32_t>(episode.scene.grippers.size());
@@ -172,13 +224,16 @@ class RemoteBackend final : public Backend {
     pb::Request req;
     req.mutable_stop_episode();
     pb::Reply rep;
-    if (Status s = link_->call(req, &rep); !s) return s;
-    if (rep.stop().scored()) {
+    Status s = link_->call(req, &rep);
+    if (s && rep.stop().scored()) {
       end->scored = true;
       end->score = rep.stop().score();
       end->scored_by = rep.stop().scored_by().empty() ? "robot" : rep.stop().scored_by();
+    } else if (s && !hello_.privileged_state() && operator_) {
+      s = ask_for_score(end);
     }
-    return Status::success();
+    turn_.reset();
+    return s;
   }
 
   Status attach(int, int, int) override { return Status::error("the remote robot closes its own grippers (grip)"); }
@@ -190,9 +245,12 @@ class RemoteBackend final : public Backend {
   void triangles(TriangleSoup* soup) const override { soup->clear(); }
 
   ~RemoteBackend() override {
-    if (active_) {  // an episode cut short (an exception in the harness): stop the robot
-      EpisodeEnd end;
-      (void)end_episode(&end);
+    if (active_ && link_) {  // an episode cut short (an exception in the harness): stop the robot, ask nobody
+      pb::Request req;
+      req.mutable_stop_episode()->set_aborted(true);
+      req.mutable_stop_episode()->set_reason("the harness ended the episode early");
+      pb::Reply rep;
+      (void)link_->call(req, &rep);
     }
   }
 
@@ -232,6 +290,47 @@ class RemoteBackend final : public Backend {
     return Status::success();
   }
 
+  // What the operator sets up: the task, the episode, and the sampled offsets and scales (scene.info).
+  static std::string instructions(const EpisodeScene& episode, const EpisodeStart& start) {
+    std::string text = "task " + start.task + ", setup " + start.setup + ", " + start.kind + " episode " + std::to_string(start.index) + ":\n";
+    for (const auto& [k, v] : episode.info)
+      if (k != "kind") text += "  " + k + " = " + v + "\n";
+    text += "  (dx, dy: metres from the demonstration pose; psi: radians about the vertical; scale_*: sizes relative to it)\n";
+    if (!start.instructions.empty()) text += start.instructions + "\n";
+    return text;
+  }
+
+  Status ask_to_set_up(const std::string& text) {
+    try {
+      if (!operator_) operator_ = std::make_unique<Operator>(operator_name_, operator_console_);
+    } catch (const std::exception& e) {
+      return Status::error(std::string(kBackendUnavailable) + e.what());
+    }
+    operator_->say("\n" + operator_->name() + ", set the scene up:\n" + text + "press Enter when it is ready (or type abort): ");
+    std::string line;
+    if (!operator_->answer(&line) || line == "abort")
+      return Status::error(std::string(kBackendUnavailable) + "operator " + operator_->name() + " aborted the episode before it started");
+    return Status::success();
+  }
+
+  Status ask_for_score(EpisodeEnd* end) {
+    for (int tries = 0; tries < 3; ++tries) {
+      operator_->say("score of this episode, 0 to 1 (or abort): ");
+      std::string line;
+      if (!operator_->answer(&line) || line == "abort") break;
+      char* stop = nullptr;
+      const double v = std::strtod(line.c_str(), &stop);
+      if (!line.empty() && *stop == '\0' && v >= 0 && v <= 1) {
+        end->scored = true;
+        end->score = v;
+        end->scored_by = "operator:" + operator_->name();
+        return Status::success();
+      }
+      operator_->say("'" + line + "' is not a number in [0, 1]\n");
+    }
+    return Status::error(std::string(kBackendUnavailable) + "operator " + operator_->name() + " gave no score");
+  }
+
   // The state after an observation or command: the robot's full state when it has one, else what a
   // real robot knows (its gripper positions).
   Status take_state(const pb::State* full, const google::protobuf::RepeatedField<float>& ee_pos) {
@@ -240,6 +339,7 @@ class RemoteBackend final : public Backend {
       return Status::success();
     }
     if (!ee_pos.empty()) state_.gripper_positions.assign(ee_pos.begin(), ee_pos.end());
+    state_.held_node.assign(effectors_, -1);
     return Status::success();
   }
 
@@ -248,6 +348,9 @@ class RemoteBackend final : public Backend {
   double control_rate_hz_ = 0;
   int keepalive_ms_ = 50;
   std::string serve_;
+  std::string operator_name_, operator_console_;
+  std::unique_ptr<Operator> operator_;
+  std::unique_ptr<RobotTurn> turn_;
   std::unique_ptr<ServedRobot> served_;  // declared before link_: the link closes before the server stops
   std::unique_ptr<robot::RobotLink> link_;
   pb::HelloReply hello_;

@@ -530,4 +530,54 @@ TEST_F(RemoteStudy, ARobotCrashFailsOnlyItsCellsAndARerunCompletesWithoutDuplica
   EXPECT_EQ(s.count_episode_rows(), 2 * 2 * 2 * 2) << "duplicate or missing episode rows";
 }
 
+// A robot that cannot reset: an operator sets each episode up and scores it (a scripted console
+// here). An aborted episode fails its cell; the rerun keeps the finished episodes and resumes at the
+// aborted one.
+TEST_F(RemoteStudy, OperatorRunEpisodesResumeAtTheAbortedEpisode) {
+  RobotProcess robot(reference_server({"--like-hardware"}));
+  const fs::path console = root_ / "operator.txt";
+  const fs::path study = root_ / "operator.yaml";
+  std::ofstream(study) << "study: operator\nprofile: smoke\nbackend: remote\n"
+                       << "backend_config: {endpoint: '" << robot.endpoint() << "', operator: alice, operator_console: '" << console.string()
+                       << "'}\nmethods_file: " << FIXTURE_DIR << "/methods.yaml\n"
+                       << "seeds: [0]\nepisodes: 2\noracle: false\ndata: {demos: 2, pretrain: 2, pretrain_backend: bullet}\n"
+                          "tasks: [object_cover]\nmethods: [knn]\nsetups: [original]\n";
+  auto run = [&](const std::string& answers, std::vector<std::string> extra, const std::string& log) {
+    std::ofstream(console) << answers;
+    std::vector<std::string> args = {"run", study.string(), "--results", (root_ / "r").string(), "--plain"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_equivbench(args, root_ / log);
+  };
+  // each cell's process reads the console from its start: the two demonstrations, set up and scored
+  ASSERT_EQ(run("\n1\n\n1\n", {"--stage", "data"}, "data.log"), kExitOk) << slurp(root_ / "data.log");
+  ASSERT_EQ(run("", {"--stage", "train"}, "train.log"), kExitOk) << slurp(root_ / "train.log");
+  EXPECT_EQ(run("\n0.6\nabort\n", {"--stage", "eval"}, "eval1.log"), kExitCellsFailed) << slurp(root_ / "eval1.log");
+  const fs::path store_file = root_ / "r" / "operator" / "results.sqlite";
+  {
+    ResultsStore store(store_file.string());
+    bool seen = false;
+    for (const CellRow& c : store.cells())
+      if (c.stage == "eval") {
+        seen = true;
+        EXPECT_EQ(c.status, "failed");
+        EXPECT_NE(c.reason.find("episode 1 aborted"), std::string::npos) << c.reason;
+        EXPECT_NE(c.reason.find("aborted the episode before it started"), std::string::npos) << c.reason;
+      }
+    EXPECT_TRUE(seen);
+  }
+  // the rerun asks only for episode 1
+  ASSERT_EQ(run("\n0.3\n", {"--stage", "eval", "--retry-failed"}, "eval2.log"), kExitOk) << slurp(root_ / "eval2.log");
+  ResultsStore store(store_file.string());
+  std::map<int, double> rewards;
+  for (const CellRow& c : store.cells()) {
+    if (c.stage != "eval") continue;
+    EXPECT_EQ(c.status, "done") << c.reason;
+    for (const EpisodeRow& e : store.episodes(c.key)) {
+      rewards[e.episode] = e.reward.value_or(-1);
+      EXPECT_EQ(e.info.value("scored_by", ""), "operator:alice") << e.info.dump();
+    }
+  }
+  EXPECT_EQ(rewards, (std::map<int, double>{{0, 0.6}, {1, 0.3}}));
+}
+
 }  // namespace
