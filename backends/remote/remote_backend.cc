@@ -192,8 +192,10 @@ class RemoteBackend final : public Backend {
     if (!active_) return Status::error("no episode is running on the robot");
     pb::Request req;
     pb::Command* cmd = req.mutable_command();
+    // within the robot's advertised limit (0: none advertised), so that the robot never refuses a policy's command
+    const double limit = hello_.limits().max_speed() > 0 ? hello_.limits().max_speed() : 1e9;
     for (const auto& v : velocity)
-      for (double c : v) cmd->add_velocity(std::clamp(c, -hello_.limits().max_speed(), hello_.limits().max_speed()));
+      for (double c : v) cmd->add_velocity(std::clamp(c, -limit, limit));
     for (bool c : closed_) cmd->add_closed(c);
     const double duration = hello_.realtime() ? control_dt_ : substeps * physics_dt_;
     cmd->set_duration_s(duration);
