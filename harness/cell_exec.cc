@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -83,7 +85,35 @@ void check(const Status& s) {
   if (!s) throw CellFailure(s.message);
 }
 
+// Imported demonstrations (data.demos_files): checked demo by demo, then copied in as the cell's dataset.
+json import_demos(const std::string& file, const PluginDescriptor& task, const fs::path& work) {
+  DatasetReader reader;
+  check(reader.open(file));
+  const auto& texts = reader.file_attributes().texts;
+  if (auto t = texts.find("task"); t != texts.end() && t->second != task.name)
+    throw CellFailure(file + ": holds demonstrations of task '" + t->second + "', not '" + task.name + "'");
+  if (reader.num_demos() == 0) throw CellFailure(file + ": holds no demonstrations");
+  auto finite = [](const std::vector<float>& v) { return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); }); };
+  for (int i = 0; i < reader.num_demos(); ++i) {
+    DemoRecord d;
+    check(reader.read_demo(i, &d));
+    const std::string where = file + ": demo_" + std::to_string(i) + ": ";
+    if (d.effectors != task.task.effectors)
+      throw CellFailure(where + std::to_string(d.effectors) + " end effectors; task '" + task.name + "' has " + std::to_string(task.task.effectors));
+    const size_t T = d.steps, N = d.points, E = d.effectors;
+    if (T == 0 || d.obs_points.size() != T * N * 3 || d.obs_ee_pos.size() != T * E * 3 || d.actions.size() != T * 4 * E)
+      throw CellFailure(where + "array shapes do not match its " + std::to_string(T) + " steps, " + std::to_string(N) + " points");
+    if (!finite(d.obs_points) || !finite(d.obs_ee_pos) || !finite(d.actions))
+      throw CellFailure(where + "a point, end-effector position or action is not finite");
+  }
+  fs::copy_file(file, work / "dataset.h5", fs::copy_options::overwrite_existing);
+  std::cout << "imported " << reader.num_demos() << " demonstrations from " << file << std::endl;
+  return {{"dataset", "dataset.h5"}, {"imported_from", file}, {"demos", reader.num_demos()}};
+}
+
 json run_data(const json& spec, const fs::path& work, ProgressPipe& progress) {
+  if (spec.contains("demos_file"))
+    return import_demos(spec.at("demos_file"), load_one(spec, "task", PluginKind::task), work);
   DataRequest req;
   req.task = &load_one(spec, "task", PluginKind::task);
   req.backend = &load_one(spec, "backend", PluginKind::backend);

@@ -1,6 +1,8 @@
 #include "plan.h"
 
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 
 #include "equivbench/random.h"
 #include "plugin_loader.h"
@@ -40,6 +42,15 @@ size_t Plan::count(Stage s) const {
   size_t n = 0;
   for (const auto& c : cells) n += c.stage == s;
   return n;
+}
+
+// Size and FNV-1a hash of a file's bytes: an imported file's cells change when its content does.
+static std::string file_fingerprint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%zu:%016llx", bytes.size(), static_cast<unsigned long long>(fnv1a64(bytes)));
+  return buf;
 }
 
 std::string content_key(const nlohmann::json& canonical) {
@@ -100,6 +111,14 @@ class Builder {
     // only when set, so that the keys of sketch-length demonstrations stay what they were
     if (kind == "demos" && study_.demos_to_horizon) c.spec["demo_length"] = "horizon";
     if (kind == "demos" && study_.demo_noise != kDemoExecutionNoise) c.spec["demo_noise"] = study_.demo_noise;
+    if (auto f = study_.demos_files.find(task); kind == "demos" && f != study_.demos_files.end()) {
+      // imported demonstrations: keyed by the file's content, not by how to generate them
+      c.spec["demos_file"] = f->second;
+      c.spec["demos_file_content"] = file_fingerprint(f->second);
+      c.spec.erase("count");
+      c.spec.erase("demo_noise");
+      c.spec.erase("demo_length");
+    }
     return add(std::move(c));
   }
 

@@ -376,7 +376,16 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   }
   if (root["oracle"]) c.as(root["oracle"], "oracle", &study.oracle, "true or false");
   if (const auto d = root["data"]) {
-    if (c.expect_map(d, "data", {"demos", "pretrain", "demo_length", "demo_noise", "tasks", "pretrain_backend"})) {
+    if (c.expect_map(d, "data", {"demos", "pretrain", "demo_length", "demo_noise", "tasks", "pretrain_backend", "demos_files"})) {
+      if (const auto f = d["demos_files"]; f && c.expect_map(f, "data.demos_files", {}))
+        for (const auto& kv : f) {
+          const std::string task = kv.first.as<std::string>();
+          std::string file;
+          if (!c.scalar(kv.second, task, &file)) continue;
+          fs::path path = fs::path(file).is_absolute() ? fs::path(file) : fs::path(c.file()).parent_path() / file;
+          if (!fs::is_regular_file(path)) c.fail(kv.second, task, "demonstrations file " + path.string() + " does not exist");
+          study.demos_files[task] = fs::absolute(path).lexically_normal().string();
+        }
       if (d["pretrain_backend"]) c.scalar(d["pretrain_backend"], "pretrain_backend", &study.pretrain_backend);
       auto read_count = [&](const YAML::Node& n, const std::string& key, int* out) {
         std::string text;
@@ -516,6 +525,8 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
       check_params(c, kv.second, "task " + task, study.profile, tasks[task] ? &tasks[task]->params : nullptr,
                    &study.task_params[task]);
     }
+  for (const auto& [task, _] : study.demos_files)
+    if (!tasks.count(task)) c.fail(root["data"]["demos_files"], task, "data.demos_files names a task the study does not run");
   if (const auto dt = study.data_per_task; !dt.empty())
     for (const auto& [task, _] : dt)
       if (!tasks.count(task)) c.fail(root["data"], task, "data.tasks names a task the study does not run");

@@ -69,6 +69,7 @@ struct Study {
   bool demos_to_horizon = false;  // data.demo_length: horizon (record the expert's hold to T), else the sketch
   double demo_noise = kDemoExecutionNoise;  // data.demo_noise: m/s, scale of the demonstrations' execution noise
   int pretrain = 0;            // pre-training episodes (or samples, per task) per task
+  std::map<std::string, std::string> demos_files;  // data.demos_files: task -> imported demonstrations (HDF5)
   std::string pretrain_backend;  // data.pretrain_backend: the simulator of the pre-training data ("" = the cells' backend)
   std::map<std::string, std::map<std::string, int>> data_per_task;  // task -> {demos|pretrain -> n}
   std::map<std::string, ParamMap> task_params;  // task -> configuration

@@ -300,4 +300,49 @@ TEST_F(Runner, ShardsRefuseBadInputAndNeverRecordCellsWhoseInputsAreMissing) {
   EXPECT_NE(slurp(root_ / "merge.log").find("zz.sqlite"), std::string::npos) << slurp(root_ / "merge.log");
 }
 
+// Imported demonstrations (data.demos_files) replace the generated ones, keyed by the file's content;
+// a truncated or foreign file fails its data cell with a message naming it, and only its dependants.
+TEST_F(Runner, ImportedDemonstrationsAreCheckedAndUsed) {
+  const fs::path demos = root_ / "recorded.h5";
+  ASSERT_EQ(wait_exit(spawn({"data", "--task", "fixture_reach", "--backend", "fixture_points", "--count", "3", "--out", demos.string()},
+                            root_ / "data.log")),
+            0)
+      << slurp(root_ / "data.log");
+  auto study = [&](const fs::path& file) {
+    const fs::path s = root_ / "imported.yaml";
+    std::ofstream(s) << "study: imported\nprofile: smoke\nbackend: fixture_points\nmethods_file: " << FIXTURE_DIR
+                     << "/methods.yaml\nseeds: [0]\nepisodes: 2\noracle: false\ndata: {demos: 5, pretrain: 4, demos_files: {fixture_reach: '"
+                     << file.string() << "'}}\ntasks: [fixture_reach]\nmethods: [knn]\nsetups: [original]\n";
+    return s.string();
+  };
+  auto run_study = [&](const fs::path& file, const std::string& log) {
+    return wait_exit(spawn({"run", study(file), "--results", (root_ / "r").string(), "--plain"}, root_ / log));
+  };
+  ASSERT_EQ(run_study(demos, "good.log"), 0) << slurp(root_ / "good.log");
+  {
+    ResultsStore store((root_ / "r" / "imported" / "results.sqlite").string());
+    bool imported = false;
+    for (const auto& c : store.cells())
+      if (c.stage == "data" && c.spec.contains("demos_file")) {
+        imported = true;
+        EXPECT_EQ(c.outputs.value("demos", 0), 3) << "all three recorded demonstrations, not the study's count of 5";
+        EXPECT_EQ(c.outputs.value("imported_from", ""), demos.string());
+      }
+    EXPECT_TRUE(imported) << "no data cell imported the file";
+  }
+  // a truncated copy: another content, another cell, refused with the file named
+  const fs::path cut = root_ / "cut.h5";
+  const std::string bytes = slurp(demos);
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  EXPECT_EQ(run_study(cut, "cut.log"), kExitCellsFailed) << slurp(root_ / "cut.log");
+  ResultsStore store((root_ / "r" / "imported" / "results.sqlite").string());
+  bool refused = false;
+  for (const auto& c : store.cells())
+    if (c.stage == "data" && c.status == "failed") {
+      refused = true;
+      EXPECT_NE(c.reason.find(cut.string()), std::string::npos) << c.reason;
+    }
+  EXPECT_TRUE(refused);
+}
+
 }  // namespace
