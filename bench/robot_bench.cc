@@ -67,16 +67,8 @@ pb::Request command_request(uint64_t seq) {
   return r;
 }
 
-void report_percentiles(benchmark::State& state, std::vector<double>& us) {
-  if (us.empty()) return;
-  std::sort(us.begin(), us.end());
-  state.counters["median_us"] = us[us.size() / 2];
-  state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
-}
-
-void BM_ProtocolControlStep(benchmark::State& state) {
-  MemoryRobot robot(static_cast<int>(state.range(0)));
-  robot::RobotLink link(robot.endpoint(), 5000);
+// One control step per iteration (observe, then command), each timed; median and p99 as counters.
+void time_control_steps(benchmark::State& state, robot::RobotLink& link) {
   pb::Request observe;
   observe.mutable_observe();
   pb::Reply rep;
@@ -90,7 +82,16 @@ void BM_ProtocolControlStep(benchmark::State& state) {
     if (!link.call(c, &rep)) state.SkipWithError("command failed");
     us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
   }
-  report_percentiles(state, us);
+  if (us.empty()) return;
+  std::sort(us.begin(), us.end());
+  state.counters["median_us"] = us[us.size() / 2];
+  state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
+}
+
+void BM_ProtocolControlStep(benchmark::State& state) {
+  MemoryRobot robot(static_cast<int>(state.range(0)));
+  robot::RobotLink link(robot.endpoint(), 5000);
+  time_control_steps(state, link);
 }
 BENCHMARK(BM_ProtocolControlStep)->Arg(1024)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 
@@ -120,19 +121,7 @@ void BM_ReferenceRobotControlStep(benchmark::State& state) {
   pb::Request start;
   robot::encode_start(scene, EpisodeStart{}, start.mutable_start_episode());
   if (!link.call(start, &rep)) state.SkipWithError(rep.error().c_str());
-  pb::Request observe;
-  observe.mutable_observe();
-  std::vector<double> us;
-  uint64_t seq = 0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    pb::Request ob = observe;
-    if (!link.call(ob, &rep)) state.SkipWithError("observe failed");
-    pb::Request c = command_request(++seq);
-    if (!link.call(c, &rep)) state.SkipWithError("command failed");
-    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-  }
-  report_percentiles(state, us);
+  time_control_steps(state, link);
   stop = true;
   server.join();
 }
