@@ -28,7 +28,7 @@ namespace pb = robot::pb;
 std::vector<ParamSpec> remote_specs() {
   return {
       {"endpoint", ParamType::text, "tcp://127.0.0.1:5555", "the robot server's ZeroMQ address"},
-      {"timeout_ms", ParamType::integer, "5000", "longest wait for one reply before the episode fails, ms"},
+      {"timeout_ms", ParamType::integer, "5000", "longest wait for one reply; then the robot counts as lost and the cell fails, ms"},
       {"control_rate_hz", ParamType::number, "0", "real-time robots: control steps per second (0 = the task's 1/control_dt)"},
       {"keepalive_ms", ParamType::integer, "50", "real-time robots: resend the held command this often within a step, ms"},
       {"serve", ParamType::text, "", "start a reference robot server over this physics backend for the run (ignores endpoint)"},
@@ -142,19 +142,24 @@ class RemoteBackend final : public Backend {
     if (!hello_.can_reset() && operator_name_.empty())
       return Status::error(std::string(kBackendUnavailable) + "robot '" + hello_.robot() +
                            "' cannot reset to a sampled scene: name the person who sets it up (backend parameter operator)");
+    // our turn on the robot until end_episode; a refused start gives it back at once (a second lock of
+    // the same file by this process would wait for itself)
+    turn_.reset();
     turn_ = std::make_unique<RobotTurn>(endpoint_);
     pb::Request req;
     robot::encode_start(episode, start, req.mutable_start_episode());
+    Status started = Status::success();
     if (!hello_.can_reset()) {
       const std::string text = instructions(episode, start);
       req.mutable_start_episode()->set_instructions(text);
-      if (Status s = ask_to_set_up(text); !s) {
-        turn_.reset();
-        return s;
-      }
+      started = ask_to_set_up(text);
     }
     pb::Reply rep;
-    if (Status s = link_->call(req, &rep); !s) return s;
+    if (started) started = link_->call(req, &rep);
+    if (!started) {
+      turn_.reset();
+      return started;
+    }
     effectors_ = static_cast<uint32_t>(episode.scene.grippers.size());
     control_dt_ = control_rate_hz_ > 0 ? 1.0 / control_rate_hz_ : episode.control_dt;
     physics_dt_ = episode.scene.dt;
@@ -282,7 +287,7 @@ class RemoteBackend final : public Backend {
         return served_ && !why.empty() ? Status::error(std::string(kBackendUnavailable) + "the reference robot server (" + serve_ + ") " + why) : s;
       }
     }
-    link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_);
+    if (served_) link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_);  // the start-up probe's short timeout is over
     hello_ = rep.hello();
     if (hello_.effectors() != effectors) {
       link_.reset();

@@ -377,6 +377,33 @@ TEST_F(RemoteTest, WatchdogStopsTheEffectorsOfAKilledClient) {
   std::cout << "watchdog: stopped " << 1000 * r.heartbeat().last_stop_delay_s() << " ms after the last command" << std::endl;
 }
 
+// A start the robot refuses ends that episode only: the next one on the same backend runs (the
+// backend gives its turn on the robot back).
+TEST_F(RemoteTest, ARefusedStartEndsOnlyItsEpisode) {
+  RobotProcess server(reference_server());
+  const PluginDescriptor& remote = *registry().find(PluginKind::backend, "remote")->descriptor;
+  auto backend = remote.create_backend({{"endpoint", server.endpoint()}});
+  auto task = registry().find(PluginKind::task, "object_cover")->descriptor->create_task();
+  std::string why;
+  auto observer = make_observer(remote, &why);
+  for (int i = 0; i < 2; ++i) {
+    const EpisodeRequest req = EpisodeRequest::evaluation(0, "object_cover", "original", i);
+    EpisodeScene scene;
+    ASSERT_TRUE(task->make_episode(req, &scene).ok);
+    if (i == 0) scene.n_points = 0;  // refused by the robot side: "n_points: expected 1..1000000"
+    auto expert = task->make_expert(scene);
+    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
+                                   [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); }, req.seed,
+                                   episode_options(remote, "object_cover", req));
+    if (i == 0) {
+      EXPECT_NE(o.failure.find("n_points"), std::string::npos) << o.failure;
+    } else {
+      EXPECT_EQ(o.failure, "");
+      EXPECT_GT(o.reward, 0.9);
+    }
+  }
+}
+
 TEST_F(RemoteTest, ServerRefusesANonLoopbackEndpointWithoutKeys) {
   const std::string cmd = std::string(EQUIVBENCH_EXE) + " robot-server --endpoint tcp://0.0.0.0:5999 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
