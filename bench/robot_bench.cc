@@ -98,17 +98,17 @@ BENCHMARK(BM_ProtocolControlStep)->Arg(1024)->Unit(benchmark::kMicrosecond)->Min
 // The reference server in this process (lock-step Bullet): one Object Covering control step.
 void BM_ReferenceRobotControlStep(benchmark::State& state) {
   std::atomic<bool> stop{false};
+  PluginRegistry reg;
+  reg.scan_default();
   RobotServerOptions o;
   o.endpoint = "ipc:///tmp/equivbench-robot-bench-" + std::to_string(::getpid());
-  std::thread server([&] { run_robot_server(o, stop); });
+  std::thread server([&] { run_robot_server(o, reg, stop); });
   robot::RobotLink link(o.endpoint, 10000);
   pb::Reply rep;
   pb::Request hello;
   hello.mutable_hello()->set_effectors(2);
   for (int tries = 0; tries < 100 && !link.call(hello, &rep); ++tries) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   // an Object Covering-sized scene, built from the plugin path's task
-  PluginRegistry reg;
-  reg.scan_default();
   const LoadedPlugin* t = reg.find(PluginKind::task, "object_cover");
   if (!t) {
     state.SkipWithError("object_cover task plugin not found");

@@ -637,7 +637,7 @@ int main(int argc, char** argv) {
       const LoadedPlugin* b = reg.find(PluginKind::backend, rs.backend);
       if (!b) throw std::runtime_error("no backend plugin '" + rs.backend + "' (available: " + joined(reg.names(PluginKind::backend)) + ")");
       rs.backend_params = parse_params(rs_backend_params, b->descriptor->params, "backend " + rs.backend);
-      return serve_robot_until_signalled(rs);
+      return serve_robot_until_signalled(rs, reg);
     }
 #endif
   } catch (const StudyError& e) {

@@ -31,7 +31,7 @@ bool is_loopback(const std::string& endpoint) {
 
 class SimulatedRobot {
  public:
-  SimulatedRobot(const RobotServerOptions& o, PluginRegistry& registry) : o_(o), registry_(registry) {
+  SimulatedRobot(const RobotServerOptions& o, const PluginRegistry& registry) : o_(o), registry_(registry) {
     const LoadedPlugin* b = registry.find(PluginKind::backend, o.backend);
     if (!b) throw std::runtime_error("robot-server: no backend plugin '" + o.backend + "'");
     if (has_capability(*b->descriptor, capability::hardware))
@@ -265,7 +265,7 @@ class SimulatedRobot {
   static void sleep_unlocked(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
 
   const RobotServerOptions& o_;
-  PluginRegistry& registry_;
+  const PluginRegistry& registry_;
   std::mutex mutex_;
   std::unique_ptr<Backend> backend_;
   std::unique_ptr<Task> task_;
@@ -283,7 +283,7 @@ class SimulatedRobot {
 
 }  // namespace
 
-int run_robot_server(const RobotServerOptions& o, const std::atomic<bool>& stop) {
+int run_robot_server(const RobotServerOptions& o, const PluginRegistry& registry, const std::atomic<bool>& stop) {
   if (!is_loopback(o.endpoint) && !o.allow_remote) {
     std::cerr << "robot-server: " << o.endpoint
               << " is not a loopback address; anyone on that network could drive the robot. Bind tcp://127.0.0.1:PORT "
@@ -292,8 +292,6 @@ int run_robot_server(const RobotServerOptions& o, const std::atomic<bool>& stop)
     return kExitError;
   }
   try {
-    PluginRegistry registry;
-    registry.scan_default();
     SimulatedRobot robot(o, registry);
     zmq::context_t context(1);
     zmq::socket_t socket(context, zmq::socket_type::rep);
@@ -339,13 +337,13 @@ std::atomic<bool> g_server_stop{false};
 void on_server_signal(int) { g_server_stop = true; }
 }  // namespace
 
-int serve_robot_until_signalled(const RobotServerOptions& options) {
+int serve_robot_until_signalled(const RobotServerOptions& options, const PluginRegistry& registry) {
   struct sigaction sa {};
   sa.sa_handler = on_server_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  return run_robot_server(options, g_server_stop);
+  return run_robot_server(options, registry, g_server_stop);
 }
 
 }  // namespace equivbench

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "equivbench/plugin.h"
+#include "plugin_loader.h"
 
 namespace equivbench {
 
@@ -36,8 +37,9 @@ struct RobotServerOptions {
 };
 
 // Serves until `stop` becomes true (the command sets it from SIGINT/SIGTERM). Returns an exit status.
-int run_robot_server(const RobotServerOptions& options, const std::atomic<bool>& stop);
+// `registry` supplies the backend that simulates the world and, with `score`, the tasks.
+int run_robot_server(const RobotServerOptions& options, const PluginRegistry& registry, const std::atomic<bool>& stop);
 // The command: serves until SIGINT or SIGTERM.
-int serve_robot_until_signalled(const RobotServerOptions& options);
+int serve_robot_until_signalled(const RobotServerOptions& options, const PluginRegistry& registry);
 
 }  // namespace equivbench
