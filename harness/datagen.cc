@@ -45,6 +45,11 @@ Attributes scene_attributes(const EpisodeRequest& req, const EpisodeScene& scene
   return a;
 }
 
+std::string fmt_episode(int64_t index, const EpisodeOutcome& o) {
+  return "episode " + std::to_string(index) + ": reward " + std::to_string(o.reward) + ", " + std::to_string(o.steps) + " steps" +
+         (o.failure.empty() ? "" : ", " + o.failure);
+}
+
 }  // namespace
 
 Status generate_dataset(const DataRequest& r, const std::function<void(double, const std::string&)>& progress_fn,
@@ -189,5 +194,93 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
   return Status::error(e.what());
 }
 
+Status record_demonstrations(const RecordRequest& r, nlohmann::json* summary) {
+  const auto start = std::chrono::steady_clock::now();
+  const PluginDescriptor& task_d = *r.task;
+  const PluginDescriptor& backend_d = *r.backend;
+  if (!has_capability(backend_d, capability::teleop))
+    return Status::error("backend '" + backend_d.name + "' has no teleoperation (capability teleop); record runs on a robot, e.g. --backend remote");
+  std::unique_ptr<Task> task;
+  std::unique_ptr<Backend> backend;
+  std::unique_ptr<Observer> observer;
+  std::string why;
+  try {
+    task = task_d.create_task();
+    backend = backend_d.create_backend(r.backend_params);
+    observer = make_observer(backend_d, &why);
+  } catch (const std::exception& e) {
+    return Status::error(e.what());
+  }
+  if (!observer) return Status::error(why);
+
+  Attributes file_attrs;
+  file_attrs.texts["task"] = task_d.name;
+  file_attrs.texts["kind"] = "demos";
+  file_attrs.texts["source"] = "teleop";
+  file_attrs.texts["backend"] = backend_d.name + " " + backend_d.version;
+  file_attrs.texts["env_args"] = json{{"task", task_d.name}, {"backend", backend_d.name}, {"params", r.task_params}}.dump();
+  file_attrs.numbers["study_seed"] = static_cast<double>(r.study_seed);
+  file_attrs.texts["demo_length"] = "operator";
+  const std::string tmp = r.path + ".partial";
+  DatasetWriter writer;
+  if (Status s = writer.open(tmp, file_attrs); !s) return s;
+
+  int kept = 0, discarded = 0;
+  Status stopped = Status::success();
+  for (int64_t i = r.first; i < r.first + r.episodes; ++i) {
+    if (r.interrupted && *r.interrupted) {
+      stopped = Status::error("interrupted");
+      break;
+    }
+    const EpisodeRequest req = EpisodeRequest::demonstration(r.study_seed, task_d.name, i, r.task_params);
+    EpisodeScene scene;
+    if (Status s = task->make_episode(req, &scene); !s) {
+      stopped = s;
+      break;
+    }
+    EpisodeOptions opt = episode_options(backend_d, task_d.name, req);
+    opt.start.teleop = true;
+    opt.record = true;
+    bool operator_done = false;
+    opt.done = [&] { return operator_done || (r.interrupted && *r.interrupted); };
+    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
+                                   [&](const Observation&, Action* a) { return backend->teleop(a, &operator_done); }, req.seed, opt);
+    if (r.interrupted && *r.interrupted) {
+      stopped = Status::error("interrupted during episode " + std::to_string(i) + ", which is not kept");
+      break;
+    }
+    if (o.failure.find(kBackendUnavailable) != std::string::npos) {
+      stopped = Status::error("episode " + std::to_string(i) + ": " + o.failure);
+      break;
+    }
+    if (!o.failure.empty() || !(o.reward >= r.min_reward)) {
+      ++discarded;
+      std::cout << fmt_episode(i, o) << "  not kept" << (o.failure.empty() ? " (below --min-reward)" : "") << std::endl;
+      continue;
+    }
+    o.record.attrs = scene_attributes(req, scene, o);
+    if (!o.scored_by.empty()) o.record.attrs.texts["scored_by"] = o.scored_by;
+    if (Status s = writer.write_demo(o.record); !s) {
+      stopped = s;
+      break;
+    }
+    ++kept;
+    std::cout << fmt_episode(i, o) << "  kept (" << kept << "/" << r.episodes << ")" << std::endl;
+  }
+  backend.reset();  // stops a served robot before the file is renamed into place
+  if (Status s = writer.close(); !s) return s;
+  std::error_code ec;
+  if (kept > 0) fs::rename(tmp, r.path, ec);
+  else fs::remove(tmp, ec);
+  if (ec) return Status::error(r.path + ": cannot rename into place: " + ec.message());
+  *summary = {{"kept", kept},
+              {"discarded", discarded},
+              {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+  if (stopped && kept == 0) stopped = Status::error("no episode was kept (" + std::to_string(discarded) + " failed or scored below --min-reward)");
+  if (!stopped)
+    return Status::error(stopped.message + "; " + std::to_string(kept) + " demonstrations recorded before it are " +
+                         (kept > 0 ? "in " + r.path : "none, so no file was written"));
+  return Status::success();
+}
 
 }  // namespace equivbench

@@ -2,6 +2,7 @@
 // dataset (docs/design/tasks.md sections 6-7, docs/datasets.md). Used by the `data` cells and `equivbench data`.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <string>
 
@@ -33,5 +34,24 @@ struct DataRequest {
 // `summary` gets kept, attempts, discarded and the wall time.
 Status generate_dataset(const DataRequest& request, const std::function<void(double, const std::string&)>& progress,
                         nlohmann::json* summary);
+
+// Teleoperated demonstrations (`equivbench record`): episodes of the canonical scene driven by the
+// operator of a backend with the "teleop" capability, written in the layout of generated demonstrations
+// (docs/datasets.md) so that a study imports them with data.demos_files.
+struct RecordRequest {
+  const PluginDescriptor* task = nullptr;
+  const PluginDescriptor* backend = nullptr;
+  int episodes = 0;
+  int64_t first = 0;        // index of the first episode (its scene and seed are those of demo attempt `first`)
+  double min_reward = 0.9;  // an episode scoring less is not kept (as generated demonstrations)
+  uint64_t study_seed = 0;
+  ParamMap task_params, backend_params;
+  std::string path;
+  const std::atomic<bool>* interrupted = nullptr;  // set by Ctrl-C: the running episode is dropped, the rest kept
+};
+
+// Writes every kept episode to `path`, also when the robot is lost or the operator interrupts: then
+// the file holds the episodes finished before, and the status says how many and why it stopped.
+Status record_demonstrations(const RecordRequest& request, nlohmann::json* summary);
 
 }  // namespace equivbench

@@ -1,9 +1,11 @@
 // equivbench: the command line (README.md, section "The command").
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -21,6 +23,7 @@
 #include "plugin_loader.h"
 #include "report.h"
 #ifdef EQUIVBENCH_WITH_REMOTE
+#include "robot_protocol.h"
 #include "robot_server.h"
 #endif
 #include "cluster.h"
@@ -314,6 +317,45 @@ int cmd_data(const DataArgs& a) {
   return 0;
 }
 
+struct RecordArgs {
+  std::string task, backend = "remote", out;
+  int episodes = 10;
+  int64_t first = 0;
+  uint64_t seed = 0;
+  double min_reward = 0.9;
+  std::vector<std::string> params, backend_params;
+};
+
+std::atomic<bool> g_record_interrupted{false};
+
+int cmd_record(const RecordArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
+  RecordRequest req;
+  req.task = tb.task;
+  req.backend = tb.backend;
+  req.episodes = a.episodes;
+  req.first = a.first;
+  req.min_reward = a.min_reward;
+  req.study_seed = a.seed;
+  req.task_params = parse_params(a.params, tb.task->params, "task " + a.task);
+  req.backend_params = parse_params(a.backend_params, tb.backend->params, "backend " + a.backend);
+  req.path = a.out;
+  req.interrupted = &g_record_interrupted;
+  // Ctrl-C ends the recording between control steps: the episode under way is dropped, the rest kept
+  struct sigaction sa {};
+  sa.sa_handler = [](int) { g_record_interrupted = true; };
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  nlohmann::json summary;
+  Status s = record_demonstrations(req, &summary);
+  if (!s) throw std::runtime_error(s.message);
+  std::cout << fmt::format("{}: {} demonstrations recorded ({} not kept) in {:.1f} s; a study imports them with data.demos_files\n",
+                           req.path, summary["kept"].get<int>(), summary["discarded"].get<int>(), summary["wall_s"].get<double>());
+  return 0;
+}
+
 struct ActArgs {
   std::string checkpoint, cloud, eef, gripper, plugin = "equivact";
   std::vector<std::string> params;
@@ -541,6 +583,18 @@ int main(int argc, char** argv) {
   data->add_option("--out", da.out, "output file (default <task>-<kind>.h5)");
   data->add_option("--demo-length", da.demo_length, "demonstrations end with the expert's sketch (default) or go on to the horizon");
 
+  RecordArgs rca;
+  auto* record = app.add_subcommand("record", "record teleoperated demonstrations from a robot into a demonstrations file (docs/hardware.md)");
+  record->add_option("--task", rca.task, "task plugin")->required();
+  record->add_option("--out", rca.out, "demonstrations file to write (HDF5)")->required();
+  record->add_option("--episodes", rca.episodes, "episodes to record (default 10)");
+  record->add_option("--first", rca.first, "index of the first episode: its scene and seeds (default 0)");
+  record->add_option("--seed", rca.seed, "study seed the scenes are drawn with (default 0)");
+  record->add_option("--min-reward", rca.min_reward, "keep only episodes scoring at least this (default 0.9, as generated demos)");
+  record->add_option("--backend", rca.backend, "backend plugin with the teleop capability (default remote)");
+  record->add_option("--param", rca.params, "task parameter key=value (repeatable)");
+  record->add_option("--backend-param", rca.backend_params, "backend parameter key=value, e.g. endpoint=tcp://robot:5555 (repeatable)");
+
   ActArgs aa;
   auto* actc = app.add_subcommand("act", "print the action a trained policy takes for one observation read from files");
   actc->add_option("--checkpoint", aa.checkpoint, "policy checkpoint")->required();
@@ -589,11 +643,19 @@ int main(int argc, char** argv) {
   robot_server->add_option("--watchdog-ms", rs.watchdog_ms, "stop every end effector this long after the last valid command (default 200)");
   robot_server->add_option("--max-speed", rs.max_speed, "refuse commands faster than this, m/s per component (default 1)");
   robot_server->add_flag("--score", rs.score, "score episodes on the robot side with the task's reward");
+  robot_server->add_option("--teleop", rs.teleop, "who drives teleoperated episodes (`equivbench record`): expert (the task's scripted expert) or none")
+      ->check(CLI::IsMember({"expert", "none"}));
   robot_server->add_flag("--like-hardware", rs.like_hardware, "cannot reset (an operator sets up) and reports no world state");
+  robot_server->add_option("--curve-secret", rs.curve_secret, "the robot's CURVE key pair (NAME.key_secret from robot-keys); needed off loopback");
+  robot_server->add_option("--authorized-keys", rs.authorized_keys, "directory of the clients' public keys (*.key) the robot admits");
   robot_server->add_option("--point-noise", rs.point_noise_std, "Gaussian noise per point coordinate, m (default 0)");
   robot_server->add_option("--drop-points", rs.drop_fraction, "fraction of cloud points dropped (default 0)");
   robot_server->add_option("--capture-latency-ms", rs.capture_latency_ms, "delay before each capture (default 0)");
   robot_server->add_option("--command-latency-ms", rs.command_latency_ms, "delay before each command is executed (default 0)");
+  std::string keys_dir = ".", keys_name;
+  auto* robot_keys = app.add_subcommand("robot-keys", "write a CURVE key pair for a robot or a client (NAME.key public, NAME.key_secret private)");
+  robot_keys->add_option("--name", keys_name, "file name stem, e.g. robot or harness")->required();
+  robot_keys->add_option("--dir", keys_dir, "directory to write to (default .)");
 #endif
 
   std::string spec;
@@ -620,6 +682,7 @@ int main(int argc, char** argv) {
     if (*expert) return cmd_expert(ea);
     if (*actc) return cmd_act(aa);
     if (*data) return cmd_data(da);
+    if (*record) return cmd_record(rca);
     if (*rollout) return cmd_rollout(ra);
     if (*fit) {
       PluginRegistry reg;
@@ -631,6 +694,13 @@ int main(int argc, char** argv) {
     }
     if (*exec) return exec_cell(spec);
 #ifdef EQUIVBENCH_WITH_REMOTE
+    if (*robot_keys) {
+      robot::CurveKeys keys;
+      if (Status s = robot::write_key_pair(keys_dir, keys_name, &keys); !s) throw std::runtime_error(s.message);
+      std::cout << fmt::format("{0}/{1}.key: public key {2} (give it to the other end)\n{0}/{1}.key_secret: keep it here, mode 0600\n",
+                               keys_dir, keys_name, keys.public_key);
+      return 0;
+    }
     if (*robot_server) {
       PluginRegistry reg;
       reg.scan_default();

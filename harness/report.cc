@@ -337,7 +337,12 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
           double wall_sum = 0;
           int wall_n = 0;
           for (int seed : seeds) {
-            SeedRow row{a.backend, task, m, setup, seed};
+            SeedRow row;
+            row.backend = a.backend;
+            row.task = task;
+            row.method = m;
+            row.setup = setup;
+            row.seed = seed;
             st.expected += study.episodes;
             auto it = evals.find({a.backend, task, m, setup, seed});
             std::vector<double> rewards;

@@ -24,10 +24,43 @@ namespace {
 namespace pb = robot::pb;
 using robot::monotonic_s;
 
-bool is_loopback(const std::string& endpoint) {
-  return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 ||
-         endpoint.rfind("inproc://", 0) == 0;
-}
+using robot::is_loopback;
+
+// ZeroMQ's authentication handler (ZAP, RFC 27): admits a CURVE client whose public key is authorized.
+class CurveGate {
+ public:
+  CurveGate(zmq::context_t& context, std::vector<std::string> authorized) : socket_(context, zmq::socket_type::rep), authorized_(std::move(authorized)) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.bind("inproc://zeromq.zap.01");  // the address libzmq asks; bound before the robot's socket
+  }
+  zmq::socket_t& socket() { return socket_; }
+  void handle() {
+    std::vector<zmq::message_t> frames;
+    for (bool more = true; more;) {
+      zmq::message_t f;
+      if (!socket_.recv(f, zmq::recv_flags::none)) return;
+      more = f.more();
+      frames.push_back(std::move(f));
+    }
+    // version, request id, domain, address, identity, mechanism, credentials (CURVE: the 32-byte client key)
+    std::string key;
+    if (frames.size() >= 7 && frames[5].to_string() == "CURVE" && frames[6].size() == 32) {
+      char z85[41];
+      zmq_z85_encode(z85, static_cast<const uint8_t*>(frames[6].data()), 32);
+      key = z85;
+    }
+    const bool ok = !key.empty() && std::find(authorized_.begin(), authorized_.end(), key) != authorized_.end();
+    const std::string address = frames.size() > 3 ? frames[3].to_string() : "?";
+    if (!ok) std::cerr << "robot-server: refused a client from " << address << ": its key " << (key.empty() ? "is missing" : key + " is not authorized") << std::endl;
+    const std::string request_id = frames.size() > 1 ? frames[1].to_string() : "";
+    const std::string reply[] = {"1.0", request_id, ok ? "200" : "400", ok ? "OK" : "not authorized", ok ? key : "", ""};
+    for (size_t i = 0; i < 6; ++i) socket_.send(zmq::buffer(reply[i]), i < 5 ? zmq::send_flags::sndmore : zmq::send_flags::none);
+  }
+
+ private:
+  zmq::socket_t socket_;
+  std::vector<std::string> authorized_;
+};
 
 class SimulatedRobot {
  public:
@@ -107,6 +140,7 @@ class SimulatedRobot {
         std::cerr << "robot-server: emergency stop reset" << std::endl;
         return;
       case pb::Request::kHeartbeat: return heartbeat(rep);
+      case pb::Request::kTeleop: return teleop(rep);
       case pb::Request::BODY_NOT_SET: return refuse(rep, "the request has no body");
     }
   }
@@ -127,6 +161,7 @@ class SimulatedRobot {
     m->set_can_score(o_.score);
     m->set_privileged_state(!o_.like_hardware);
     m->set_realtime(o_.realtime);
+    m->set_can_teleop(o_.teleop != "none");
   }
 
   void start(const pb::StartEpisode& msg, pb::Reply* rep) {
@@ -140,10 +175,14 @@ class SimulatedRobot {
       return refuse(rep, "the scene has " + std::to_string(episode.scene.grippers.size()) + " grippers; this robot has " +
                              std::to_string(o_.effectors));
     task_.reset();
-    if (o_.score) {
+    teleoperator_.reset();
+    if (start.teleop && o_.teleop == "none") return refuse(rep, "this robot has no teleoperator (robot-server --teleop)");
+    if (o_.score || start.teleop) {
       const LoadedPlugin* t = registry_.find(PluginKind::task, start.task);
-      if (!t) return refuse(rep, "cannot score task '" + start.task + "': no such task plugin on the robot side");
+      if (!t) return refuse(rep, "no task plugin '" + start.task + "' on the robot side to score or teleoperate it");
       task_ = t->descriptor->create_task();
+      // the scripted teleoperator: the task's expert, on the scene as the robot received it
+      if (start.teleop) teleoperator_ = task_->make_expert(episode);
     }
     if (Status s = backend_->build(episode.scene); !s) return refuse(rep, "cannot reset to the sampled scene: " + s.message);
     episode_ = std::move(episode);
@@ -228,13 +267,33 @@ class SimulatedRobot {
     if (lifecycle_ != pb::ACTIVE) return refuse(rep, "stop_episode: no episode is running");
     halt();
     lifecycle_ = pb::INACTIVE;
-    if (task_ && !msg.aborted()) {
+    if (task_ && o_.score && !msg.aborted()) {
       WorldState st;
       backend_->read_state(&st);
       rep->mutable_stop()->set_scored(true);
       rep->mutable_stop()->set_score(st.failed ? 0.0 : task_->reward(episode_, st));
       rep->mutable_stop()->set_scored_by("robot:" + o_.robot);
     }
+  }
+
+  // The operator's command for the next control step: here the task's expert, acting on what the robot
+  // measures (its gripper positions and states), as a person at a teleoperation device would.
+  void teleop(pb::Reply* rep) {
+    if (lifecycle_ != pb::ACTIVE) return refuse(rep, "teleop: no episode is running");
+    if (!teleoperator_) return refuse(rep, "teleop: this episode was not started as a teleoperated demonstration");
+    WorldState st;
+    backend_->read_state(&st);
+    Observation ob;
+    ob.ee_pos.assign(st.gripper_positions.begin(), st.gripper_positions.end());
+    for (bool c : closed_) ob.gripper.push_back(c ? 1.f : 0.f);
+    const Action a = teleoperator_->act(ob);
+    pb::TeleopReply* m = rep->mutable_teleop();
+    for (uint32_t e = 0; e < o_.effectors; ++e) {
+      for (int d = 0; d < 3; ++d) m->add_velocity(std::clamp<double>(a.values[4 * e + d], -o_.max_speed, o_.max_speed));
+      m->add_closed(a.values[4 * e + 3] >= 0.5f);
+    }
+    m->set_done(teleoperator_->finished());
+    m->set_operator_name(o_.teleop + ":" + start_.task);
   }
 
   void heartbeat(pb::Reply* rep) {
@@ -269,6 +328,7 @@ class SimulatedRobot {
   std::mutex mutex_;
   std::unique_ptr<Backend> backend_;
   std::unique_ptr<Task> task_;
+  std::unique_ptr<Expert> teleoperator_;
   CameraPipeline camera_;
   EpisodeScene episode_;
   EpisodeStart start_;
@@ -284,33 +344,50 @@ class SimulatedRobot {
 }  // namespace
 
 int run_robot_server(const RobotServerOptions& o, const PluginRegistry& registry, const std::atomic<bool>& stop) {
-  if (!is_loopback(o.endpoint) && !o.allow_remote) {
+  const bool curve = !o.curve_secret.empty() || !o.authorized_keys.empty();
+  if (!is_loopback(o.endpoint) && !curve) {
     std::cerr << "robot-server: " << o.endpoint
-              << " is not a loopback address; anyone on that network could drive the robot. Bind tcp://127.0.0.1:PORT "
-                 "(CURVE-authenticated network endpoints are not built yet)"
+              << " is not a loopback address; anyone on that network could drive the robot. Bind tcp://127.0.0.1:PORT, or give "
+                 "the robot CURVE keys: --curve-secret ROBOT.key_secret --authorized-keys DIR (equivbench robot-keys; docs/hardware.md)"
               << std::endl;
     return kExitError;
   }
   try {
+    robot::CurveKeys keys;
+    std::vector<std::string> authorized;
+    if (curve) {
+      if (o.curve_secret.empty() || o.authorized_keys.empty()) throw std::runtime_error("robot-server: CURVE needs both --curve-secret and --authorized-keys");
+      if (!zmq_has("curve")) throw std::runtime_error("robot-server: this libzmq is built without CURVE");
+      for (const Status& s : {robot::read_key_file(o.curve_secret, true, &keys), robot::read_authorized_keys(o.authorized_keys, &authorized)})
+        if (!s) throw std::runtime_error("robot-server: " + s.message);
+    }
     SimulatedRobot robot(o, registry);
     zmq::context_t context(1);
+    std::unique_ptr<CurveGate> gate;
+    if (curve) gate = std::make_unique<CurveGate>(context, authorized);
     zmq::socket_t socket(context, zmq::socket_type::rep);
     socket.set(zmq::sockopt::linger, 0);
+    if (curve) {
+      socket.set(zmq::sockopt::curve_server, true);
+      socket.set(zmq::sockopt::curve_secretkey, keys.secret_key);
+    }
     socket.bind(o.endpoint);
     // the bound address, with the port the system chose for tcp://127.0.0.1:* (tests read it from here)
     std::cerr << "robot-server: " << o.robot << " (" << o.backend << ", " << (o.realtime ? "real time" : "lock-step")
-              << ", watchdog " << o.watchdog_ms << " ms) serving protocol " << robot::kProtocolVersion << " on "
+              << ", watchdog " << o.watchdog_ms << " ms" << (curve ? ", CURVE: " + std::to_string(authorized.size()) + " authorized keys" : "")
+              << ") serving protocol " << robot::kProtocolVersion << " on "
               << socket.get(zmq::sockopt::last_endpoint) << std::endl;
     std::thread physics;
     if (o.realtime) physics = std::thread([&] { robot.physics_loop(stop); });
-    zmq::pollitem_t items[] = {{socket.handle(), 0, ZMQ_POLLIN, 0}};
+    zmq::pollitem_t items[] = {{socket.handle(), 0, ZMQ_POLLIN, 0}, {gate ? gate->socket().handle() : nullptr, 0, ZMQ_POLLIN, 0}};
     while (!stop) {
       try {
-        zmq::poll(items, 1, std::chrono::milliseconds(50));
+        zmq::poll(items, gate ? 2 : 1, std::chrono::milliseconds(50));
       } catch (const zmq::error_t& e) {
         if (e.num() == EINTR) continue;  // the stop signal
         throw;
       }
+      if (gate && (items[1].revents & ZMQ_POLLIN)) gate->handle();
       if (!(items[0].revents & ZMQ_POLLIN)) continue;
       zmq::message_t frame;
       if (!socket.recv(frame, zmq::recv_flags::dontwait)) continue;

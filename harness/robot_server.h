@@ -14,7 +14,9 @@ namespace equivbench {
 
 struct RobotServerOptions {
   std::string endpoint = "tcp://127.0.0.1:5555";
-  bool allow_remote = false;   // bind a non-loopback address (a lab network): needs CURVE, not built yet
+  // CURVE (docs/hardware.md section 2): the robot's key pair (a NAME.key_secret file) and a directory
+  // of the clients' public keys (*.key) it admits. Required for a non-loopback endpoint.
+  std::string curve_secret, authorized_keys;
   std::string backend = "bullet";
   ParamMap backend_params;
   std::string robot = "simulated";
@@ -26,6 +28,9 @@ struct RobotServerOptions {
   double max_speed = 1.0;  // m/s per component
   std::array<double, 3> workspace_min{-2, -2, 0}, workspace_max{2, 2, 2};
   bool score = false;  // score episodes on the robot side with the task plugin's reward
+  // who answers Teleop in a teleoperated episode: "none", or "expert", the task's scripted expert (a
+  // simulated operator, so that `equivbench record` runs end to end without a person)
+  std::string teleop = "none";
   // behave like a real robot: cannot reset (an operator sets the scene up; here the simulation
   // still builds it) and reports no world state
   bool like_hardware = false;

@@ -93,6 +93,9 @@ if(EQUIVBENCH_WITH_TORCH AND EQUIVBENCH_WITH_BULLET)
     add_test(NAME studies.hardware_smoke
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/hardware_study.sh $<TARGET_FILE:equivbench> ${PROJECT_SOURCE_DIR}/studies)
     set_tests_properties(studies.hardware_smoke PROPERTIES TIMEOUT 1200)
+    add_test(NAME studies.recorded_demos
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/record_study.sh $<TARGET_FILE:equivbench> ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
+    set_tests_properties(studies.recorded_demos PROPERTIES TIMEOUT 600)
   endif()
 endif()
 

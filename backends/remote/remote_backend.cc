@@ -33,6 +33,8 @@ std::vector<ParamSpec> remote_specs() {
       {"keepalive_ms", ParamType::integer, "50", "real-time robots: resend the held command this often within a step, ms"},
       {"serve", ParamType::text, "", "start a reference robot server over this physics backend for the run (ignores endpoint)"},
       {"operator", ParamType::text, "", "who sets up and scores episodes on a robot that cannot reset or score (\"\" = nobody)"},
+      {"server_key", ParamType::text, "", "the robot's CURVE public key file (ROBOT.key); needed for a non-loopback endpoint"},
+      {"client_key", ParamType::text, "", "this harness's CURVE key pair (NAME.key_secret), whose NAME.key the robot authorizes"},
       {"operator_console", ParamType::text, "/dev/tty", "where the operator reads instructions and answers (a file of answers for scripted runs)"},
   };
 }
@@ -88,7 +90,7 @@ class ServedRobot {
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the cell that started it
       if (::getppid() != parent) ::_exit(1);
       ::execl(exe.c_str(), exe.c_str(), "robot-server", "--backend", physics.c_str(), "--endpoint", endpoint->c_str(), "--name",
-              name.c_str(), static_cast<char*>(nullptr));
+              name.c_str(), "--teleop", "expert", static_cast<char*>(nullptr));
       ::_exit(127);
     }
   }
@@ -131,6 +133,8 @@ class RemoteBackend final : public Backend {
     serve_ = p.text("serve");
     operator_name_ = p.text("operator");
     operator_console_ = p.text("operator_console");
+    server_key_ = p.text("server_key");
+    client_key_ = p.text("client_key");
   }
 
   Status build(const SceneDesc&) override {
@@ -142,6 +146,8 @@ class RemoteBackend final : public Backend {
     if (!hello_.can_reset() && operator_name_.empty())
       return Status::error(std::string(kBackendUnavailable) + "robot '" + hello_.robot() +
                            "' cannot reset to a sampled scene: name the person who sets it up (backend parameter operator)");
+    if (start.teleop && !hello_.can_teleop())
+      return Status::error(std::string(kBackendUnavailable) + "robot '" + hello_.robot() + "' has no teleoperation device (its Hello reply says can_teleop false)");
     // our turn on the robot until end_episode; a refused start gives it back at once (a second lock of
     // the same file by this process would wait for itself)
     turn_.reset();
@@ -185,6 +191,25 @@ class RemoteBackend final : public Backend {
     obs->points.assign(o.points().begin(), o.points().end());
     obs->ee_pos.assign(o.ee_pos().begin(), o.ee_pos().end());
     return take_state(o.has_state() ? &o.state() : nullptr, o.ee_pos());
+  }
+
+  Status teleop(Action* command, bool* done) override {
+    if (!active_) return Status::error("no episode is running on the robot");
+    pb::Request req;
+    req.mutable_teleop();
+    pb::Reply rep;
+    if (Status s = link_->call(req, &rep); !s) return s;
+    const pb::TeleopReply& t = rep.teleop();
+    if (static_cast<uint32_t>(t.velocity_size()) != 3 * effectors_ || static_cast<uint32_t>(t.closed_size()) != effectors_)
+      return Status::error("robot teleop: " + std::to_string(t.velocity_size()) + " velocity values and " + std::to_string(t.closed_size()) +
+                           " gripper states for " + std::to_string(effectors_) + " effectors");
+    command->values.assign(4 * effectors_, 0.f);
+    for (uint32_t e = 0; e < effectors_; ++e) {
+      for (int d = 0; d < 3; ++d) command->values[4 * e + d] = static_cast<float>(t.velocity(3 * e + d));
+      command->values[4 * e + 3] = t.closed(e) ? 1.f : 0.f;
+    }
+    *done = t.done();
+    return Status::success();
   }
 
   Status grip(const std::vector<bool>& closed) override {
@@ -262,8 +287,27 @@ class RemoteBackend final : public Backend {
   }
 
  private:
+  // The robot's key and ours, for a CURVE robot; a network endpoint without them is refused here, so
+  // that nothing unencrypted leaves this machine.
+  Status security(robot::ClientSecurity* out) const {
+    if (server_key_.empty() && client_key_.empty()) {
+      if (!serve_.empty() || robot::is_loopback(endpoint_)) return Status::success();
+      return Status::error(std::string(kBackendUnavailable) + endpoint_ +
+                           " is not a loopback address: set the backend parameters server_key (the robot's ROBOT.key) and client_key "
+                           "(this harness's NAME.key_secret) so the link is authenticated and encrypted (docs/hardware.md section 2)");
+    }
+    if (server_key_.empty() || client_key_.empty()) return Status::error(std::string(kBackendUnavailable) + "remote: CURVE needs both server_key and client_key");
+    robot::CurveKeys robot_keys;
+    for (const Status& s : {robot::read_key_file(server_key_, false, &robot_keys), robot::read_key_file(client_key_, true, &out->client)})
+      if (!s) return Status::error(std::string(kBackendUnavailable) + s.message);
+    out->server_public_key = robot_keys.public_key;
+    return Status::success();
+  }
+
   Status connect(uint32_t effectors) {
     if (link_) return Status::success();
+    robot::ClientSecurity keys;
+    if (Status s = security(&keys); !s) return s;
     if (!serve_.empty() && !served_) {
       try {
         served_ = std::make_unique<ServedRobot>(serve_, &endpoint_);
@@ -278,7 +322,7 @@ class RemoteBackend final : public Backend {
     // a server just started needs a moment to load its plugins: retry Hello briefly
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(served_ ? 30 : 0);
     for (;;) {
-      link_ = std::make_unique<robot::RobotLink>(endpoint_, served_ ? 500 : timeout_ms_);
+      link_ = std::make_unique<robot::RobotLink>(endpoint_, served_ ? 500 : timeout_ms_, keys);
       Status s = link_->call(req, &rep);
       if (s) break;
       std::string why;
@@ -287,7 +331,7 @@ class RemoteBackend final : public Backend {
         return served_ && !why.empty() ? Status::error(std::string(kBackendUnavailable) + "the reference robot server (" + serve_ + ") " + why) : s;
       }
     }
-    if (served_) link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_);  // the start-up probe's short timeout is over
+    if (served_) link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_, keys);  // the start-up probe's short timeout is over
     hello_ = rep.hello();
     if (hello_.effectors() != effectors) {
       link_.reset();
@@ -356,6 +400,7 @@ class RemoteBackend final : public Backend {
   int keepalive_ms_ = 50;
   std::string serve_;
   std::string operator_name_, operator_console_;
+  std::string server_key_, client_key_;
   std::unique_ptr<Operator> operator_;
   std::unique_ptr<RobotTurn> turn_;
   std::unique_ptr<ServedRobot> served_;  // declared before link_: the link closes before the server stops
@@ -377,7 +422,8 @@ PluginDescriptor describe() {
   d.doc = "a robot behind the EquivBench robot protocol (ZeroMQ + protobuf); `equivbench robot-server` is a simulated one";
   // what the robot's world holds is the robot side's business: the task's needs are not checked here
   d.capabilities = {std::string(capability::rigid), std::string(capability::articulated), std::string(capability::cloth),
-                    std::string(capability::hardware), std::string(capability::observation), std::string(capability::grips)};
+                    std::string(capability::hardware), std::string(capability::observation), std::string(capability::grips),
+                    std::string(capability::teleop)};
   d.params = remote_specs();
   d.libraries = {"libzmq " + std::to_string(ZMQ_VERSION_MAJOR) + "." + std::to_string(ZMQ_VERSION_MINOR) + "." +
                      std::to_string(ZMQ_VERSION_PATCH),

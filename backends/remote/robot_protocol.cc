@@ -1,6 +1,9 @@
 #include "robot_protocol.h"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace equivbench::robot {
 namespace {
@@ -44,6 +47,7 @@ void encode_start(const EpisodeScene& episode, const EpisodeStart& start, pb::St
   msg->set_index(start.index);
   msg->set_seed(start.seed);
   msg->set_instructions(start.instructions);
+  msg->set_teleop(start.teleop);
   const SceneDesc& s = episode.scene;
   pb::Scene* scene = msg->mutable_scene();
   scene->set_floor(s.floor);
@@ -114,6 +118,7 @@ Status decode_start(const pb::StartEpisode& msg, EpisodeScene* episode, EpisodeS
   start->index = msg.index();
   start->seed = msg.seed();
   start->instructions = msg.instructions();
+  start->teleop = msg.teleop();
   const pb::Scene& m = msg.scene();
   SceneDesc& s = episode->scene;
   s.floor = m.floor();
@@ -264,11 +269,100 @@ zmq::message_t to_frame(const google::protobuf::Message& msg) {
   return frame;
 }
 
-RobotLink::RobotLink(std::string endpoint, int timeout_ms) : endpoint_(std::move(endpoint)), timeout_ms_(timeout_ms) { connect(); }
+bool is_loopback(const std::string& endpoint) {
+  return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 ||
+         endpoint.rfind("inproc://", 0) == 0;
+}
+
+namespace {
+
+std::string certificate(const CurveKeys& k, bool with_secret) {
+  std::string text = "#   ZeroMQ CURVE certificate written by equivbench robot-keys\n"
+                     "#   " + std::string(with_secret ? "THIS FILE HOLDS A SECRET KEY: share NAME.key, never this file" : "the public key: give it to the other end") +
+                     "\nmetadata\ncurve\n    public-key = \"" + k.public_key + "\"\n";
+  if (with_secret) text += "    secret-key = \"" + k.secret_key + "\"\n";
+  return text;
+}
+
+// the quoted value of `name = "..."` in a certificate, or ""
+std::string certificate_value(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const auto at = line.find(name);
+    if (at == std::string::npos || line.find_first_not_of(" \t") != at) continue;
+    const auto open = line.find('"', at), close = line.rfind('"');
+    if (open != std::string::npos && close > open) return line.substr(open + 1, close - open - 1);
+  }
+  return "";
+}
+
+bool is_z85_key(const std::string& k) {
+  uint8_t raw[32];
+  return k.size() == 40 && zmq_z85_decode(raw, k.c_str()) != nullptr;
+}
+
+}  // namespace
+
+Status write_key_pair(const std::string& dir, const std::string& name, CurveKeys* keys) {
+  if (!zmq_has("curve")) return Status::error("this libzmq is built without CURVE (libsodium)");
+  char pub[41], sec[41];
+  if (zmq_curve_keypair(pub, sec) != 0) return Status::error(std::string("zmq_curve_keypair: ") + zmq_strerror(zmq_errno()));
+  keys->public_key = pub;
+  keys->secret_key = sec;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  const std::string base = (std::filesystem::path(dir) / name).string();
+  {
+    std::ofstream out(base + ".key_secret", std::ios::trunc);
+    std::filesystem::permissions(base + ".key_secret", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write, ec);
+    out << certificate(*keys, true);
+    if (!out) return Status::error(base + ".key_secret: cannot write");
+  }
+  std::ofstream out(base + ".key", std::ios::trunc);
+  out << certificate(*keys, false);
+  if (!out) return Status::error(base + ".key: cannot write");
+  return Status::success();
+}
+
+Status read_key_file(const std::string& path, bool need_secret, CurveKeys* keys) {
+  std::ifstream in(path);
+  if (!in) return Status::error(path + ": cannot read the key file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  keys->public_key = certificate_value(ss.str(), "public-key");
+  keys->secret_key = certificate_value(ss.str(), "secret-key");
+  if (!is_z85_key(keys->public_key)) return Status::error(path + ": no public-key = \"<40 Z85 characters>\" line (a ZeroMQ certificate, equivbench robot-keys)");
+  if (need_secret && !is_z85_key(keys->secret_key))
+    return Status::error(path + ": holds no secret key; give the NAME.key_secret file, not NAME.key");
+  return Status::success();
+}
+
+Status read_authorized_keys(const std::string& dir, std::vector<std::string>* public_keys) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.path().extension() != ".key") continue;
+    CurveKeys k;
+    if (Status s = read_key_file(entry.path().string(), false, &k); !s) return s;
+    public_keys->push_back(k.public_key);
+  }
+  if (ec) return Status::error(dir + ": cannot list the authorized keys: " + ec.message());
+  if (public_keys->empty()) return Status::error(dir + ": holds no *.key file; no client could connect");
+  return Status::success();
+}
+
+RobotLink::RobotLink(std::string endpoint, int timeout_ms, ClientSecurity security)
+    : endpoint_(std::move(endpoint)), timeout_ms_(timeout_ms), security_(std::move(security)) {
+  connect();
+}
 
 void RobotLink::connect() {
   socket_ = std::make_unique<zmq::socket_t>(context_, zmq::socket_type::req);
   socket_->set(zmq::sockopt::linger, 0);
+  if (security_.enabled()) {
+    socket_->set(zmq::sockopt::curve_serverkey, security_.server_public_key);
+    socket_->set(zmq::sockopt::curve_publickey, security_.client.public_key);
+    socket_->set(zmq::sockopt::curve_secretkey, security_.client.secret_key);
+  }
   socket_->set(zmq::sockopt::rcvtimeo, timeout_ms_);
   socket_->set(zmq::sockopt::sndtimeo, timeout_ms_);
   socket_->connect(endpoint_);
@@ -285,7 +379,8 @@ Status RobotLink::call(pb::Request& request, pb::Reply* reply) {
     if (!socket_->recv(frame, zmq::recv_flags::none)) {
       connect();  // a REQ socket that missed its reply cannot send again
       return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": no reply within " + std::to_string(timeout_ms_) +
-                           " ms (is the robot server running?)");
+                           " ms (is the robot server running" +
+                           (security_.enabled() ? ", and does it admit this client's key?)" : "?)"));
     }
     if (!parse_frame(frame, reply)) return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": the reply is not a protocol message");
   } catch (const zmq::error_t& e) {

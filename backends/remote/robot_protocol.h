@@ -6,6 +6,7 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <vector>
 #include <zmq.hpp>
 
 #include "equivbench/interfaces.h"
@@ -29,12 +30,34 @@ Status check_command(const pb::Command& cmd, uint32_t effectors, double max_spee
 bool parse_frame(const zmq::message_t& frame, google::protobuf::Message* msg);
 zmq::message_t to_frame(const google::protobuf::Message& msg);
 
+// ---- security: ZeroMQ CURVE (Curve25519 keys; docs/hardware.md section 2). Key files are ZeroMQ
+// certificates as pyzmq's zmq.auth and CZMQ write them: NAME.key holds the public key, NAME.key_secret
+// both keys (mode 0600), each as `public-key = "<Z85>"` / `secret-key = "<Z85>"`.
+struct CurveKeys {
+  std::string public_key, secret_key;  // 40-character Z85 text; secret empty for a .key file
+};
+// true for 127.*, localhost, ipc:// and inproc://: addresses only this machine reaches
+bool is_loopback(const std::string& endpoint);
+// Writes DIR/NAME.key and DIR/NAME.key_secret.
+Status write_key_pair(const std::string& dir, const std::string& name, CurveKeys* keys);
+// Reads a key file; `need_secret`: it must hold the secret key too. Errors name the file.
+Status read_key_file(const std::string& path, bool need_secret, CurveKeys* keys);
+// The public keys of every *.key file in `dir` (the clients a robot admits).
+Status read_authorized_keys(const std::string& dir, std::vector<std::string>* public_keys);
+
+// What a client needs to reach a CURVE robot: the robot's public key and its own key pair.
+struct ClientSecurity {
+  std::string server_public_key;
+  CurveKeys client;
+  bool enabled() const { return !server_public_key.empty(); }
+};
+
 // The client end: a REQ socket that never blocks longer than its timeout. After a timeout the socket
 // is rebuilt (ZeroMQ's REQ cannot send again before it has received), so one lost reply costs one
 // error, not the link.
 class RobotLink {
  public:
-  RobotLink(std::string endpoint, int timeout_ms);
+  RobotLink(std::string endpoint, int timeout_ms, ClientSecurity security = {});
   // Sends `request` (its protocol field is set here) and waits for the reply. An error names the
   // endpoint; a refusal by the robot is returned as the robot's own message.
   Status call(pb::Request& request, pb::Reply* reply);
@@ -44,6 +67,7 @@ class RobotLink {
   void connect();
   std::string endpoint_;
   int timeout_ms_;
+  ClientSecurity security_;
   zmq::context_t context_{1};
   std::unique_ptr<zmq::socket_t> socket_;
 };

@@ -10,6 +10,7 @@ python3-protobuf, and protoc (protobuf-compiler) to generate the message module 
 import argparse, math, os, subprocess, sys, tempfile, time
 
 import zmq
+import zmq.auth.thread
 
 
 def load_messages(proto_dir):
@@ -60,7 +61,8 @@ class Server:
         elif req.protocol != pb.VERSION_CURRENT:
             self.refuse(rep, f"protocol version {req.protocol} is not served here; this robot speaks version {pb.VERSION_CURRENT}")
         else:
-            getattr(self, "on_" + (req.WhichOneof("body") or "none"))(req, rep)
+            body = req.WhichOneof("body") or "none"
+            getattr(self, "on_" + body, lambda req, rep: self.refuse(rep, f"{body}: not served by this robot side"))(req, rep)
         rep.lifecycle, rep.estopped, rep.server_time_s = self.lifecycle, self.estopped, time.monotonic()
         if not rep.ok:
             self.refused += 1
@@ -70,6 +72,10 @@ class Server:
     def refuse(self, rep, why):
         rep.Clear()
         rep.ok, rep.error = False, why
+
+    # Teleop (recording demonstrations) would answer with the operator's device: rep.teleop.velocity
+    # (E*3 m/s), rep.teleop.closed (E) and rep.teleop.done; this arm has no device, so Hello leaves
+    # can_teleop false and the request falls to the refusal above.
 
     def on_none(self, req, rep):
         self.refuse(rep, "the request has no body")
@@ -144,9 +150,20 @@ def main():
     ap.add_argument("--proto-dir", default=os.path.join(os.path.dirname(__file__), "../../backends/remote/proto"))
     ap.add_argument("--effectors", type=int, default=2)
     ap.add_argument("--max-speed", type=float, default=1.0)
+    ap.add_argument("--curve-secret", help="this robot's NAME.key_secret (equivbench robot-keys); needed off loopback")
+    ap.add_argument("--authorized-keys", help="directory of the client public keys (*.key) to admit")
     args = ap.parse_args()
     pb = load_messages(args.proto_dir)
-    sock = zmq.Context().socket(zmq.REP)
+    ctx = zmq.Context()
+    sock = ctx.socket(zmq.REP)
+    if args.curve_secret:  # CURVE: encrypt, and admit only the authorized clients (docs/hardware.md section 2)
+        auth = zmq.auth.thread.ThreadAuthenticator(ctx)
+        auth.start()
+        auth.configure_curve(domain="*", location=args.authorized_keys)
+        sock.curve_publickey, sock.curve_secretkey = zmq.auth.load_certificate(args.curve_secret)
+        sock.curve_server = True
+    elif not args.endpoint.startswith(("tcp://127.", "tcp://localhost:", "ipc://")):
+        sys.exit(f"fake_arm: {args.endpoint} is not loopback; give --curve-secret and --authorized-keys")
     sock.bind(args.endpoint)
     server = Server(pb, FakeArm(args.effectors), "fake-arm", args.max_speed)
     # the same ready line as the reference server: tests and scripts read the bound port from it

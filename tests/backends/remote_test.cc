@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "datagen.h"
 #include "episode.h"
 #include "exit_status.h"
 #include "main_registry.h"
@@ -244,6 +245,20 @@ TEST_P(RobotConformance, RefusesBadFramesAndWrongVersionsAndKeepsServing) {
   EXPECT_GE(call(link, heartbeat()).heartbeat().refused(), 3u);
 }
 
+// Teleop is answered only inside an episode started for it (and only by a robot with a device).
+TEST_P(RobotConformance, RefusesTeleopOutsideATeleoperatedEpisode) {
+  RobotProcess server(argv());
+  robot::RobotLink link(server.endpoint(), 5000);
+  ASSERT_TRUE(call(link, hello()).ok());
+  ASSERT_TRUE(call(link, start()).ok());
+  pb::Request teleop;
+  teleop.mutable_teleop();
+  pb::Reply r = call(link, teleop);
+  EXPECT_FALSE(r.ok());
+  EXPECT_FALSE(r.error().empty());
+  EXPECT_TRUE(call(link, heartbeat()).ok()) << "the robot side stopped serving after a Teleop request";
+}
+
 TEST_P(RobotConformance, RefusesBadCommandsAndNeverExecutesThem) {
   RobotProcess server(argv());
   robot::RobotLink link(server.endpoint(), 5000);
@@ -415,6 +430,71 @@ TEST_F(RemoteTest, ServerRefusesANonLoopbackEndpointWithoutKeys) {
   EXPECT_NE(out.find("not a loopback address"), std::string::npos) << out;
 }
 
+// A network endpoint: the robot admits only clients whose public key it holds; the link is encrypted.
+TEST_F(RemoteTest, ACurveRobotOnTheNetworkAdmitsOnlyAuthorizedKeys) {
+  const fs::path dir = fs::temp_directory_path() / ("eb_curve_" + std::to_string(::getpid()));
+  robot::CurveKeys robot_keys, harness_keys, intruder_keys;
+  ASSERT_TRUE(robot::write_key_pair(dir.string(), "robot", &robot_keys).ok);
+  ASSERT_TRUE(robot::write_key_pair((dir / "authorized").string(), "harness", &harness_keys).ok);
+  ASSERT_TRUE(robot::write_key_pair((dir / "others").string(), "intruder", &intruder_keys).ok);
+  EXPECT_EQ(fs::status(dir / "robot.key_secret").permissions() & fs::perms::group_read, fs::perms::none) << "a secret key readable by others";
+  RobotProcess server({EQUIVBENCH_EXE, "robot-server", "--endpoint", "tcp://0.0.0.0:*", "--curve-secret", (dir / "robot.key_secret").string(),
+                       "--authorized-keys", (dir / "authorized").string()});
+  ASSERT_NE(server.endpoint().find("tcp://0.0.0.0:"), std::string::npos) << server.log();
+
+  // the authorized harness runs an episode through the remote backend
+  const PluginDescriptor& remote = *registry().find(PluginKind::backend, "remote")->descriptor;
+  auto task = registry().find(PluginKind::task, "object_cover")->descriptor->create_task();
+  const EpisodeRequest req = EpisodeRequest::evaluation(0, "object_cover", "original", 0);
+  EpisodeScene scene;
+  ASSERT_TRUE(task->make_episode(req, &scene).ok);
+  auto episode = [&](const ParamMap& params) {
+    auto backend = remote.create_backend(params);
+    std::string why;
+    auto observer = make_observer(remote, &why);
+    auto expert = task->make_expert(scene);
+    return run_episode(*task, *backend, *observer, scene,
+                       [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); }, req.seed,
+                       episode_options(remote, "object_cover", req));
+  };
+  EpisodeOutcome ok = episode({{"endpoint", server.endpoint()},
+                               {"server_key", (dir / "robot.key").string()},
+                               {"client_key", (dir / "authorized" / "harness.key_secret").string()}});
+  EXPECT_EQ(ok.failure, "");
+  EXPECT_GT(ok.reward, 0.9);
+
+  // without keys the client refuses to connect at all
+  EpisodeOutcome bare = episode({{"endpoint", server.endpoint()}});
+  EXPECT_NE(bare.failure.find("is not a loopback address: set the backend parameters server_key"), std::string::npos) << bare.failure;
+
+  // a client with an unauthorized key, or without CURVE, gets no reply, and the robot logs why
+  robot::ClientSecurity intruder{robot_keys.public_key, intruder_keys};
+  robot::RobotLink stranger(server.endpoint(), 500, intruder);
+  pb::Request h = hello();
+  pb::Reply rep;
+  Status s = stranger.call(h, &rep);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("does it admit this client's key"), std::string::npos) << s.message;
+  robot::RobotLink plain(server.endpoint(), 500);
+  EXPECT_FALSE(plain.call(h, &rep).ok);
+  EXPECT_NE(server.log().find(intruder_keys.public_key + " is not authorized"), std::string::npos) << server.log();
+
+  // the Python template admits the same keys and no others (pyzmq reads our key files)
+  RobotProcess arm({"/usr/bin/python3", std::string(PROJECT_SOURCE_DIR) + "/examples/robot_side/fake_arm.py", "--endpoint", "tcp://0.0.0.0:*",
+                    "--proto-dir", PROTO_DIR, "--curve-secret", (dir / "robot.key_secret").string(), "--authorized-keys",
+                    (dir / "authorized").string()});
+  robot::RobotLink harness_link(arm.endpoint(), 5000, robot::ClientSecurity{robot_keys.public_key, harness_keys});
+  EXPECT_TRUE(call(harness_link, hello()).ok()) << arm.log();
+  robot::RobotLink arm_stranger(arm.endpoint(), 500, intruder);
+  EXPECT_FALSE(arm_stranger.call(h, &rep).ok);
+
+  // key files are checked with the file named
+  robot::CurveKeys k;
+  s = robot::read_key_file((dir / "robot.key").string(), true, &k);
+  EXPECT_NE(s.message.find("robot.key: holds no secret key"), std::string::npos) << s.message;
+  fs::remove_all(dir);
+}
+
 TEST_F(RemoteTest, AnEpisodeOnAStoppedServerFailsWithTheEndpointInTheReason) {
   std::string endpoint;
   {
@@ -437,6 +517,98 @@ TEST_F(RemoteTest, AnEpisodeOnAStoppedServerFailsWithTheEndpointInTheReason) {
   EXPECT_NE(o.failure.find(endpoint), std::string::npos) << o.failure;
   EXPECT_NE(o.failure.find("no reply within 300 ms"), std::string::npos) << o.failure;
   EXPECT_NE(o.failure.find(kBackendUnavailable), std::string::npos) << "a lost robot must fail the cell, not score 0: " << o.failure;
+}
+
+// ---------------------------------------------------------------------------------------------
+// recorded demonstrations (equivbench record): the reference robot's teleoperator is the task's expert
+
+std::vector<DemoRecord> read_demos(const fs::path& file) {
+  DatasetReader reader;
+  EXPECT_TRUE(reader.open(file.string()).ok) << file;
+  std::vector<DemoRecord> out(reader.num_demos());
+  for (int i = 0; i < reader.num_demos(); ++i) EXPECT_TRUE(reader.read_demo(i, &out[i]).ok);
+  return out;
+}
+
+RecordRequest record_request(const std::string& task, const std::string& endpoint, const fs::path& out) {
+  RecordRequest r;
+  r.task = registry().find(PluginKind::task, task)->descriptor;
+  r.backend = registry().find(PluginKind::backend, "remote")->descriptor;
+  r.backend_params = {{"endpoint", endpoint}};
+  r.path = out.string();
+  return r;
+}
+
+TEST_F(RemoteTest, RecordedTeleoperatedDemonstrationsEqualGeneratedNoiselessOnes) {
+  RobotProcess server(reference_server({"--teleop", "expert"}));
+  const fs::path dir = fs::temp_directory_path() / ("eb_record_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const std::string task : {"cloth_fold", "box_close"}) {
+    RecordRequest rec = record_request(task, server.endpoint(), dir / (task + "-recorded.h5"));
+    rec.episodes = 2;
+    nlohmann::json summary;
+    ASSERT_TRUE(record_demonstrations(rec, &summary).ok) << task;
+    EXPECT_EQ(summary["kept"], 2) << task;
+
+    DataRequest gen;
+    gen.task = rec.task;
+    gen.backend = registry().find(PluginKind::backend, "bullet")->descriptor;
+    gen.kind = "demos";
+    gen.count = 2;
+    gen.demo_noise = 0.0;  // the teleoperator executes the expert's commands exactly
+    gen.path = (dir / (task + "-generated.h5")).string();
+    ASSERT_TRUE(generate_dataset(gen, nullptr, &summary).ok) << task;
+
+    const auto recorded = read_demos(rec.path), generated = read_demos(gen.path);
+    ASSERT_EQ(recorded.size(), 2u);
+    ASSERT_EQ(generated.size(), 2u);
+    for (size_t i = 0; i < 2; ++i) {
+      EXPECT_GT(recorded[i].steps, 10) << task;
+      EXPECT_EQ(recorded[i].steps, generated[i].steps) << task << " demo " << i << ": the operator ended at another step";
+      EXPECT_EQ(recorded[i].actions, generated[i].actions) << task << " demo " << i;
+      EXPECT_EQ(recorded[i].obs_points, generated[i].obs_points) << task << " demo " << i;
+      EXPECT_EQ(recorded[i].obs_ee_pos, generated[i].obs_ee_pos) << task << " demo " << i;
+      EXPECT_EQ(recorded[i].obs_gripper, generated[i].obs_gripper) << task << " demo " << i;
+      EXPECT_EQ(recorded[i].attrs.numbers.at("final_reward"), generated[i].attrs.numbers.at("final_reward")) << task;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST_F(RemoteTest, RecordingOnARobotWithoutTeleoperationIsRefusedAndWritesNoFile) {
+  RobotProcess server(reference_server());
+  const fs::path out = fs::temp_directory_path() / ("eb_record_none_" + std::to_string(::getpid()) + ".h5");
+  RecordRequest rec = record_request("object_cover", server.endpoint(), out);
+  rec.episodes = 2;
+  nlohmann::json summary;
+  Status s = record_demonstrations(rec, &summary);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("can_teleop false"), std::string::npos) << s.message;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+}
+
+// A real robot: the operator sets each scene up and scores it; aborting the second set-up stops the
+// recording and keeps the first demonstration, with its score and scorer.
+TEST_F(RemoteTest, AnOperatorAbortKeepsTheDemonstrationsRecordedBefore) {
+  RobotProcess server(reference_server({"--teleop", "expert", "--like-hardware"}));
+  const fs::path dir = fs::temp_directory_path() / ("eb_record_op_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "console") << "\n1\nabort\n";  // ready, score 1, then abort the next set-up
+  RecordRequest rec = record_request("object_cover", server.endpoint(), dir / "demos.h5");
+  rec.backend_params["operator"] = "alice";
+  rec.backend_params["operator_console"] = (dir / "console").string();
+  rec.episodes = 3;
+  nlohmann::json summary;
+  Status s = record_demonstrations(rec, &summary);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("aborted"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("1 demonstrations recorded before it are in"), std::string::npos) << s.message;
+  const auto kept = read_demos(rec.path);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].attrs.numbers.at("final_reward"), 1.0);
+  EXPECT_EQ(kept[0].attrs.texts.at("scored_by"), "operator:alice");
+  fs::remove_all(dir);
 }
 
 // ---------------------------------------------------------------------------------------------

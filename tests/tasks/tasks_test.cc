@@ -323,7 +323,9 @@ TEST(Setups, RotViewSeesTheOriginalSceneTurnedAndRotDoesNot) {
     const double view_gap = chamfer(turned, first_cloud(*task, view)), rot_gap = chamfer(turned, first_cloud(*task, rot));
     // measured at this seed: view 1.2-1.8x the draws (the voxel grid is world-aligned), Box Closing's rot 4.7x
     EXPECT_LT(view_gap, 2 * draws) << name;
-    if (name == "box_close") EXPECT_GT(rot_gap, 3 * draws) << name << ": the fixed camera sees another side";
+    if (name == "box_close") {
+      EXPECT_GT(rot_gap, 3 * draws) << name << ": the fixed camera sees another side";
+    }
   }
 }
 

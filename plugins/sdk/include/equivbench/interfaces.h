@@ -155,6 +155,7 @@ struct EpisodeStart {
   int64_t index = 0;
   uint64_t seed = 0;          // the episode seed (random.h); a simulated robot draws its cloud points from it
   std::string instructions;   // for an operator who sets the scene up by hand (hardware)
+  bool teleop = false;        // an operator drives the episode (Backend::teleop), recorded as a demonstration
 };
 
 // How an episode ended, as the backend saw it (Backend::end_episode).
@@ -211,6 +212,15 @@ class Backend {
   virtual Status end_episode(EpisodeEnd* end) {
     (void)end;
     return Status::success();
+  }
+  // Backends with the "teleop" capability, in an episode started with EpisodeStart::teleop: the
+  // operator's command for the control step about to run (per end effector vx, vy, vz, gripper, as a
+  // policy's Action). The harness executes it like a policy's action and records it. `done` becomes
+  // true once the operator has ended the demonstration (checked before the next step).
+  virtual Status teleop(Action* command, bool* done) {
+    (void)command;
+    (void)done;
+    return Status::error("this backend has no operator to teleoperate it");
   }
 };
 

@@ -24,8 +24,8 @@
 #include <vector>
 
 // Bump on any change to a type in this header or in interfaces.h that an existing plugin could notice.
-#define EQUIVBENCH_ABI_VERSION 3
-#define EQUIVBENCH_SDK_VERSION "0.3.0"
+#define EQUIVBENCH_ABI_VERSION 4
+#define EQUIVBENCH_SDK_VERSION "0.4.0"
 
 #if defined(_WIN32)
 #define EQUIVBENCH_EXPORT __declspec(dllexport)
@@ -81,6 +81,7 @@ inline constexpr std::string_view cloth = "cloth";              // particle clot
 inline constexpr std::string_view hardware = "hardware";        // a real robot: no resets to sampled states
 inline constexpr std::string_view observation = "observation";  // delivers its own clouds (Backend::observe)
 inline constexpr std::string_view grips = "grips";              // closes its own grippers (Backend::grip)
+inline constexpr std::string_view teleop = "teleop";            // reports an operator's commands (Backend::teleop)
 }  // namespace capability
 
 // What a task is, for the harness to validate and plan a study without instantiating the task.
