@@ -57,7 +57,7 @@ void BM_PretrainStep(benchmark::State& state) {
   const auto x1 = torch::randn({B, N, 3}), x2 = torch::randn({B, N, 3}), q1 = torch::randn({B, M, 3}), q2 = torch::randn({B, M, 3});
   for (auto _ : state) {
     const auto z1 = dec->forward(enc->forward(x1), q1), z2 = dec->forward(enc->forward(x2), q2);
-    std::vector<torch::Tensor> losses;
+    std::vector<torch::Tensor> losses;  // per pair, as the equivact plugin 1.0.0 does (BM_PointInfoNCE: the batched form)
     for (int64_t k = 0; k < B; ++k) losses.push_back(point_info_nce(z1[k], z2[k], 0.07, false));
     trainer.step(torch::stack(losses).mean());
   }
@@ -87,6 +87,26 @@ void BM_PolicyStep(benchmark::State& state) {
     trainer.step(loss);
   }
 }
+// PointInfoNCE forward and backward over B pairs of P points (D = 32): a loop over pairs (arg 0) or one
+// batched product (arg 1).
+static void BM_PointInfoNCE(benchmark::State& state) {
+  const int64_t B = 32, P = 512, D = 32;
+  const auto z1 = safe_normalize(torch::randn({B, P, D}), 2).requires_grad_(true);
+  const auto z2 = safe_normalize(torch::randn({B, P, D}), 2);
+  for (auto _ : state) {
+    torch::Tensor loss;
+    if (state.range(0) == 0) {
+      std::vector<torch::Tensor> losses;
+      for (int64_t k = 0; k < B; ++k) losses.push_back(point_info_nce(z1[k], z2[k], 0.07, false));
+      loss = torch::stack(losses).mean();
+    } else {
+      loss = point_info_nce(z1, z2, 0.07, false);
+    }
+    loss.backward();
+  }
+}
+BENCHMARK(BM_PointInfoNCE)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 BENCHMARK(BM_PolicyStep)->Unit(benchmark::kMillisecond);
 
 // act(): encoder and heads on one cloud of 1024 points, 2 threads.
@@ -164,8 +184,7 @@ void BM_TwinStep(benchmark::State& state) {
     const auto z1 = safe_normalize(proj->forward(twin->forward(x1).F.transpose(1, 2)), 2);
     const auto z2 = safe_normalize(proj->forward(twin->forward(x2).F.transpose(1, 2)), 2);
     std::vector<torch::Tensor> losses;
-    for (int64_t k = 0; k < 16; ++k) losses.push_back(point_info_nce(z1[k].slice(0, 0, 256), z2[k].slice(0, 0, 256), 0.07, false));
-    trainer.step(torch::stack(losses).mean());
+    trainer.step(point_info_nce(z1.slice(1, 0, 256), z2.slice(1, 0, 256), 0.07, false));
   }
 }
 BENCHMARK(BM_TwinStep)->Args({20, 256})->Args({40, 1024})->Unit(benchmark::kMillisecond)->Iterations(3);

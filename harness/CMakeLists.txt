@@ -3,6 +3,7 @@ find_package(PNG REQUIRED)
 add_library(equivbench_core STATIC
   atomic_file.cc
   cell_exec.cc
+  cell_process.cc
   cluster.cc
   datagen.cc
   episode.cc
@@ -10,6 +11,8 @@ add_library(equivbench_core STATIC
   picture.cc
   plan.cc
   report.cc
+  results_layout.cc
+  run_context.cc
   runner.cc
   shell.cc
   store.cc
@@ -28,7 +31,10 @@ if(EQUIVBENCH_WITH_REMOTE)  # `equivbench robot-server`
   target_compile_definitions(equivbench_core PUBLIC EQUIVBENCH_WITH_REMOTE=1)
 endif()
 
-add_executable(equivbench main.cc)
+add_executable(equivbench main.cc cli.cc cli_study.cc cli_tools.cc)
+if(EQUIVBENCH_WITH_REMOTE)
+  target_sources(equivbench PRIVATE cli_robot.cc)
+endif()
 target_link_libraries(equivbench PRIVATE equivbench_core CLI11::CLI11)
 set_target_properties(equivbench PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS equivbench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

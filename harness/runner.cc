@@ -1,19 +1,12 @@
+// The scheduler of `equivbench run`: which cells are ours (stage, shard), DAG readiness, launching cell
+// processes N at a time, committing their rows, and the progress display. Where results live is
+// results_layout.h, what a run records run_context.h, one child process cell_process.h.
 #include "runner.h"
 
-#include "malloc_tunables.h"
-#include "shell.h"
-
-#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <H5public.h>
 #include <fmt/format.h>
-#include <sqlite3.h>
 
 #include <algorithm>
 #include <chrono>
@@ -22,18 +15,12 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include "atomic_file.h"
-#include "cell_exec.h"
+#include "cell_process.h"
 #include "plugin_loader.h"
-
-#ifndef EQUIVBENCH_SOURCE_DIR
-#define EQUIVBENCH_SOURCE_DIR ""
-#endif
-#ifndef EQUIVBENCH_VERSION
-#define EQUIVBENCH_VERSION "0.0.0"
-#endif
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -53,92 +40,6 @@ void install_stop_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-RunPaths run_paths(const Study& study, const std::string& results_root) {
-  RunPaths p;
-  p.root = fs::absolute(results_root).lexically_normal().string();
-  p.cache = (fs::path(p.root) / "cache").string();
-  p.run_dir = (fs::path(p.root) / study.name).string();
-  p.store = (fs::path(p.run_dir) / "results.sqlite").string();
-  p.logs = (fs::path(p.run_dir) / "logs").string();
-  p.report = (fs::path(p.run_dir) / "report").string();
-  return p;
-}
-
-bool parse_stage_option(const std::string& text, Stage* stage) {
-  if (text.empty()) return false;
-  if (!parse_stage(text, stage)) throw std::invalid_argument("--stage '" + text + "': expected data, pretrain, train or eval");
-  return true;
-}
-
-Shard parse_shard(const std::string& text) {
-  Shard s;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%d/%d%c", &s.index, &s.count, &tail) != 2 || s.count < 1 || s.index < 0 ||
-      s.index >= s.count)
-    throw std::invalid_argument("--shard '" + text + "': expected i/N with 0 <= i < N, for example 0/4");
-  return s;
-}
-
-std::string shard_store_path(const RunPaths& paths, const std::string& stage, const Shard& shard) {
-  return (fs::path(paths.run_dir) / "shards" /
-          fmt::format("{}-{}-of-{}.sqlite", stage.empty() ? "all" : stage, shard.index, shard.count))
-      .string();
-}
-
-static fs::path cell_dir(const RunPaths& paths, const Cell& c) {
-  return fs::path(paths.cache) / stage_name(c.stage) / c.key;
-}
-
-std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths) {
-  auto row = store.cell(cell.key);
-  const bool outputs = fs::exists(cell_dir(paths, cell) / "done.json");
-  if (row && row->status == "done" && (outputs || cell.stage == Stage::eval)) return "done";
-  if (row && row->status == "failed") return "failed";
-  if (outputs) return "cached";
-  return "pending";
-}
-
-json run_context(const Study& study, const PluginRegistry& registry, const std::string& command_line) {
-  std::string src = EQUIVBENCH_SOURCE_DIR;
-  const std::string git = "git -C " + shell_quote(src);
-  std::string rev = src.empty() ? "" : run_captured(git + " rev-parse HEAD 2>/dev/null");
-  if (!rev.empty() && !run_captured(git + " status --porcelain --untracked-files=no 2>/dev/null").empty())
-    rev += "-dirty";
-  char host[256] = {0};
-  gethostname(host, sizeof host - 1);
-  char date[32];
-  std::time_t t = std::time(nullptr);
-  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  unsigned h5maj = 0, h5min = 0, h5rel = 0;
-  H5get_libversion(&h5maj, &h5min, &h5rel);
-  json plugins = json::array();
-  for (const auto& p : registry.plugins())
-    plugins.push_back({{"kind", kind_name(p.descriptor->kind)},
-                       {"name", p.descriptor->name},
-                       {"version", p.descriptor->version},
-                       {"libraries", p.descriptor->libraries},
-                       {"path", p.path}});
-  return {{"schema_version", 1},
-          {"harness_version", EQUIVBENCH_VERSION},
-          {"abi_version", EQUIVBENCH_ABI_VERSION},
-          {"git_revision", rev.empty() ? "unknown" : rev},
-          {"host", host},
-          {"cores", static_cast<int>(std::thread::hardware_concurrency())},
-          {"date", date},
-          {"command", command_line},
-          {"study", study.name},
-          {"study_file", study.file},
-          {"profile", profile_name(study.profile)},
-          {"backend", study.backend},
-          {"libraries",
-           {{"sqlite", sqlite3_libversion()},
-            {"hdf5", fmt::format("{}.{}.{}", h5maj, h5min, h5rel)},
-            {"fmt", std::to_string(FMT_VERSION)},
-            {"nlohmann_json", fmt::format("{}.{}.{}", NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR,
-                                          NLOHMANN_JSON_VERSION_PATCH)}}},
-          {"plugins", plugins}};
-}
-
 namespace {
 
 // elsewhere: another stage's or shard's cell; `done` instead when its outputs are on disk.
@@ -146,39 +47,9 @@ namespace {
 enum class State { pending, running, done, failed, elsewhere, waiting };
 
 struct Running {
-  pid_t pid = -1;
-  int progress_fd = -1;
-  std::string buffer;
-  Clock::time_point started;
-  double limit_s = 0;
-  bool timed_out = false;
-  Clock::time_point kill_sent{};
-  double fraction = 0, loss = -1;
-  std::string message;
-  std::string log;
+  std::unique_ptr<CellProcess> process;
   Clock::time_point last_plain_print;
 };
-
-std::string signal_text(int sig) {
-  const char* name = sigabbrev_np(sig);
-  return std::string("SIG") + (name ? name : std::to_string(sig).c_str());
-}
-
-// The last line of a log that says "error:", else its last line.
-std::string log_tail(const std::string& path) {
-  std::ifstream in(path);
-  std::string line, last, last_error;
-  while (std::getline(in, line)) {
-    if (!line.empty()) last = line;
-    if (line.rfind("error: ", 0) == 0) last_error = line.substr(7);
-  }
-  return last_error.empty() ? last : last_error;
-}
-
-std::string self_exe() {
-  std::error_code ec;
-  return fs::read_symlink("/proc/self/exe", ec).string();
-}
 
 double default_limit(Stage s) {
   switch (s) {
@@ -406,141 +277,59 @@ class Scheduler {
     spec["method"] = c.method;
     const std::string spec_path = (work / "cell.json").string();
     write_file_atomic(spec_path, spec.dump(1));
-    Running r;
-    r.log = (fs::path(paths_.logs) / fmt::format("{}-{}.log", stage_name(c.stage), c.key)).string();
+    CellLaunch launch;
+    launch.spec_path = spec_path;
+    launch.log = (fs::path(paths_.logs) / fmt::format("{}-{}.log", stage_name(c.stage), c.key)).string();
     auto it = study_.limits.cell_seconds.find(stage_name(c.stage));
-    r.limit_s = it != study_.limits.cell_seconds.end() ? it->second : default_limit(c.stage);
-    int pipefd[2];
-    if (pipe2(pipefd, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
-    const std::string exe = self_exe();
-    const long long mem = static_cast<long long>(study_.limits.cell_memory_mb) * 1024 * 1024;
-    const std::string threads = std::to_string(threads_per_cell_);
-    const std::string tunables = glibc_tunables_with_huge_pages();
-    pid_t pid = fork();
-    if (pid == 0) {
-      // child: own process group (Ctrl-C reaches only the parent), dies with the parent
-      setpgid(0, 0);
-      prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (getppid() == 1) _exit(kCellError);
-      struct rlimit lim {static_cast<rlim_t>(mem), static_cast<rlim_t>(mem)};
-      if (mem > 0) setrlimit(RLIMIT_AS, &lim);
-      int logfd = ::open(r.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (logfd >= 0) {
-        dup2(logfd, STDOUT_FILENO);
-        dup2(logfd, STDERR_FILENO);
-      }
-      dup2(pipefd[1], 3);
-      setenv("EQUIVBENCH_PROGRESS_FD", "3", 1);
-      setenv("OMP_NUM_THREADS", threads.c_str(), 1);
-      setenv("OPENBLAS_NUM_THREADS", threads.c_str(), 1);
-      setenv("MKL_NUM_THREADS", threads.c_str(), 1);
-      setenv("GLIBC_TUNABLES", tunables.c_str(), 1);  // training's big tensors on huge pages
-      // /proc/self/exe is this very binary even if a rebuild has replaced the file on disk since
-      execl("/proc/self/exe", exe.c_str(), "exec-cell", spec_path.c_str(), static_cast<char*>(nullptr));
-      std::fprintf(stderr, "error: cannot execute %s: %s\n", exe.c_str(), std::strerror(errno));
-      _exit(127);
-    }
-    ::close(pipefd[1]);
-    if (pid < 0) {
-      ::close(pipefd[0]);
-      finish_failure(i, std::string("fork failed: ") + std::strerror(errno), 0.0);
+    launch.limit_s = it != study_.limits.cell_seconds.end() ? it->second : default_limit(c.stage);
+    launch.memory_mb = study_.limits.cell_memory_mb;
+    launch.threads = threads_per_cell_;
+    Running r;
+    try {
+      r.process = std::make_unique<CellProcess>(launch);
+    } catch (const std::exception& e) {
+      finish_failure(i, e.what(), 0.0);
       return;
     }
-    r.pid = pid;
-    r.progress_fd = pipefd[0];
-    fcntl(r.progress_fd, F_SETFL, O_NONBLOCK);
-    r.started = Clock::now();
-    r.last_plain_print = r.started;
+    r.last_plain_print = Clock::now();
     state_[i] = State::running;
     running_[i] = std::move(r);
     if (!opt_.progress_tty) print_line(fmt::format("start  {} [{}]", c.label(), c.key.substr(0, 8)));
   }
 
-  void read_progress(Running& r) {
-    char buf[4096];
-    while (true) {
-      ssize_t n = ::read(r.progress_fd, buf, sizeof buf);
-      if (n <= 0) break;
-      r.buffer.append(buf, static_cast<size_t>(n));
-    }
-    size_t pos;
-    while ((pos = r.buffer.find('\n')) != std::string::npos) {
-      std::string line = r.buffer.substr(0, pos);
-      r.buffer.erase(0, pos + 1);
-      double f = 0, l = -1;
-      char msg[512] = {0};
-      if (std::sscanf(line.c_str(), "progress %lf %lf %511[^\n]", &f, &l, msg) >= 2) {
-        r.fraction = f;
-        r.loss = l;
-        r.message = msg;
-      }
-    }
-  }
-
   void wait_some() {
     std::vector<pollfd> fds;
-    for (auto& [i, r] : running_) fds.push_back({r.progress_fd, POLLIN, 0});
+    for (auto& [i, r] : running_) fds.push_back({r.process->progress_fd(), POLLIN, 0});
     poll(fds.data(), fds.size(), 200);
     std::vector<size_t> finished;
     for (auto& [i, r] : running_) {
-      read_progress(r);
-      const double elapsed = std::chrono::duration<double>(Clock::now() - r.started).count();
-      if (!r.timed_out && elapsed > r.limit_s) {
-        r.timed_out = true;
-        r.kill_sent = Clock::now();
-        kill(-r.pid, SIGTERM);
-      } else if (r.timed_out && Clock::now() - r.kill_sent > std::chrono::seconds(5)) {
-        kill(-r.pid, SIGKILL);
-      }
-      int status = 0;
-      pid_t w = waitpid(r.pid, &status, WNOHANG);
-      if (w != r.pid) continue;
-      read_progress(r);
-      ::close(r.progress_fd);
+      if (!r.process->poll()) continue;
       finished.push_back(i);
       const Cell& c = plan_.cells[i];
-      if (r.timed_out) {
-        finish_failure(i, fmt::format("time limit of {} s exceeded (log: {})", r.limit_s, r.log), elapsed);
-      } else if (WIFSIGNALED(status)) {
-        std::string tail = log_tail(r.log);
-        finish_failure(i, fmt::format("crashed: killed by {}{} (log: {})", signal_text(WTERMSIG(status)),
-                                      tail.empty() ? "" : "; last output: " + tail, r.log),
-                       elapsed);
-      } else if (WEXITSTATUS(status) == kCellOutOfMemory) {
-        finish_failure(i, fmt::format("out of memory (limit {} MB; log: {})", study_.limits.cell_memory_mb, r.log), elapsed);
-      } else if (WEXITSTATUS(status) != 0) {
-        finish_failure(i, fmt::format("{} (exit {}; log: {})", log_tail(r.log), WEXITSTATUS(status), r.log), elapsed);
-      } else {
-        // outputs complete: move them into place, then commit the row
-        const fs::path final_dir = cell_dir(paths_, c);  // the child renamed its work dir into place
-        std::ifstream f(final_dir / "done.json");
-        json done = json::parse(f, nullptr, false);
-        if (!done.is_object()) {
-          finish_failure(i, "the cell exited cleanly but left no done.json (log: " + r.log + ")", elapsed);
-        } else if (finish_success(i, done.value("outputs", json::object()), elapsed)) {
-          stage_time_[c.stage].first += elapsed;
-          stage_time_[c.stage].second += 1;
-          print_line(fmt::format("done   {} in {}", c.label(), fmt_duration(elapsed)));
-        }
+      const double elapsed = r.process->elapsed_s();
+      if (const std::string why = r.process->failure(); !why.empty()) {
+        finish_failure(i, why, elapsed);
+        continue;
+      }
+      // the child renamed its work dir into place: commit the row
+      std::ifstream f(cell_dir(paths_, c) / "done.json");
+      json done = json::parse(f, nullptr, false);
+      if (!done.is_object()) {
+        finish_failure(i, "the cell exited cleanly but left no done.json (log: " + r.process->log() + ")", elapsed);
+      } else if (finish_success(i, done.value("outputs", json::object()), elapsed)) {
+        stage_time_[c.stage].first += elapsed;
+        stage_time_[c.stage].second += 1;
+        print_line(fmt::format("done   {} in {}", c.label(), fmt_duration(elapsed)));
       }
     }
     for (size_t i : finished) running_.erase(i);
   }
 
   void stop_all() {
-    for (auto& [i, r] : running_) kill(-r.pid, SIGTERM);
-    auto deadline = Clock::now() + std::chrono::seconds(5);
+    for (auto& [i, r] : running_) r.process->terminate();
+    const auto deadline = Clock::now() + std::chrono::seconds(5);
     for (auto& [i, r] : running_) {
-      int status;
-      while (waitpid(r.pid, &status, WNOHANG) == 0) {
-        if (Clock::now() > deadline) {
-          kill(-r.pid, SIGKILL);
-          waitpid(r.pid, &status, 0);
-          break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      }
-      ::close(r.progress_fd);
+      r.process->reap(deadline);
       state_[i] = State::pending;  // nothing recorded: the next run redoes it
     }
     running_.clear();
@@ -556,8 +345,7 @@ class Scheduler {
       if (it == stage_time_.end() || it->second.second == 0) return -1;
       double mean = it->second.first / it->second.second;
       if (state_[i] == State::running) {
-        const auto& r = running_.at(i);
-        remaining += std::max(0.0, mean - std::chrono::duration<double>(Clock::now() - r.started).count());
+        remaining += std::max(0.0, mean - running_.at(i).process->elapsed_s());
       } else {
         remaining += mean;
       }
@@ -590,8 +378,9 @@ class Scheduler {
                                fmt_duration(eta()));
       drawn_lines_ = 1;
       for (const auto& [i, r] : running_) {
-        std::string loss = r.loss >= 0 ? fmt::format(" loss {:.4g}", r.loss) : "";
-        std::cout << fmt::format("  {:<48} {:5.1f}%{} {}\n", plan_.cells[i].label(), 100 * r.fraction, loss, r.message);
+        const CellProcess& p = *r.process;
+        std::string loss = p.loss >= 0 ? fmt::format(" loss {:.4g}", p.loss) : "";
+        std::cout << fmt::format("  {:<48} {:5.1f}%{} {}\n", plan_.cells[i].label(), 100 * p.fraction, loss, p.message);
         ++drawn_lines_;
       }
       std::cout << std::flush;
@@ -600,8 +389,9 @@ class Scheduler {
     for (auto& [i, r] : running_)
       if (now - r.last_plain_print > std::chrono::seconds(30)) {
         r.last_plain_print = now;
-        std::string loss = r.loss >= 0 ? fmt::format(" loss {:.4g}", r.loss) : "";
-        print_line(fmt::format("       {} {:.0f}%{} {} (ETA {})", plan_.cells[i].label(), 100 * r.fraction, loss, r.message,
+        const CellProcess& p = *r.process;
+        std::string loss = p.loss >= 0 ? fmt::format(" loss {:.4g}", p.loss) : "";
+        print_line(fmt::format("       {} {:.0f}%{} {} (ETA {})", plan_.cells[i].label(), 100 * p.fraction, loss, p.message,
                                fmt_duration(eta())));
       }
   }

@@ -5,6 +5,8 @@
 #include <string>
 
 #include "plan.h"
+#include "results_layout.h"
+#include "run_context.h"
 #include "store.h"
 
 namespace equivbench {
@@ -28,33 +30,6 @@ struct RunSummary {
   bool interrupted = false;
   std::string run_dir;
 };
-
-// Paths of a study's run.
-struct RunPaths {
-  std::string root, cache, run_dir, store, logs, report;
-};
-RunPaths run_paths(const Study& study, const std::string& results_root);
-
-// The --stage option: false for "" (every stage), else true with *stage set; throws
-// std::invalid_argument naming the option when the text is not a stage.
-bool parse_stage_option(const std::string& text, Stage* stage);
-
-// A shard "i/N" (0 <= i < N); throws std::invalid_argument naming the problem otherwise.
-struct Shard {
-  int index = 0, count = 1;
-};
-Shard parse_shard(const std::string& text);
-
-// Where a shard writes its own results store (docs/cluster.md): <run_dir>/shards/<stage>-<i>-of-<N>.sqlite;
-// `merge` folds these into the study's store.
-std::string shard_store_path(const RunPaths& paths, const std::string& stage, const Shard& shard);
-
-// Cell status as the planner sees it: done (row committed), cached (outputs exist, no row yet),
-// failed (row says failed), pending.
-std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths);
-
-// The collected context of this run (git revision, versions, host, cores, date, command line).
-nlohmann::json run_context(const Study& study, const PluginRegistry& registry, const std::string& command_line);
 
 // Set by a SIGINT/SIGTERM handler: stop launching, end running cells, record nothing for them.
 extern std::atomic<bool> g_stop_requested;

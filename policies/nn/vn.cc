@@ -237,16 +237,18 @@ torch::Tensor ScalarDecoderImpl::forward(const ScalarLatent& z, const torch::Ten
 }
 
 torch::Tensor point_info_nce(const torch::Tensor& z1, const torch::Tensor& z2, double tau, bool include_positive) {
-  const auto logits = torch::matmul(z1, z2.t()) / tau;  // [P, P]
-  const auto positive = logits.diagonal();
+  if (z1.dim() == 2) return point_info_nce(z1.unsqueeze(0), z2.unsqueeze(0), tau, include_positive);
+  // every pair of the batch in one batched product: [B, P, P]
+  const auto logits = torch::bmm(z1, z2.transpose(1, 2)) / tau;
+  const auto positive = logits.diagonal(0, 1, 2);  // [B, P]
   torch::Tensor denom;
   if (include_positive) {
-    denom = torch::logsumexp(logits, 1);
+    denom = torch::logsumexp(logits, 2);
   } else {
-    const auto mask = torch::eye(logits.size(0), torch::TensorOptions().dtype(torch::kBool).device(logits.device()));
-    denom = torch::logsumexp(logits.masked_fill(mask, -std::numeric_limits<double>::infinity()), 1);
+    const auto mask = torch::eye(logits.size(1), torch::TensorOptions().dtype(torch::kBool).device(logits.device()));
+    denom = torch::logsumexp(logits.masked_fill(mask, -std::numeric_limits<double>::infinity()), 2);
   }
-  return (denom - positive).mean();
+  return (denom - positive).mean();  // over points, then pairs: every pair has P points
 }
 
 double correspondence_accuracy(const torch::Tensor& z1, const torch::Tensor& z2) {

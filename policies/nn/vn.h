@@ -135,7 +135,8 @@ struct ScalarDecoderImpl : torch::nn::Module {
 TORCH_MODULE(ScalarDecoder);
 
 // PointInfoNCE over corresponding rows of z1, z2 [P, D]: anchors from view 1, negatives the other
-// rows of view 2; the denominator excludes the positive unless include_positive.
+// rows of view 2; the denominator excludes the positive unless include_positive. For a batch of pairs
+// [B, P, D] the mean over pairs, in one batched product.
 torch::Tensor point_info_nce(const torch::Tensor& z1, const torch::Tensor& z2, double tau, bool include_positive);
 
 // Fraction of rows i with argmax_j z1_i . z2_j = i.

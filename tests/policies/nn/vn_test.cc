@@ -296,4 +296,18 @@ TEST(PointInfoNCE, MatchesTheDefinitionAndRewardsCorrespondence) {
   EXPECT_DOUBLE_EQ(correspondence_accuracy(z1, z1), 1.0);
 }
 
+TEST(PointInfoNCE, ABatchOfPairsIsTheMeanOfItsPairsAndSoIsItsGradient) {
+  torch::manual_seed(10);
+  const auto z1 = safe_normalize(torch::randn({5, 16, 8}, torch::kDouble), 2).requires_grad_(true);
+  const auto z2 = safe_normalize(torch::randn({5, 16, 8}, torch::kDouble), 2);
+  for (bool with_positive : {false, true}) {
+    std::vector<torch::Tensor> each;
+    for (int64_t k = 0; k < 5; ++k) each.push_back(point_info_nce(z1[k], z2[k], 0.07, with_positive));
+    const auto looped = torch::stack(each).mean(), batched = point_info_nce(z1, z2, 0.07, with_positive);
+    EXPECT_NEAR(batched.item<double>(), looped.item<double>(), 1e-12);
+    const auto g_looped = torch::autograd::grad({looped}, {z1})[0], g_batched = torch::autograd::grad({batched}, {z1})[0];
+    EXPECT_LT((g_batched - g_looped).abs().max().item<double>(), 1e-12);
+  }
+}
+
 }  // namespace

@@ -1,0 +1,46 @@
+#include "cli.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "equivbench/params.h"
+
+namespace equivbench {
+
+std::string joined(const std::vector<std::string>& v, const char* sep) {
+  std::string out;
+  for (size_t i = 0; i < v.size(); ++i) out += (i ? sep : "") + v[i];
+  return out;
+}
+
+TaskAndBackend find_task_backend(const PluginRegistry& reg, const std::string& task, const std::string& backend) {
+  TaskAndBackend out;
+  const LoadedPlugin* t = reg.find(PluginKind::task, task);
+  const LoadedPlugin* b = reg.find(PluginKind::backend, backend);
+  if (!t) throw std::runtime_error("no task plugin '" + task + "' (available: " + joined(reg.names(PluginKind::task)) + ")");
+  if (!b) throw std::runtime_error("no backend plugin '" + backend + "' (available: " + joined(reg.names(PluginKind::backend)) + ")");
+  out.task = t->descriptor;
+  out.backend = b->descriptor;
+  for (const auto& cap : t->descriptor->capabilities)
+    if (!has_capability(*b->descriptor, cap))
+      throw std::runtime_error("backend '" + backend + "' cannot run task '" + task + "': it lacks the '" + cap + "' capability");
+  return out;
+}
+
+// key=value pairs, checked against the declared parameters.
+ParamMap parse_params(const std::vector<std::string>& items, const std::vector<ParamSpec>& specs, const std::string& owner) {
+  ParamMap out;
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw std::runtime_error("'" + item + "': expected key=value");
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& s) { return s.key == key; });
+    if (it == specs.end()) throw std::runtime_error("'" + key + "': not a parameter of " + owner);
+    std::string why;
+    if (!param_text_valid(it->type, value, &why)) throw std::runtime_error("'" + key + "': " + why);
+    out[key] = value;
+  }
+  return out;
+}
+
+}  // namespace equivbench

@@ -1,0 +1,262 @@
+// The study commands: plugins, plan, run, report, merge, submit.
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "cli.h"
+#include "cluster.h"
+#include "equivbench/params.h"
+#include "exit_status.h"
+#include "plan.h"
+#include "report.h"
+#include "runner.h"
+#include "store.h"
+#include "study.h"
+
+namespace fs = std::filesystem;
+
+namespace equivbench {
+namespace {
+
+int cmd_plugins(bool verbose) {
+  PluginRegistry reg;
+  reg.scan_default();
+  std::cout << "plugin path:\n";
+  for (const auto& d : reg.searched()) std::cout << "  " << d << (fs::is_directory(d) ? "" : "  (missing)") << "\n";
+  for (PluginKind kind : {PluginKind::backend, PluginKind::task, PluginKind::policy}) {
+    std::cout << "\n" << kind_name(kind) << " plugins:\n";
+    for (const auto& p : reg.plugins()) {
+      const auto& d = *p.descriptor;
+      if (d.kind != kind) continue;
+      std::cout << fmt::format("  {} {}  [{}]\n    {}\n    {}\n", d.name, d.version, joined(d.capabilities), d.doc, p.path);
+      if (kind == PluginKind::task)
+        std::cout << fmt::format("    evaluation setups: {}; needs a backend with: {}\n", joined(d.task.setups), joined(d.capabilities));
+      if (!d.params.empty()) {
+        std::cout << "    configuration keys:\n";
+        for (const auto& s : d.params)
+          std::cout << fmt::format("      {} ({}{}{}): {}\n", s.key, param_type_name(s.type),
+                                   s.default_value.empty() ? "" : ", default ", s.default_value, s.doc);
+      }
+      for (const auto& r : d.recipes) {
+        std::cout << fmt::format("    pre-training recipe {}: {}\n", r.name, r.doc);
+        if (verbose)
+          for (const auto& s : r.params)
+            std::cout << fmt::format("      {} ({}, default {}): {}\n", s.key, param_type_name(s.type), s.default_value, s.doc);
+      }
+    }
+  }
+  if (!reg.refused().empty()) {
+    std::cout << "\nrefused:\n";
+    for (const auto& r : reg.refused()) std::cout << "  " << r.reason << "\n";
+  }
+  return 0;
+}
+
+struct StudyArgs {
+  std::string file, backend, profile, results = "results";
+};
+
+Study load_or_explain(const StudyArgs& a, const PluginRegistry& reg) {
+  return load_study(a.file, &reg, a.backend, a.profile);
+}
+
+int cmd_plan(const StudyArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  Study study = load_or_explain(a, reg);
+  Plan plan = make_plan(study, reg);
+  RunPaths paths = run_paths(study, a.results);
+  std::unique_ptr<ResultsStore> store;
+  if (fs::exists(paths.store)) store = std::make_unique<ResultsStore>(paths.store);
+  std::cout << fmt::format("study {} ({}), profile {}, backend {}: {} cells\n", study.name, study.file,
+                           profile_name(study.profile), study.backend, plan.cells.size());
+  std::map<std::string, int> counts;
+  for (const auto& c : plan.cells) {
+    std::string state = "pending";
+    if (store) state = cell_state(c, *store, paths);
+    else if (fs::exists(fs::path(paths.cache) / stage_name(c.stage) / c.key / "done.json")) state = "cached";
+    ++counts[state];
+    std::cout << fmt::format("  {}  {:<8} {:<56} {}\n", c.key, stage_name(c.stage), c.label(), state);
+  }
+  std::cout << "summary:";
+  for (const auto& [s, n] : counts) std::cout << " " << n << " " << s;
+  std::cout << "\n";
+  return 0;
+}
+
+int cmd_report(const StudyArgs& a, const std::string& out_dir, std::vector<std::string>* written) {
+  PluginRegistry reg;
+  reg.scan_default();
+  Study study = load_or_explain(a, reg);
+  RunPaths paths = run_paths(study, a.results);
+  if (!fs::exists(paths.store)) throw std::runtime_error(paths.store + ": no results store (run the study first)");
+  ResultsStore store(paths.store);
+  *written = write_report(study, collect_report(study, store), out_dir.empty() ? paths.report : out_dir);
+  return 0;
+}
+
+void print_report_paths(const RunPaths& paths) {
+  std::cout << "report: " << (fs::path(paths.report) / "report.html").string() << "\n";
+  std::cout << "        " << (fs::path(paths.report) / "report.md").string() << "\n";
+}
+
+// Exit status (exit_status.h): done, cells failed, cells waiting, or interrupted.
+int cmd_run(const StudyArgs& a, RunOptions opt) {
+  PluginRegistry reg;
+  reg.scan_default();
+  Study study = load_or_explain(a, reg);
+  Plan plan = make_plan(study, reg);
+  RunPaths paths = run_paths(study, a.results);
+  Stage stage;
+  parse_stage_option(opt.stage, &stage);  // refuse a bad --stage before any store file is made
+  // a shard writes its own store (shared file systems and concurrent SQLite writers do not mix)
+  const bool sharded = !opt.shard.empty();
+  const std::string store_path = sharded ? shard_store_path(paths, opt.stage, parse_shard(opt.shard)) : paths.store;
+  fs::create_directories(fs::path(store_path).parent_path());
+  ResultsStore store(store_path);
+  opt.results_root = a.results;
+  install_stop_handlers();
+  std::cout << fmt::format("study {}: {} cells (data {}, pretrain {}, train {}, eval {}), results in {}\n", study.name,
+                           plan.cells.size(), plan.count(Stage::data), plan.count(Stage::pretrain),
+                           plan.count(Stage::train), plan.count(Stage::eval), paths.run_dir);
+  RunSummary s = run_plan(study, plan, reg, store, opt);
+  if (s.interrupted) {
+    std::cout << "stopped; nothing finished was lost. Resume with the same command.\n";
+    return kExitInterrupted;
+  }
+  std::cout << fmt::format("{} cells ran, {} imported from the cache, {} already done, {} failed\n", s.done - s.imported,
+                           s.imported, s.skipped_cached, s.failed);
+  if (sharded) {
+    std::cout << "shard store: " << store_path << "\nfold the shards with: equivbench merge " << a.file << "\n";
+  } else {
+    write_report(study, collect_report(study, store), paths.report);
+    print_report_paths(paths);
+  }
+  if (s.waiting) {
+    std::cout << s.waiting << " cells wait on inputs of another stage or shard: run those first\n";
+    return kExitCellsWaiting;
+  }
+  return s.failed ? kExitCellsFailed : kExitOk;
+}
+
+int cmd_merge(const StudyArgs& a, const std::string& command_line) {
+  PluginRegistry reg;
+  reg.scan_default();
+  Study study = load_or_explain(a, reg);
+  RunPaths paths = run_paths(study, a.results);
+  fs::create_directories(paths.run_dir);
+  ResultsStore store(paths.store);
+  const long long run_id = store.begin_run(run_context(study, reg, command_line));
+  MergeSummary m = merge_shards(paths, store, run_id);
+  store.end_run(run_id, "merged " + std::to_string(m.shard_files.size()) + " shard stores");
+  std::cout << fmt::format("merged {} cell rows from {} shard stores into {}", m.cells, m.shard_files.size(), paths.store);
+  if (m.kept_done) std::cout << fmt::format(" ({} failed rows not taken: the store has them done)", m.kept_done);
+  std::cout << "\n";
+  write_report(study, collect_report(study, store), paths.report);
+  print_report_paths(paths);
+  return 0;
+}
+
+int cmd_submit(const StudyArgs& a, bool slurm, const SlurmOptions& o) {
+  if (!slurm)
+    throw std::invalid_argument("submit needs a scheduler: --slurm (any other scheduler can run `run --stage S --shard i/N`)");
+  PluginRegistry reg;
+  reg.scan_default();
+  Study study = load_or_explain(a, reg);
+  Plan plan = make_plan(study, reg);
+  RunPaths paths = run_paths(study, a.results);
+  std::vector<std::string> run_args = {"--results", fs::absolute(a.results).string()};
+  if (!a.profile.empty()) run_args.insert(run_args.end(), {"--profile", a.profile});
+  if (!a.backend.empty()) run_args.insert(run_args.end(), {"--backend", a.backend});
+  const auto jobs = submit_slurm(study, plan, paths, a.file, run_args, o);
+  for (const auto& j : jobs) {
+    std::string what = j.array_size ? fmt::format("{} array tasks", j.array_size) : "fold and report";
+    std::cout << fmt::format("{:<9} {:<40} {}{}\n", j.stage, j.script, what, j.job_id.empty() ? "" : "  job " + j.job_id);
+  }
+  if (o.dry_run) std::cout << "dry run: nothing submitted; submit in this order, each after the previous one succeeds\n";
+  else std::cout << "watch with: squeue -u $USER; the report is written by the merge job to " << paths.report << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& command_line) {
+  struct Options {
+    bool verbose = false, plain = false, slurm = false;
+    StudyArgs sa;
+    RunOptions ro;
+    std::string out_dir;
+    SlurmOptions so;
+  };
+  auto o = std::make_shared<Options>();  // owned by the callbacks, so it lives as long as `app`
+  bool &verbose = o->verbose, &plain = o->plain, &slurm = o->slurm;
+  StudyArgs& sa = o->sa;
+  RunOptions& ro = o->ro;
+  std::string& out_dir = o->out_dir;
+  SlurmOptions& so = o->so;
+  auto* plugins = app.add_subcommand("plugins", "list every plugin on the plugin path, and the refused ones");
+  plugins->add_flag("-v,--verbose", verbose, "also list recipe parameters");
+
+  auto add_study = [&sa](CLI::App* sub) {
+    sub->add_option("study", sa.file, "study file (YAML)")->required()->check(CLI::ExistingFile);
+    sub->add_option("--backend", sa.backend, "run on another backend plugin");
+    sub->add_option("--profile", sa.profile, "smoke, quick or paper");
+    sub->add_option("--results", sa.results, "results root (cache/ and one folder per study)");
+  };
+  auto* plan = app.add_subcommand("plan", "print the matrix: every cell, its key, stage and state");
+  add_study(plan);
+
+  ro.command_line = command_line;
+  auto* run = app.add_subcommand("run", "run what is not done, then write the report");
+  add_study(run);
+  run->add_option("-j,--jobs", ro.jobs, "cells at once (default: number of cores)");
+  run->add_option("--threads", ro.threads, "total thread budget split between cells (default: cores)");
+  run->add_flag("--retry-failed", ro.retry_failed, "run failed cells again");
+  run->add_option("--stage", ro.stage, "run only this stage's cells: data, pretrain, train or eval");
+  run->add_option("--shard", ro.shard, "i/N: run only every N-th cell (of --stage), into its own store (for schedulers)");
+  run->add_flag("--plain", plain, "plain progress lines even on a terminal");
+
+  auto* report = app.add_subcommand("report", "write report.md, report.html, SVG figures, results.json and results.csv");
+  add_study(report);
+  report->add_option("--out", out_dir, "output directory (default: <results>/<study>/report)");
+
+  auto* merge = app.add_subcommand("merge", "fold the shard stores of a sharded run into the study's store, then report");
+  add_study(merge);
+
+  auto* submit = app.add_subcommand("submit", "write and submit one Slurm job array per stage, then a merge job");
+  add_study(submit);
+  submit->add_flag("--slurm", slurm, "submit to Slurm (the supported cluster engine)");
+  submit->add_option("--shards", so.shards, "array tasks per stage at most (default 4)");
+  submit->add_option("--cpus-per-task", so.cpus_per_task, "cells each array task runs at once (default 2)");
+  submit->add_option("--partition", so.partition, "Slurm partition");
+  submit->add_option("--account", so.account, "Slurm account");
+  submit->add_option("--time", so.time_limit, "Slurm time limit per array task, e.g. 04:00:00");
+  submit->add_option("--mem", so.memory, "Slurm memory per array task, e.g. 8G");
+  submit->add_option("--sbatch", so.extra, "another #SBATCH option, verbatim (repeatable)");
+  submit->add_flag("--dry-run", so.dry_run, "write the job scripts and print them; submit nothing");
+
+  plugins->callback([o, chosen] { *chosen = [o] { return cmd_plugins(o->verbose); }; });
+  plan->callback([o, chosen] { *chosen = [o] { return cmd_plan(o->sa); }; });
+  run->callback([o, chosen] {
+    *chosen = [o] {
+      o->ro.progress_tty = !o->plain && isatty(STDOUT_FILENO);
+      return cmd_run(o->sa, o->ro);
+    };
+  });
+  merge->callback([o, chosen, command_line] { *chosen = [o, command_line] { return cmd_merge(o->sa, command_line); }; });
+  submit->callback([o, chosen] { *chosen = [o] { return cmd_submit(o->sa, o->slurm, o->so); }; });
+  report->callback([o, chosen] {
+    *chosen = [o] {
+      std::vector<std::string> written;
+      const int rc = cmd_report(o->sa, o->out_dir, &written);
+      for (const auto& w : written) std::cout << w << "\n";
+      return rc;
+    };
+  });
+}
+
+}  // namespace equivbench

@@ -1,0 +1,394 @@
+// The tools: expert, data, record, act, fit, rollout (one task, policy or file at a time).
+#include <signal.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "camera.h"
+#include "cli.h"
+#include "datagen.h"
+#include "episode.h"
+#include "equivbench/params.h"
+#include "equivbench/random.h"
+#include "fit.h"
+#include "picture.h"
+
+namespace fs = std::filesystem;
+
+namespace equivbench {
+namespace {
+
+struct ExpertArgs {
+  std::string task, setup = "original", backend = "bullet";
+  int episodes = 5, first = 0;
+  uint64_t seed = 0;
+  bool json = false;
+  std::vector<std::string> params, backend_params;
+};
+
+int cmd_expert(const ExpertArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
+  auto task = tb.task->create_task();
+  const ParamMap params = parse_params(a.params, tb.task->params, "task " + a.task);
+  auto backend = tb.backend->create_backend(parse_params(a.backend_params, tb.backend->params, "backend " + a.backend));
+  std::string why;
+  auto observer = make_observer(*tb.backend, &why);
+  if (!observer) throw std::runtime_error(why);
+  nlohmann::json rows = nlohmann::json::array();
+  double total = 0;
+  for (int i = a.first; i < a.first + a.episodes; ++i) {
+    const EpisodeRequest req = EpisodeRequest::evaluation(a.seed, a.task, a.setup, i, params);
+    EpisodeScene scene;
+    if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
+    auto expert = task->make_expert(scene);
+    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
+                                   [&](const Observation& ob, Action* act) { *act = expert->act(ob); return Status::success(); },
+                                   req.seed, episode_options(*tb.backend, a.task, req));
+    total += o.reward;
+    nlohmann::json row = {{"episode", i}, {"reward", o.reward}, {"steps", o.steps}, {"wall_s", o.wall_s},
+                          {"failure", o.failure}, {"empty_cloud_events", o.empty_cloud_events}};
+    for (const auto& [k, v] : scene.info) row["scene"][k] = v;
+    if (!o.final_state.joint_angles.empty()) row["joint_angles"] = o.final_state.joint_angles;
+    rows.push_back(row);
+    if (!a.json)
+      std::cout << fmt::format("{} {} episode {:>3}: reward {:.4f}  steps {}  {:.2f} s{}\n", a.task, a.setup, i, o.reward, o.steps,
+                               o.wall_s, o.failure.empty() ? "" : "  " + o.failure);
+  }
+  if (a.json) std::cout << rows.dump(1) << "\n";
+  else std::cout << fmt::format("mean reward {:.4f} over {} episodes\n", total / std::max(1, a.episodes), a.episodes);
+  return 0;
+}
+
+struct DataArgs {
+  std::string task, kind = "demos", backend = "bullet", out;
+  int count = 0;
+  uint64_t seed = 0;
+  std::string demo_length = "sketch";
+  std::vector<std::string> params, backend_params;
+};
+
+int cmd_data(const DataArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
+  if (a.kind != "demos" && a.kind != "pretrain") throw std::runtime_error("--kind must be demos or pretrain");
+  DataRequest req;
+  req.task = tb.task;
+  req.backend = tb.backend;
+  req.kind = a.kind;
+  req.count = a.count > 0 ? a.count : (a.kind == "demos" ? 50 : 200);
+  if (a.demo_length != "sketch" && a.demo_length != "horizon") throw std::runtime_error("--demo-length must be sketch or horizon");
+  req.demos_to_horizon = a.demo_length == "horizon";
+  req.study_seed = a.seed;
+  req.task_params = parse_params(a.params, tb.task->params, "task " + a.task);
+  req.backend_params = parse_params(a.backend_params, tb.backend->params, "backend " + a.backend);
+  req.path = a.out.empty() ? a.task + "-" + a.kind + ".h5" : a.out;
+  nlohmann::json summary;
+  const bool tty = isatty(STDOUT_FILENO);
+  Status s = generate_dataset(req, [&](double f, const std::string& m) {
+    if (tty) std::cout << fmt::format("\r{:5.1f}%  {}   ", 100 * f, m) << std::flush;
+  }, &summary);
+  if (tty) std::cout << "\n";
+  if (!s) throw std::runtime_error(s.message);
+  std::cout << fmt::format("{}: {} {} kept of {} attempts ({} discarded) in {:.1f} s\n", req.path, summary["kept"].get<int>(),
+                           a.kind == "demos" ? "demonstrations" : "groups", summary["attempts"].get<int>(),
+                           summary["discarded"].get<int>(), summary["wall_s"].get<double>());
+  return 0;
+}
+
+struct RecordArgs {
+  std::string task, backend = "remote", out;
+  int episodes = 10;
+  int64_t first = 0;
+  uint64_t seed = 0;
+  double min_reward = 0.9;
+  std::vector<std::string> params, backend_params;
+};
+
+std::atomic<bool> g_record_interrupted{false};
+
+int cmd_record(const RecordArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
+  RecordRequest req;
+  req.task = tb.task;
+  req.backend = tb.backend;
+  req.episodes = a.episodes;
+  req.first = a.first;
+  req.min_reward = a.min_reward;
+  req.study_seed = a.seed;
+  req.task_params = parse_params(a.params, tb.task->params, "task " + a.task);
+  req.backend_params = parse_params(a.backend_params, tb.backend->params, "backend " + a.backend);
+  req.path = a.out;
+  req.interrupted = &g_record_interrupted;
+  // Ctrl-C ends the recording between control steps: the episode under way is dropped, the rest kept
+  struct sigaction sa {};
+  sa.sa_handler = [](int) { g_record_interrupted = true; };
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  nlohmann::json summary;
+  Status s = record_demonstrations(req, &summary);
+  if (!s) throw std::runtime_error(s.message);
+  std::cout << fmt::format("{}: {} demonstrations recorded ({} not kept) in {:.1f} s; a study imports them with data.demos_files\n",
+                           req.path, summary["kept"].get<int>(), summary["discarded"].get<int>(), summary["wall_s"].get<double>());
+  return 0;
+}
+
+struct ActArgs {
+  std::string checkpoint, cloud, eef, gripper, plugin = "equivact";
+  std::vector<std::string> params;
+  bool json = false;
+};
+
+std::vector<float> parse_floats(const std::string& text, const char* what) {
+  std::vector<float> out;
+  std::string item;
+  for (char c : text + ";") {
+    if (c == ',' || c == ';') {
+      if (item.empty()) continue;
+      char* end = nullptr;
+      out.push_back(std::strtof(item.c_str(), &end));
+      if (*end != '\0') throw std::runtime_error(std::string(what) + ": '" + item + "' is not a number");
+      item.clear();
+    } else if (c != ' ') {
+      item += c;
+    }
+  }
+  return out;
+}
+
+int cmd_act(const ActArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  const LoadedPlugin* p = reg.find(PluginKind::policy, a.plugin);
+  if (!p) throw std::runtime_error("no policy plugin '" + a.plugin + "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
+  auto policy = p->descriptor->create_policy();
+  if (Status s = policy->load(a.checkpoint, parse_params(a.params, p->descriptor->params, a.plugin), 1); !s)
+    throw std::runtime_error(s.message);
+  Observation obs;
+  if (Status s = load_cloud(a.cloud, &obs.points); !s) throw std::runtime_error(s.message);
+  obs.ee_pos = parse_floats(a.eef, "--eef");
+  if (obs.ee_pos.empty() || obs.ee_pos.size() % 3 != 0) throw std::runtime_error("--eef: expected x,y,z[;x,y,z]");
+  obs.gripper = a.gripper.empty() ? std::vector<float>(obs.ee_pos.size() / 3, 0.f) : parse_floats(a.gripper, "--gripper");
+  if (obs.gripper.size() != obs.ee_pos.size() / 3) throw std::runtime_error("--gripper: one value per end-effector");
+  policy->reset(0);
+  Action act;
+  if (Status s = policy->act(obs, &act); !s) throw std::runtime_error(s.message);
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t e = 0; e < obs.gripper.size(); ++e)
+    out.push_back({{"velocity", {act.values[4 * e], act.values[4 * e + 1], act.values[4 * e + 2]}},
+                   {"gripper", act.values[4 * e + 3]},
+                   {"closed", act.values[4 * e + 3] >= 0.5f}});
+  if (a.json) {
+    std::cout << out.dump(1) << "\n";
+  } else {
+    for (size_t e = 0; e < out.size(); ++e)
+      std::cout << fmt::format("end-effector {}: velocity ({:+.4f}, {:+.4f}, {:+.4f}) m/s, gripper {:.3f} ({})\n", e,
+                               act.values[4 * e], act.values[4 * e + 1], act.values[4 * e + 2], act.values[4 * e + 3],
+                               act.values[4 * e + 3] >= 0.5f ? "close" : "open");
+  }
+  return 0;
+}
+
+struct RolloutArgs {
+  ExpertArgs episode;  // task, setup, backend, seed, params; `first` is the episode index
+  std::string out, plugin, checkpoint;
+  std::vector<std::string> policy_params;
+  bool images = true;
+};
+
+// Saves what the policy saw at every step: the cloud as PCD and the camera's labels as PNG.
+class RecordingObserver final : public Observer {
+ public:
+  RecordingObserver(std::unique_ptr<Observer> own, fs::path dir, bool images)
+      : own_(std::move(own)), dir_(std::move(dir)), images_(images) {}
+  Status observe(const Backend& backend, const EpisodeScene& scene, Rng& rng, Observation* obs) override {
+    Status s = own_ ? own_->observe(backend, scene, rng, obs) : camera_.observe(backend, scene, rng, obs);
+    if (!s) return s;
+    const std::string stem = fmt::format("step_{:03d}", step_++);
+    if (Status w = save_pcd((dir_ / (stem + ".pcd")).string(), obs->points); !w) return w;
+    if (!own_ && images_)
+      if (Status w = write_label_png((dir_ / (stem + ".png")).string(), camera_.last_image()); !w) return w;
+    return Status::success();
+  }
+
+ private:
+  std::unique_ptr<Observer> own_;  // a backend's own observations; else the camera
+  CameraPipeline camera_;
+  fs::path dir_;
+  bool images_;
+  int step_ = 0;
+};
+
+int cmd_rollout(const RolloutArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  TaskAndBackend tb = find_task_backend(reg, a.episode.task, a.episode.backend);
+  auto task = tb.task->create_task();
+  const ParamMap params = parse_params(a.episode.params, tb.task->params, "task " + a.episode.task);
+  auto backend =
+      tb.backend->create_backend(parse_params(a.episode.backend_params, tb.backend->params, "backend " + a.episode.backend));
+  fs::create_directories(a.out);
+  std::unique_ptr<Observer> own;
+  if (has_capability(*tb.backend, capability::observation)) {
+    std::string why;
+    own = make_observer(*tb.backend, &why);
+  }
+  RecordingObserver observer(std::move(own), a.out, a.images);
+  const int i = a.episode.first;
+  const std::string& setup = a.episode.setup;
+  const EpisodeRequest req = EpisodeRequest::evaluation(a.episode.seed, a.episode.task, setup, i, params);
+  EpisodeScene scene;
+  if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
+  Controller controller;
+  std::unique_ptr<Expert> expert;
+  std::unique_ptr<Policy> policy;
+  if (a.plugin.empty()) {
+    expert = task->make_expert(scene);
+    controller = [&](const Observation& ob, Action* act) { *act = expert->act(ob); return Status::success(); };
+  } else {
+    const LoadedPlugin* p = reg.find(PluginKind::policy, a.plugin);
+    if (!p) throw std::runtime_error("no policy plugin '" + a.plugin + "'");
+    policy = p->descriptor->create_policy();
+    if (Status s = policy->load(a.checkpoint, parse_params(a.policy_params, p->descriptor->params, a.plugin), 1); !s)
+      throw std::runtime_error(s.message);
+    policy->reset(stream_seed(req.seed, "policy"));
+    controller = [&](const Observation& ob, Action* act) { return policy->act(ob, act); };
+  }
+  // one CSV row per control step: gripper positions, the executed action, joint angles, reward
+  std::ofstream csv(fs::path(a.out) / "steps.csv");
+  csv << "t,reward";
+  for (size_t e = 0; e < scene.scene.grippers.size(); ++e) csv << fmt::format(",x{0},y{0},z{0},vx{0},vy{0},vz{0},g{0}", e);
+  for (size_t h = 0; h < scene.scene.hinges.size(); ++h) csv << ",q" << h;
+  csv << "\r\n";
+  EpisodeOptions opt = episode_options(*tb.backend, a.episode.task, req);
+  opt.on_step = [&](const Observation& ob, const Action& act, const WorldState& st) {
+    csv << ob.t << "," << task->reward(scene, st);
+    for (size_t e = 0; e < scene.scene.grippers.size(); ++e) {
+      for (int d = 0; d < 3; ++d) csv << "," << st.gripper_positions[3 * e + d];
+      for (int d = 0; d < 4; ++d) csv << "," << act.values[4 * e + d];
+    }
+    for (double q : st.joint_angles) csv << "," << q;
+    csv << "\r\n";
+  };
+  EpisodeOutcome o = run_episode(*task, *backend, observer, scene, controller, req.seed, opt);
+  nlohmann::json summary = {{"task", a.episode.task}, {"setup", setup}, {"episode", i}, {"reward", o.reward},
+                            {"steps", o.steps}, {"failure", o.failure}, {"wall_s", o.wall_s}, {"scene", scene.info}};
+  std::ofstream(fs::path(a.out) / "summary.json") << summary.dump(1) << "\n";
+  std::cout << fmt::format("{} {} episode {}: reward {:.4f}, {} steps{}; clouds, pictures and steps.csv in {}\n",
+                           a.episode.task, setup, i, o.reward, o.steps, o.failure.empty() ? "" : " (" + o.failure + ")", a.out);
+  return 0;
+}
+
+}  // namespace
+
+void add_tool_commands(CLI::App& app, CommandRun* chosen) {
+  struct Options {
+    ExpertArgs ea;
+    DataArgs da;
+    RecordArgs rca;
+    ActArgs aa;
+    FitOptions fo;
+    std::vector<std::string> fit_params;
+    bool fit_json = false;
+    RolloutArgs ra;
+  };
+  auto o = std::make_shared<Options>();  // owned by the callbacks, so it lives as long as `app`
+  ExpertArgs& ea = o->ea;
+  DataArgs& da = o->da;
+  RecordArgs& rca = o->rca;
+  ActArgs& aa = o->aa;
+  FitOptions& fo = o->fo;
+  std::vector<std::string>& fit_params = o->fit_params;
+  bool& fit_json = o->fit_json;
+  RolloutArgs& ra = o->ra;
+  auto* expert = app.add_subcommand("expert", "run the scripted expert of a task and print each episode's final reward");
+  expert->add_option("--task", ea.task, "task plugin")->required();
+  expert->add_option("--setup", ea.setup, "evaluation setup (default original)");
+  expert->add_option("--episodes", ea.episodes, "episodes (default 5)");
+  expert->add_option("--first", ea.first, "index of the first episode (default 0)");
+  expert->add_option("--backend", ea.backend, "backend plugin (default bullet)");
+  expert->add_option("--seed", ea.seed, "study seed (default 0)");
+  expert->add_option("--param", ea.params, "task parameter key=value (repeatable)");
+  expert->add_option("--backend-param", ea.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
+  expert->add_flag("--json", ea.json, "print JSON");
+
+  auto* data = app.add_subcommand("data", "write a task's demonstrations or pre-training samples to an HDF5 dataset");
+  data->add_option("--task", da.task, "task plugin")->required();
+  data->add_option("--kind", da.kind, "demos or pretrain (default demos)");
+  data->add_option("--count", da.count, "demonstrations, or pre-training episodes (default 50 / 200)");
+  data->add_option("--backend", da.backend, "backend plugin (default bullet)");
+  data->add_option("--seed", da.seed, "study seed (default 0)");
+  data->add_option("--param", da.params, "task parameter key=value (repeatable)");
+  data->add_option("--backend-param", da.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
+  data->add_option("--out", da.out, "output file (default <task>-<kind>.h5)");
+  data->add_option("--demo-length", da.demo_length, "demonstrations end with the expert's sketch (default) or go on to the horizon");
+
+  auto* record = app.add_subcommand("record", "record teleoperated demonstrations from a robot into a demonstrations file (docs/hardware.md)");
+  record->add_option("--task", rca.task, "task plugin")->required();
+  record->add_option("--out", rca.out, "demonstrations file to write (HDF5)")->required();
+  record->add_option("--episodes", rca.episodes, "episodes to record (default 10)");
+  record->add_option("--first", rca.first, "index of the first episode: its scene and seeds (default 0)");
+  record->add_option("--seed", rca.seed, "study seed the scenes are drawn with (default 0)");
+  record->add_option("--min-reward", rca.min_reward, "keep only episodes scoring at least this (default 0.9, as generated demos)");
+  record->add_option("--backend", rca.backend, "backend plugin with the teleop capability (default remote)");
+  record->add_option("--param", rca.params, "task parameter key=value (repeatable)");
+  record->add_option("--backend-param", rca.backend_params, "backend parameter key=value, e.g. endpoint=tcp://robot:5555 (repeatable)");
+
+  auto* actc = app.add_subcommand("act", "print the action a trained policy takes for one observation read from files");
+  actc->add_option("--checkpoint", aa.checkpoint, "policy checkpoint")->required();
+  actc->add_option("--cloud", aa.cloud, "segmented point cloud, .pcd or .ply, world frame")->required();
+  actc->add_option("--eef", aa.eef, "end-effector positions x,y,z[;x,y,z]")->required();
+  actc->add_option("--gripper", aa.gripper, "gripper states g[,g] (default open)");
+  actc->add_option("--policy", aa.plugin, "policy plugin (default equivact)");
+  actc->add_option("--param", aa.params, "policy parameter key=value (repeatable)");
+  actc->add_flag("--json", aa.json, "print JSON");
+
+  auto* fit = app.add_subcommand("fit", "how well a trained policy reproduces demonstrations, open loop, by phase of the demo");
+  fit->add_option("--checkpoint", fo.checkpoint, "policy checkpoint")->required();
+  fit->add_option("--demos", fo.demos, "demonstrations (HDF5), e.g. a data cell's dataset.h5")->required();
+  fit->add_option("--policy", fo.plugin, "policy plugin (default equivact)");
+  fit->add_option("--param", fit_params, "policy parameter key=value (repeatable)");
+  fit->add_option("--phases", fo.phases, "bins of normalised demonstration time (default 10)");
+  fit->add_flag("--json", fit_json, "print JSON");
+
+  auto* rollout = app.add_subcommand("rollout", "run one episode, writing its point clouds (PCD) and a picture (PNG) per step");
+  rollout->add_option("--task", ra.episode.task, "task plugin")->required();
+  rollout->add_option("--setup", ra.episode.setup, "evaluation setup (default original)");
+  rollout->add_option("--episode", ra.episode.first, "episode index (default 0)");
+  rollout->add_option("--backend", ra.episode.backend, "backend plugin (default bullet)");
+  rollout->add_option("--seed", ra.episode.seed, "study seed (default 0)");
+  rollout->add_option("--param", ra.episode.params, "task parameter key=value (repeatable)");
+  rollout->add_option("--backend-param", ra.episode.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
+  rollout->add_option("--policy", ra.plugin, "policy plugin (default: the task's expert)");
+  rollout->add_option("--checkpoint", ra.checkpoint, "the policy's checkpoint");
+  rollout->add_option("--policy-param", ra.policy_params, "policy parameter key=value (repeatable)");
+  rollout->add_option("--out", ra.out, "output directory")->required();
+  rollout->add_flag("!--no-images", ra.images, "skip the PNG pictures");
+
+  expert->callback([o, chosen] { *chosen = [o] { return cmd_expert(o->ea); }; });
+  data->callback([o, chosen] { *chosen = [o] { return cmd_data(o->da); }; });
+  record->callback([o, chosen] { *chosen = [o] { return cmd_record(o->rca); }; });
+  actc->callback([o, chosen] { *chosen = [o] { return cmd_act(o->aa); }; });
+  rollout->callback([o, chosen] { *chosen = [o] { return cmd_rollout(o->ra); }; });
+  fit->callback([o, chosen] {
+    *chosen = [o] {
+      PluginRegistry reg;
+      reg.scan_default();
+      const LoadedPlugin* p = reg.find(PluginKind::policy, o->fo.plugin);
+      if (!p) throw std::runtime_error("no policy plugin '" + o->fo.plugin + "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
+      o->fo.params = parse_params(o->fit_params, p->descriptor->params, o->fo.plugin);
+      return cmd_fit(*p->descriptor, o->fo, o->fit_json);
+    };
+  });
+}
+
+}  // namespace equivbench

@@ -1,0 +1,57 @@
+#include "results_layout.h"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace fs = std::filesystem;
+
+namespace equivbench {
+
+RunPaths run_paths(const Study& study, const std::string& results_root) {
+  RunPaths p;
+  p.root = fs::absolute(results_root).lexically_normal().string();
+  p.cache = (fs::path(p.root) / "cache").string();
+  p.run_dir = (fs::path(p.root) / study.name).string();
+  p.store = (fs::path(p.run_dir) / "results.sqlite").string();
+  p.logs = (fs::path(p.run_dir) / "logs").string();
+  p.report = (fs::path(p.run_dir) / "report").string();
+  return p;
+}
+
+bool parse_stage_option(const std::string& text, Stage* stage) {
+  if (text.empty()) return false;
+  if (!parse_stage(text, stage)) throw std::invalid_argument("--stage '" + text + "': expected data, pretrain, train or eval");
+  return true;
+}
+
+Shard parse_shard(const std::string& text) {
+  Shard s;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &s.index, &s.count, &tail) != 2 || s.count < 1 || s.index < 0 ||
+      s.index >= s.count)
+    throw std::invalid_argument("--shard '" + text + "': expected i/N with 0 <= i < N, for example 0/4");
+  return s;
+}
+
+std::string shard_store_path(const RunPaths& paths, const std::string& stage, const Shard& shard) {
+  return (fs::path(paths.run_dir) / "shards" /
+          fmt::format("{}-{}-of-{}.sqlite", stage.empty() ? "all" : stage, shard.index, shard.count))
+      .string();
+}
+
+fs::path cell_dir(const RunPaths& paths, const Cell& c) {
+  return fs::path(paths.cache) / stage_name(c.stage) / c.key;
+}
+
+std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths) {
+  auto row = store.cell(cell.key);
+  const bool outputs = fs::exists(cell_dir(paths, cell) / "done.json");
+  if (row && row->status == "done" && (outputs || cell.stage == Stage::eval)) return "done";
+  if (row && row->status == "failed") return "failed";
+  if (outputs) return "cached";
+  return "pending";
+}
+
+}  // namespace equivbench

@@ -1,0 +1,41 @@
+// Where a study's results live (docs/results.md): the results root's cache of cell outputs, shared by
+// studies and keyed by content; the study's folder with its store, logs and report; the shard stores of
+// a sharded run; and a cell's state as the planner sees it.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "plan.h"
+#include "store.h"
+
+namespace equivbench {
+
+// Paths of a study's run.
+struct RunPaths {
+  std::string root, cache, run_dir, store, logs, report;
+};
+RunPaths run_paths(const Study& study, const std::string& results_root);
+
+// The --stage option: false for "" (every stage), else true with *stage set; throws
+// std::invalid_argument naming the option when the text is not a stage.
+bool parse_stage_option(const std::string& text, Stage* stage);
+
+// A shard "i/N" (0 <= i < N); throws std::invalid_argument naming the problem otherwise.
+struct Shard {
+  int index = 0, count = 1;
+};
+Shard parse_shard(const std::string& text);
+
+// Where a shard writes its own results store (docs/cluster.md): <run_dir>/shards/<stage>-<i>-of-<N>.sqlite;
+// `merge` folds these into the study's store.
+std::string shard_store_path(const RunPaths& paths, const std::string& stage, const Shard& shard);
+
+// A cell's folder in the cache: <cache>/<stage>/<key>; written as <folder>.partial, renamed when complete.
+std::filesystem::path cell_dir(const RunPaths& paths, const Cell& cell);
+
+// Cell status as the planner sees it: done (row committed), cached (outputs exist, no row yet),
+// failed (row says failed), pending.
+std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths);
+
+}  // namespace equivbench
