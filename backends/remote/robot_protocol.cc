@@ -1,8 +1,10 @@
 #include "robot_protocol.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 namespace equivbench::robot {
@@ -348,6 +350,35 @@ Status read_authorized_keys(const std::string& dir, std::vector<std::string>* pu
   if (ec) return Status::error(dir + ": cannot list the authorized keys: " + ec.message());
   if (public_keys->empty()) return Status::error(dir + ": holds no *.key file; no client could connect");
   return Status::success();
+}
+
+CurveGate::CurveGate(zmq::context_t& context, std::vector<std::string> authorized)
+    : socket_(context, zmq::socket_type::rep), authorized_(std::move(authorized)) {
+  socket_.set(zmq::sockopt::linger, 0);
+  socket_.bind("inproc://zeromq.zap.01");  // the address libzmq asks
+}
+
+void CurveGate::handle() {
+  std::vector<zmq::message_t> frames;
+  for (bool more = true; more;) {
+    zmq::message_t f;
+    if (!socket_.recv(f, zmq::recv_flags::none)) return;
+    more = f.more();
+    frames.push_back(std::move(f));
+  }
+  // version, request id, domain, address, identity, mechanism, credentials (CURVE: the 32-byte client key)
+  std::string key;
+  if (frames.size() >= 7 && frames[5].to_string() == "CURVE" && frames[6].size() == 32) {
+    char z85[41];
+    zmq_z85_encode(z85, static_cast<const uint8_t*>(frames[6].data()), 32);
+    key = z85;
+  }
+  const bool ok = !key.empty() && std::find(authorized_.begin(), authorized_.end(), key) != authorized_.end();
+  const std::string address = frames.size() > 3 ? frames[3].to_string() : "?";
+  if (!ok) std::cerr << "robot side: refused a client from " << address << ": its key " << (key.empty() ? "is missing" : key + " is not authorized") << std::endl;
+  const std::string request_id = frames.size() > 1 ? frames[1].to_string() : "";
+  const std::string reply[] = {"1.0", request_id, ok ? "200" : "400", ok ? "OK" : "not authorized", ok ? key : "", ""};
+  for (size_t i = 0; i < 6; ++i) socket_.send(zmq::buffer(reply[i]), i < 5 ? zmq::send_flags::sndmore : zmq::send_flags::none);
 }
 
 RobotLink::RobotLink(std::string endpoint, int timeout_ms, ClientSecurity security)

@@ -52,6 +52,20 @@ struct ClientSecurity {
   bool enabled() const { return !server_public_key.empty(); }
 };
 
+// The robot side's gate for CURVE clients (ZeroMQ's authentication protocol ZAP, RFC 27): bound in the
+// robot's context before its socket, it admits a client whose public key is among `authorized` and
+// logs every refusal. Poll socket() beside the robot's socket and call handle() when it is readable.
+class CurveGate {
+ public:
+  CurveGate(zmq::context_t& context, std::vector<std::string> authorized);
+  zmq::socket_t& socket() { return socket_; }
+  void handle();
+
+ private:
+  zmq::socket_t socket_;
+  std::vector<std::string> authorized_;
+};
+
 // The client end: a REQ socket that never blocks longer than its timeout. After a timeout the socket
 // is rebuilt (ZeroMQ's REQ cannot send again before it has received), so one lost reply costs one
 // error, not the link.
