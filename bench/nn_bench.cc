@@ -21,9 +21,9 @@ namespace {
 // it touches); the edge layer runs on N x K edges; directions (k = U q) cost as much again.
 double encoder_macs(const EncoderConfig& c, int64_t N) {
   const double H = c.hidden, C = c.out_channels, K = c.knn, L = c.blocks;
-  double macs = (3 * H + H * H) * 3 * N * K;              // edge VN-LLR(3 -> H) on every edge
+  double macs = (3 * H + H * H) * 3 * N * K;                    // edge VN-LLR(3 -> H) on every edge
   macs += L * ((H * H + H * H) + (2 * H * H + H * H)) * 3 * N;  // two VN-LLR per block
-  macs += (L * H * C) * 3 * N + C * C * 3;                // output VN-Linear, invariant layer
+  macs += (L * H * C) * 3 * N + C * C * 3;                      // output VN-Linear, invariant layer
   return macs;
 }
 double decoder_macs(const DecoderConfig& d, int64_t C, int64_t M) {
@@ -35,7 +35,8 @@ void BM_MatmulPeak(benchmark::State& state) {
   const int64_t n = state.range(0);
   const auto a = torch::randn({n, n}), b = torch::randn({n, n});
   for (auto _ : state) benchmark::DoNotOptimize(torch::matmul(a, b).data_ptr());
-  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
 }
 BENCHMARK(BM_MatmulPeak)->Arg(1024)->Unit(benchmark::kMillisecond);
 
@@ -54,17 +55,20 @@ void BM_PretrainStep(benchmark::State& state) {
   std::vector<torch::Tensor> params = enc->parameters();
   for (auto& p : dec->parameters()) params.push_back(p);
   Trainer trainer(params, 1e-3, 1000);
-  const auto x1 = torch::randn({B, N, 3}), x2 = torch::randn({B, N, 3}), q1 = torch::randn({B, M, 3}), q2 = torch::randn({B, M, 3});
+  const auto x1 = torch::randn({B, N, 3}), x2 = torch::randn({B, N, 3}), q1 = torch::randn({B, M, 3}),
+             q2 = torch::randn({B, M, 3});
   for (auto _ : state) {
     const auto z1 = dec->forward(enc->forward(x1), q1), z2 = dec->forward(enc->forward(x2), q2);
-    std::vector<torch::Tensor> losses;  // per pair, as the equivact plugin 1.0.0 does (BM_PointInfoNCE: the batched form)
+    std::vector<torch::Tensor>
+        losses;  // per pair, as the equivact plugin 1.0.0 does (BM_PointInfoNCE: the batched form)
     for (int64_t k = 0; k < B; ++k) losses.push_back(point_info_nce(z1[k], z2[k], 0.07, false));
     trainer.step(torch::stack(losses).mean());
   }
   const double fwd = 2.0 * B * (encoder_macs(ec, N) + decoder_macs(dc, W, M));  // two views
   state.counters["fwd_GMAC"] = fwd / 1e9;
   // forward + backward ~ 3x the forward FLOPs
-  state.counters["GFLOP/s"] = benchmark::Counter(3 * 2 * fwd, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(3 * 2 * fwd, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
 }
 BENCHMARK(BM_PretrainStep)->Args({32, 512, 32})->Args({8, 256, 16})->Unit(benchmark::kMillisecond)->Iterations(3);
 
@@ -77,7 +81,8 @@ void BM_PolicyStep(benchmark::State& state) {
   std::vector<torch::Tensor> params = vel->parameters();
   for (auto& p : grip->parameters()) params.push_back(p);
   Trainer trainer(params, 1e-3, 1000);
-  const auto V = torch::randn({B, C, 3, N}), x = torch::randn({B, N, 3}), y = torch::randn({B, E, 3}), target = torch::randn({B, E, 3});
+  const auto V = torch::randn({B, C, 3, N}), x = torch::randn({B, N, 3}), y = torch::randn({B, E, 3}),
+             target = torch::randn({B, E, 3});
   const auto channels = torch::randn({B * E, 2 * C + 2, 3});
   for (auto _ : state) {
     const auto map = vel->forward(V);

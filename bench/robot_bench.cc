@@ -107,7 +107,8 @@ void BM_ReferenceRobotControlStep(benchmark::State& state) {
   pb::Reply rep;
   pb::Request hello;
   hello.mutable_hello()->set_effectors(2);
-  for (int tries = 0; tries < 100 && !link.call(hello, &rep); ++tries) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  for (int tries = 0; tries < 100 && !link.call(hello, &rep); ++tries)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   // an Object Covering-sized scene, built from the plugin path's task
   const LoadedPlugin* t = reg.find(PluginKind::task, "object_cover");
   if (!t) {

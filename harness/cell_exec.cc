@@ -93,16 +93,20 @@ json import_demos(const std::string& file, const PluginDescriptor& task, const f
   if (auto t = texts.find("task"); t != texts.end() && t->second != task.name)
     throw CellFailure(file + ": holds demonstrations of task '" + t->second + "', not '" + task.name + "'");
   if (reader.num_demos() == 0) throw CellFailure(file + ": holds no demonstrations");
-  auto finite = [](const std::vector<float>& v) { return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); }); };
+  auto finite = [](const std::vector<float>& v) {
+    return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+  };
   for (int i = 0; i < reader.num_demos(); ++i) {
     DemoRecord d;
     check(reader.read_demo(i, &d));
     const std::string where = file + ": demo_" + std::to_string(i) + ": ";
     if (d.effectors != task.task.effectors)
-      throw CellFailure(where + std::to_string(d.effectors) + " end effectors; task '" + task.name + "' has " + std::to_string(task.task.effectors));
+      throw CellFailure(where + std::to_string(d.effectors) + " end effectors; task '" + task.name + "' has " +
+                        std::to_string(task.task.effectors));
     const size_t T = d.steps, N = d.points, E = d.effectors;
     if (T == 0 || d.obs_points.size() != T * N * 3 || d.obs_ee_pos.size() != T * E * 3 || d.actions.size() != T * 4 * E)
-      throw CellFailure(where + "array shapes do not match its " + std::to_string(T) + " steps, " + std::to_string(N) + " points");
+      throw CellFailure(where + "array shapes do not match its " + std::to_string(T) + " steps, " + std::to_string(N) +
+                        " points");
     if (!finite(d.obs_points) || !finite(d.obs_ee_pos) || !finite(d.actions))
       throw CellFailure(where + "a point, end-effector position or action is not finite");
   }
@@ -126,7 +130,12 @@ json run_data(const json& spec, const fs::path& work, ProgressPipe& progress) {
   req.backend_params = params_of(spec.value("backend_params", json::object()));
   req.path = (work / "dataset.h5").string();
   json summary;
-  check(generate_dataset(req, [&](double f, const std::string& m) { progress.send({f, -1, m}); }, &summary));
+  check(generate_dataset(
+      req,
+      [&](double f, const std::string& m) {
+        progress.send({f, -1, m});
+      },
+      &summary));
   summary["dataset"] = "dataset.h5";
   return summary;
 }
@@ -193,9 +202,12 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
   if (std::ifstream in(kept_file); in)
     for (std::string line; std::getline(in, line);) {
       const json row = json::parse(line, nullptr, false);
-      if (!row.is_discarded() && row.contains("episode")) kept[row["episode"].get<int>()] = row;  // a torn last line is dropped
+      if (!row.is_discarded() && row.contains("episode"))
+        kept[row["episode"].get<int>()] = row;  // a torn last line is dropped
     }
-  if (!kept.empty()) std::cout << kept.size() << " finished episodes kept from an earlier run (" << kept_file.string() << ")" << std::endl;
+  if (!kept.empty())
+    std::cout << kept.size() << " finished episodes kept from an earlier run (" << kept_file.string() << ")"
+              << std::endl;
   std::FILE* keep = std::fopen(kept_file.c_str(), "a");
   if (!keep) throw CellFailure("cannot append to " + kept_file.string());
   json rows = json::array();
@@ -211,12 +223,16 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
     Controller controller;
     if (oracle) {
       expert = task->make_expert(scene);
-      controller = [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); };
+      controller = [&](const Observation& ob, Action* a) {
+        *a = expert->act(ob);
+        return Status::success();
+      };
     } else {
       policy->reset(stream_seed(req.seed, "policy"));
       controller = [&](const Observation& ob, Action* a) { return policy->act(ob, a); };
     }
-    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene, controller, req.seed, episode_options(backend_d, task_d.name, req));
+    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene, controller, req.seed,
+                                   episode_options(backend_d, task_d.name, req));
     if (o.failure.find(kBackendUnavailable) != std::string::npos)
       throw CellFailure("episode " + std::to_string(i) + " aborted: " + o.failure + " (" + std::to_string(rows.size()) +
                         " finished episodes are kept; --retry-failed resumes at this one)");
@@ -235,7 +251,8 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
     std::fflush(keep);
     ::fsync(fileno(keep));
     std::cout << "episode " << i << ": reward " << o.reward << " steps " << o.steps << " " << o.failure << std::endl;
-    progress.send({static_cast<double>(i + 1) / episodes, -1, "episode " + std::to_string(i + 1) + "/" + std::to_string(episodes)});
+    progress.send({static_cast<double>(i + 1) / episodes, -1,
+                   "episode " + std::to_string(i + 1) + "/" + std::to_string(episodes)});
   }
   std::fclose(keep);
   write_file_atomic((work / "episodes.json").string(), rows.dump(1));
@@ -258,11 +275,16 @@ int exec_cell(const std::string& spec_path) {
     std::cout << "cell " << spec.at("key").get<std::string>() << " (" << stage << ")" << std::endl;
     if (const char* t = std::getenv("GLIBC_TUNABLES")) std::cout << "GLIBC_TUNABLES=" << t << std::endl;
     json outputs;
-    if (stage == "data") outputs = run_data(spec, work, progress);
-    else if (stage == "pretrain") outputs = run_pretrain(spec, work, progress);
-    else if (stage == "train") outputs = run_train(spec, work, progress);
-    else if (stage == "eval") outputs = run_eval(spec, work, progress);
-    else throw CellFailure("unknown stage '" + stage + "'");
+    if (stage == "data")
+      outputs = run_data(spec, work, progress);
+    else if (stage == "pretrain")
+      outputs = run_pretrain(spec, work, progress);
+    else if (stage == "train")
+      outputs = run_train(spec, work, progress);
+    else if (stage == "eval")
+      outputs = run_eval(spec, work, progress);
+    else
+      throw CellFailure("unknown stage '" + stage + "'");
     // done.json last: its presence is what marks the outputs complete
     write_file_atomic((work / "done.json").string(), json{{"key", spec.at("key")}, {"outputs", outputs}}.dump(1));
     // move the finished outputs into place; from here on the cell exists even if the parent dies

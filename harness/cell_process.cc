@@ -54,7 +54,9 @@ CellProcess::CellProcess(const CellLaunch& launch) : launch_(launch) {
     setpgid(0, 0);
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() == 1) _exit(kCellError);
-    struct rlimit lim {static_cast<rlim_t>(mem), static_cast<rlim_t>(mem)};
+    struct rlimit lim {
+      static_cast<rlim_t>(mem), static_cast<rlim_t>(mem)
+    };
     if (mem > 0) setrlimit(RLIMIT_AS, &lim);
     int logfd = ::open(launch.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (logfd >= 0) {
@@ -124,9 +126,11 @@ std::string CellProcess::failure() const {
   if (timed_out_) return fmt::format("time limit of {} s exceeded (log: {})", launch_.limit_s, log);
   if (WIFSIGNALED(status_)) {
     const std::string tail = log_tail(log);
-    return fmt::format("crashed: killed by {}{} (log: {})", signal_text(WTERMSIG(status_)), tail.empty() ? "" : "; last output: " + tail, log);
+    return fmt::format("crashed: killed by {}{} (log: {})", signal_text(WTERMSIG(status_)),
+                       tail.empty() ? "" : "; last output: " + tail, log);
   }
-  if (WEXITSTATUS(status_) == kCellOutOfMemory) return fmt::format("out of memory (limit {} MB; log: {})", launch_.memory_mb, log);
+  if (WEXITSTATUS(status_) == kCellOutOfMemory)
+    return fmt::format("out of memory (limit {} MB; log: {})", launch_.memory_mb, log);
   if (WEXITSTATUS(status_) != 0) return fmt::format("{} (exit {}; log: {})", log_tail(log), WEXITSTATUS(status_), log);
   return "";
 }

@@ -17,18 +17,23 @@ TaskAndBackend find_task_backend(const PluginRegistry& reg, const std::string& t
   TaskAndBackend out;
   const LoadedPlugin* t = reg.find(PluginKind::task, task);
   const LoadedPlugin* b = reg.find(PluginKind::backend, backend);
-  if (!t) throw std::runtime_error("no task plugin '" + task + "' (available: " + joined(reg.names(PluginKind::task)) + ")");
-  if (!b) throw std::runtime_error("no backend plugin '" + backend + "' (available: " + joined(reg.names(PluginKind::backend)) + ")");
+  if (!t)
+    throw std::runtime_error("no task plugin '" + task + "' (available: " + joined(reg.names(PluginKind::task)) + ")");
+  if (!b)
+    throw std::runtime_error("no backend plugin '" + backend +
+                             "' (available: " + joined(reg.names(PluginKind::backend)) + ")");
   out.task = t->descriptor;
   out.backend = b->descriptor;
   for (const auto& cap : t->descriptor->capabilities)
     if (!has_capability(*b->descriptor, cap))
-      throw std::runtime_error("backend '" + backend + "' cannot run task '" + task + "': it lacks the '" + cap + "' capability");
+      throw std::runtime_error("backend '" + backend + "' cannot run task '" + task + "': it lacks the '" + cap +
+                               "' capability");
   return out;
 }
 
 // key=value pairs, checked against the declared parameters.
-ParamMap parse_params(const std::vector<std::string>& items, const std::vector<ParamSpec>& specs, const std::string& owner) {
+ParamMap parse_params(const std::vector<std::string>& items, const std::vector<ParamSpec>& specs,
+                      const std::string& owner) {
   ParamMap out;
   for (const auto& item : items) {
     const auto eq = item.find('=');

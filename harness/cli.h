@@ -36,6 +36,7 @@ struct TaskAndBackend {
 TaskAndBackend find_task_backend(const PluginRegistry& reg, const std::string& task, const std::string& backend);
 
 // key=value pairs, checked against the declared parameters.
-ParamMap parse_params(const std::vector<std::string>& items, const std::vector<ParamSpec>& specs, const std::string& owner);
+ParamMap parse_params(const std::vector<std::string>& items, const std::vector<ParamSpec>& specs,
+                      const std::string& owner);
 
 }  // namespace equivbench

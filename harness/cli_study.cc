@@ -32,9 +32,11 @@ int cmd_plugins(bool verbose) {
     for (const auto& p : reg.plugins()) {
       const auto& d = *p.descriptor;
       if (d.kind != kind) continue;
-      std::cout << fmt::format("  {} {}  [{}]\n    {}\n    {}\n", d.name, d.version, joined(d.capabilities), d.doc, p.path);
+      std::cout << fmt::format("  {} {}  [{}]\n    {}\n    {}\n", d.name, d.version, joined(d.capabilities), d.doc,
+                               p.path);
       if (kind == PluginKind::task)
-        std::cout << fmt::format("    evaluation setups: {}; needs a backend with: {}\n", joined(d.task.setups), joined(d.capabilities));
+        std::cout << fmt::format("    evaluation setups: {}; needs a backend with: {}\n", joined(d.task.setups),
+                                 joined(d.capabilities));
       if (!d.params.empty()) {
         std::cout << "    configuration keys:\n";
         for (const auto& s : d.params)
@@ -45,7 +47,8 @@ int cmd_plugins(bool verbose) {
         std::cout << fmt::format("    pre-training recipe {}: {}\n", r.name, r.doc);
         if (verbose)
           for (const auto& s : r.params)
-            std::cout << fmt::format("      {} ({}, default {}): {}\n", s.key, param_type_name(s.type), s.default_value, s.doc);
+            std::cout << fmt::format("      {} ({}, default {}): {}\n", s.key, param_type_name(s.type), s.default_value,
+                                     s.doc);
       }
     }
   }
@@ -77,8 +80,10 @@ int cmd_plan(const StudyArgs& a) {
   std::map<std::string, int> counts;
   for (const auto& c : plan.cells) {
     std::string state = "pending";
-    if (store) state = cell_state(c, *store, paths);
-    else if (fs::exists(fs::path(paths.cache) / stage_name(c.stage) / c.key / "done.json")) state = "cached";
+    if (store)
+      state = cell_state(c, *store, paths);
+    else if (fs::exists(fs::path(paths.cache) / stage_name(c.stage) / c.key / "done.json"))
+      state = "cached";
     ++counts[state];
     std::cout << fmt::format("  {}  {:<8} {:<56} {}\n", c.key, stage_name(c.stage), c.label(), state);
   }
@@ -128,8 +133,8 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
     std::cout << "stopped; nothing finished was lost. Resume with the same command.\n";
     return kExitInterrupted;
   }
-  std::cout << fmt::format("{} cells ran, {} imported from the cache, {} already done, {} failed\n", s.done - s.imported,
-                           s.imported, s.skipped_cached, s.failed);
+  std::cout << fmt::format("{} cells ran, {} imported from the cache, {} already done, {} failed\n",
+                           s.done - s.imported, s.imported, s.skipped_cached, s.failed);
   if (sharded) {
     std::cout << "shard store: " << store_path << "\nfold the shards with: equivbench merge " << a.file << "\n";
   } else {
@@ -153,7 +158,8 @@ int cmd_merge(const StudyArgs& a, const std::string& command_line) {
   const long long run_id = store.begin_run(run_context(study, reg, command_line));
   MergeSummary m = merge_shards(paths, store, run_id);
   store.end_run(run_id, "merged " + std::to_string(m.shard_files.size()) + " shard stores");
-  std::cout << fmt::format("merged {} cell rows from {} shard stores into {}", m.cells, m.shard_files.size(), paths.store);
+  std::cout << fmt::format("merged {} cell rows from {} shard stores into {}", m.cells, m.shard_files.size(),
+                           paths.store);
   if (m.kept_done) std::cout << fmt::format(" ({} failed rows not taken: the store has them done)", m.kept_done);
   std::cout << "\n";
   write_report(study, collect_report(study, store), paths.report);
@@ -163,7 +169,8 @@ int cmd_merge(const StudyArgs& a, const std::string& command_line) {
 
 int cmd_submit(const StudyArgs& a, bool slurm, const SlurmOptions& o) {
   if (!slurm)
-    throw std::invalid_argument("submit needs a scheduler: --slurm (any other scheduler can run `run --stage S --shard i/N`)");
+    throw std::invalid_argument(
+        "submit needs a scheduler: --slurm (any other scheduler can run `run --stage S --shard i/N`)");
   PluginRegistry reg;
   reg.scan_default();
   Study study = load_or_explain(a, reg);
@@ -175,10 +182,13 @@ int cmd_submit(const StudyArgs& a, bool slurm, const SlurmOptions& o) {
   const auto jobs = submit_slurm(study, plan, paths, a.file, run_args, o);
   for (const auto& j : jobs) {
     std::string what = j.array_size ? fmt::format("{} array tasks", j.array_size) : "fold and report";
-    std::cout << fmt::format("{:<9} {:<40} {}{}\n", j.stage, j.script, what, j.job_id.empty() ? "" : "  job " + j.job_id);
+    std::cout << fmt::format("{:<9} {:<40} {}{}\n", j.stage, j.script, what,
+                             j.job_id.empty() ? "" : "  job " + j.job_id);
   }
-  if (o.dry_run) std::cout << "dry run: nothing submitted; submit in this order, each after the previous one succeeds\n";
-  else std::cout << "watch with: squeue -u $USER; the report is written by the merge job to " << paths.report << "\n";
+  if (o.dry_run)
+    std::cout << "dry run: nothing submitted; submit in this order, each after the previous one succeeds\n";
+  else
+    std::cout << "watch with: squeue -u $USER; the report is written by the merge job to " << paths.report << "\n";
   return 0;
 }
 
@@ -217,14 +227,17 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
   run->add_option("--threads", ro.threads, "total thread budget split between cells (default: cores)");
   run->add_flag("--retry-failed", ro.retry_failed, "run failed cells again");
   run->add_option("--stage", ro.stage, "run only this stage's cells: data, pretrain, train or eval");
-  run->add_option("--shard", ro.shard, "i/N: run only every N-th cell (of --stage), into its own store (for schedulers)");
+  run->add_option("--shard", ro.shard,
+                  "i/N: run only every N-th cell (of --stage), into its own store (for schedulers)");
   run->add_flag("--plain", plain, "plain progress lines even on a terminal");
 
-  auto* report = app.add_subcommand("report", "write report.md, report.html, SVG figures, results.json and results.csv");
+  auto* report =
+      app.add_subcommand("report", "write report.md, report.html, SVG figures, results.json and results.csv");
   add_study(report);
   report->add_option("--out", out_dir, "output directory (default: <results>/<study>/report)");
 
-  auto* merge = app.add_subcommand("merge", "fold the shard stores of a sharded run into the study's store, then report");
+  auto* merge =
+      app.add_subcommand("merge", "fold the shard stores of a sharded run into the study's store, then report");
   add_study(merge);
 
   auto* submit = app.add_subcommand("submit", "write and submit one Slurm job array per stage, then a merge job");
@@ -247,7 +260,8 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
       return cmd_run(o->sa, o->ro);
     };
   });
-  merge->callback([o, chosen, command_line] { *chosen = [o, command_line] { return cmd_merge(o->sa, command_line); }; });
+  merge->callback(
+      [o, chosen, command_line] { *chosen = [o, command_line] { return cmd_merge(o->sa, command_line); }; });
   submit->callback([o, chosen] { *chosen = [o] { return cmd_submit(o->sa, o->slurm, o->so); }; });
   report->callback([o, chosen] {
     *chosen = [o] {

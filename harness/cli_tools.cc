@@ -48,21 +48,27 @@ int cmd_expert(const ExpertArgs& a) {
     EpisodeScene scene;
     if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
     auto expert = task->make_expert(scene);
-    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
-                                   [&](const Observation& ob, Action* act) { *act = expert->act(ob); return Status::success(); },
-                                   req.seed, episode_options(*tb.backend, a.task, req));
+    EpisodeOutcome o = run_episode(
+        *task, *backend, *observer, scene,
+        [&](const Observation& ob, Action* act) {
+          *act = expert->act(ob);
+          return Status::success();
+        },
+        req.seed, episode_options(*tb.backend, a.task, req));
     total += o.reward;
-    nlohmann::json row = {{"episode", i}, {"reward", o.reward}, {"steps", o.steps}, {"wall_s", o.wall_s},
-                          {"failure", o.failure}, {"empty_cloud_events", o.empty_cloud_events}};
+    nlohmann::json row = {{"episode", i},       {"reward", o.reward},   {"steps", o.steps},
+                          {"wall_s", o.wall_s}, {"failure", o.failure}, {"empty_cloud_events", o.empty_cloud_events}};
     for (const auto& [k, v] : scene.info) row["scene"][k] = v;
     if (!o.final_state.joint_angles.empty()) row["joint_angles"] = o.final_state.joint_angles;
     rows.push_back(row);
     if (!a.json)
-      std::cout << fmt::format("{} {} episode {:>3}: reward {:.4f}  steps {}  {:.2f} s{}\n", a.task, a.setup, i, o.reward, o.steps,
-                               o.wall_s, o.failure.empty() ? "" : "  " + o.failure);
+      std::cout << fmt::format("{} {} episode {:>3}: reward {:.4f}  steps {}  {:.2f} s{}\n", a.task, a.setup, i,
+                               o.reward, o.steps, o.wall_s, o.failure.empty() ? "" : "  " + o.failure);
   }
-  if (a.json) std::cout << rows.dump(1) << "\n";
-  else std::cout << fmt::format("mean reward {:.4f} over {} episodes\n", total / std::max(1, a.episodes), a.episodes);
+  if (a.json)
+    std::cout << rows.dump(1) << "\n";
+  else
+    std::cout << fmt::format("mean reward {:.4f} over {} episodes\n", total / std::max(1, a.episodes), a.episodes);
   return 0;
 }
 
@@ -84,7 +90,8 @@ int cmd_data(const DataArgs& a) {
   req.backend = tb.backend;
   req.kind = a.kind;
   req.count = a.count > 0 ? a.count : (a.kind == "demos" ? 50 : 200);
-  if (a.demo_length != "sketch" && a.demo_length != "horizon") throw std::runtime_error("--demo-length must be sketch or horizon");
+  if (a.demo_length != "sketch" && a.demo_length != "horizon")
+    throw std::runtime_error("--demo-length must be sketch or horizon");
   req.demos_to_horizon = a.demo_length == "horizon";
   req.study_seed = a.seed;
   req.task_params = parse_params(a.params, tb.task->params, "task " + a.task);
@@ -92,14 +99,18 @@ int cmd_data(const DataArgs& a) {
   req.path = a.out.empty() ? a.task + "-" + a.kind + ".h5" : a.out;
   nlohmann::json summary;
   const bool tty = isatty(STDOUT_FILENO);
-  Status s = generate_dataset(req, [&](double f, const std::string& m) {
-    if (tty) std::cout << fmt::format("\r{:5.1f}%  {}   ", 100 * f, m) << std::flush;
-  }, &summary);
+  Status s = generate_dataset(
+      req,
+      [&](double f, const std::string& m) {
+        if (tty) std::cout << fmt::format("\r{:5.1f}%  {}   ", 100 * f, m) << std::flush;
+      },
+      &summary);
   if (tty) std::cout << "\n";
   if (!s) throw std::runtime_error(s.message);
-  std::cout << fmt::format("{}: {} {} kept of {} attempts ({} discarded) in {:.1f} s\n", req.path, summary["kept"].get<int>(),
-                           a.kind == "demos" ? "demonstrations" : "groups", summary["attempts"].get<int>(),
-                           summary["discarded"].get<int>(), summary["wall_s"].get<double>());
+  std::cout << fmt::format("{}: {} {} kept of {} attempts ({} discarded) in {:.1f} s\n", req.path,
+                           summary["kept"].get<int>(), a.kind == "demos" ? "demonstrations" : "groups",
+                           summary["attempts"].get<int>(), summary["discarded"].get<int>(),
+                           summary["wall_s"].get<double>());
   return 0;
 }
 
@@ -137,8 +148,9 @@ int cmd_record(const RecordArgs& a) {
   nlohmann::json summary;
   Status s = record_demonstrations(req, &summary);
   if (!s) throw std::runtime_error(s.message);
-  std::cout << fmt::format("{}: {} demonstrations recorded ({} not kept) in {:.1f} s; a study imports them with data.demos_files\n",
-                           req.path, summary["kept"].get<int>(), summary["discarded"].get<int>(), summary["wall_s"].get<double>());
+  std::cout << fmt::format(
+      "{}: {} demonstrations recorded ({} not kept) in {:.1f} s; a study imports them with data.demos_files\n",
+      req.path, summary["kept"].get<int>(), summary["discarded"].get<int>(), summary["wall_s"].get<double>());
   return 0;
 }
 
@@ -169,7 +181,9 @@ int cmd_act(const ActArgs& a) {
   PluginRegistry reg;
   reg.scan_default();
   const LoadedPlugin* p = reg.find(PluginKind::policy, a.plugin);
-  if (!p) throw std::runtime_error("no policy plugin '" + a.plugin + "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
+  if (!p)
+    throw std::runtime_error("no policy plugin '" + a.plugin +
+                             "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
   auto policy = p->descriptor->create_policy();
   if (Status s = policy->load(a.checkpoint, parse_params(a.params, p->descriptor->params, a.plugin), 1); !s)
     throw std::runtime_error(s.message);
@@ -177,7 +191,8 @@ int cmd_act(const ActArgs& a) {
   if (Status s = load_cloud(a.cloud, &obs.points); !s) throw std::runtime_error(s.message);
   obs.ee_pos = parse_floats(a.eef, "--eef");
   if (obs.ee_pos.empty() || obs.ee_pos.size() % 3 != 0) throw std::runtime_error("--eef: expected x,y,z[;x,y,z]");
-  obs.gripper = a.gripper.empty() ? std::vector<float>(obs.ee_pos.size() / 3, 0.f) : parse_floats(a.gripper, "--gripper");
+  obs.gripper =
+      a.gripper.empty() ? std::vector<float>(obs.ee_pos.size() / 3, 0.f) : parse_floats(a.gripper, "--gripper");
   if (obs.gripper.size() != obs.ee_pos.size() / 3) throw std::runtime_error("--gripper: one value per end-effector");
   policy->reset(0);
   Action act;
@@ -234,8 +249,8 @@ int cmd_rollout(const RolloutArgs& a) {
   TaskAndBackend tb = find_task_backend(reg, a.episode.task, a.episode.backend);
   auto task = tb.task->create_task();
   const ParamMap params = parse_params(a.episode.params, tb.task->params, "task " + a.episode.task);
-  auto backend =
-      tb.backend->create_backend(parse_params(a.episode.backend_params, tb.backend->params, "backend " + a.episode.backend));
+  auto backend = tb.backend->create_backend(
+      parse_params(a.episode.backend_params, tb.backend->params, "backend " + a.episode.backend));
   fs::create_directories(a.out);
   std::unique_ptr<Observer> own;
   if (has_capability(*tb.backend, capability::observation)) {
@@ -253,7 +268,10 @@ int cmd_rollout(const RolloutArgs& a) {
   std::unique_ptr<Policy> policy;
   if (a.plugin.empty()) {
     expert = task->make_expert(scene);
-    controller = [&](const Observation& ob, Action* act) { *act = expert->act(ob); return Status::success(); };
+    controller = [&](const Observation& ob, Action* act) {
+      *act = expert->act(ob);
+      return Status::success();
+    };
   } else {
     const LoadedPlugin* p = reg.find(PluginKind::policy, a.plugin);
     if (!p) throw std::runtime_error("no policy plugin '" + a.plugin + "'");
@@ -266,7 +284,8 @@ int cmd_rollout(const RolloutArgs& a) {
   // one CSV row per control step: gripper positions, the executed action, joint angles, reward
   std::ofstream csv(fs::path(a.out) / "steps.csv");
   csv << "t,reward";
-  for (size_t e = 0; e < scene.scene.grippers.size(); ++e) csv << fmt::format(",x{0},y{0},z{0},vx{0},vy{0},vz{0},g{0}", e);
+  for (size_t e = 0; e < scene.scene.grippers.size(); ++e)
+    csv << fmt::format(",x{0},y{0},z{0},vx{0},vy{0},vz{0},g{0}", e);
   for (size_t h = 0; h < scene.scene.hinges.size(); ++h) csv << ",q" << h;
   csv << "\r\n";
   EpisodeOptions opt = episode_options(*tb.backend, a.episode.task, req);
@@ -280,11 +299,13 @@ int cmd_rollout(const RolloutArgs& a) {
     csv << "\r\n";
   };
   EpisodeOutcome o = run_episode(*task, *backend, observer, scene, controller, req.seed, opt);
-  nlohmann::json summary = {{"task", a.episode.task}, {"setup", setup}, {"episode", i}, {"reward", o.reward},
-                            {"steps", o.steps}, {"failure", o.failure}, {"wall_s", o.wall_s}, {"scene", scene.info}};
+  nlohmann::json summary = {{"task", a.episode.task}, {"setup", setup},     {"episode", i},
+                            {"reward", o.reward},     {"steps", o.steps},   {"failure", o.failure},
+                            {"wall_s", o.wall_s},     {"scene", scene.info}};
   std::ofstream(fs::path(a.out) / "summary.json") << summary.dump(1) << "\n";
   std::cout << fmt::format("{} {} episode {}: reward {:.4f}, {} steps{}; clouds, pictures and steps.csv in {}\n",
-                           a.episode.task, setup, i, o.reward, o.steps, o.failure.empty() ? "" : " (" + o.failure + ")", a.out);
+                           a.episode.task, setup, i, o.reward, o.steps, o.failure.empty() ? "" : " (" + o.failure + ")",
+                           a.out);
   return 0;
 }
 
@@ -310,7 +331,8 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   std::vector<std::string>& fit_params = o->fit_params;
   bool& fit_json = o->fit_json;
   RolloutArgs& ra = o->ra;
-  auto* expert = app.add_subcommand("expert", "run the scripted expert of a task and print each episode's final reward");
+  auto* expert =
+      app.add_subcommand("expert", "run the scripted expert of a task and print each episode's final reward");
   expert->add_option("--task", ea.task, "task plugin")->required();
   expert->add_option("--setup", ea.setup, "evaluation setup (default original)");
   expert->add_option("--episodes", ea.episodes, "episodes (default 5)");
@@ -318,7 +340,8 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   expert->add_option("--backend", ea.backend, "backend plugin (default bullet)");
   expert->add_option("--seed", ea.seed, "study seed (default 0)");
   expert->add_option("--param", ea.params, "task parameter key=value (repeatable)");
-  expert->add_option("--backend-param", ea.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
+  expert->add_option("--backend-param", ea.backend_params,
+                     "backend parameter key=value (repeatable; `plugins` lists them)");
   expert->add_flag("--json", ea.json, "print JSON");
 
   auto* data = app.add_subcommand("data", "write a task's demonstrations or pre-training samples to an HDF5 dataset");
@@ -328,20 +351,25 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   data->add_option("--backend", da.backend, "backend plugin (default bullet)");
   data->add_option("--seed", da.seed, "study seed (default 0)");
   data->add_option("--param", da.params, "task parameter key=value (repeatable)");
-  data->add_option("--backend-param", da.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
+  data->add_option("--backend-param", da.backend_params,
+                   "backend parameter key=value (repeatable; `plugins` lists them)");
   data->add_option("--out", da.out, "output file (default <task>-<kind>.h5)");
-  data->add_option("--demo-length", da.demo_length, "demonstrations end with the expert's sketch (default) or go on to the horizon");
+  data->add_option("--demo-length", da.demo_length,
+                   "demonstrations end with the expert's sketch (default) or go on to the horizon");
 
-  auto* record = app.add_subcommand("record", "record teleoperated demonstrations from a robot into a demonstrations file (docs/hardware.md)");
+  auto* record = app.add_subcommand(
+      "record", "record teleoperated demonstrations from a robot into a demonstrations file (docs/hardware.md)");
   record->add_option("--task", rca.task, "task plugin")->required();
   record->add_option("--out", rca.out, "demonstrations file to write (HDF5)")->required();
   record->add_option("--episodes", rca.episodes, "episodes to record (default 10)");
   record->add_option("--first", rca.first, "index of the first episode: its scene and seeds (default 0)");
   record->add_option("--seed", rca.seed, "study seed the scenes are drawn with (default 0)");
-  record->add_option("--min-reward", rca.min_reward, "keep only episodes scoring at least this (default 0.9, as generated demos)");
+  record->add_option("--min-reward", rca.min_reward,
+                     "keep only episodes scoring at least this (default 0.9, as generated demos)");
   record->add_option("--backend", rca.backend, "backend plugin with the teleop capability (default remote)");
   record->add_option("--param", rca.params, "task parameter key=value (repeatable)");
-  record->add_option("--backend-param", rca.backend_params, "backend parameter key=value, e.g. endpoint=tcp://robot:5555 (repeatable)");
+  record->add_option("--backend-param", rca.backend_params,
+                     "backend parameter key=value, e.g. endpoint=tcp://robot:5555 (repeatable)");
 
   auto* actc = app.add_subcommand("act", "print the action a trained policy takes for one observation read from files");
   actc->add_option("--checkpoint", aa.checkpoint, "policy checkpoint")->required();
@@ -352,7 +380,8 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   actc->add_option("--param", aa.params, "policy parameter key=value (repeatable)");
   actc->add_flag("--json", aa.json, "print JSON");
 
-  auto* fit = app.add_subcommand("fit", "how well a trained policy reproduces demonstrations, open loop, by phase of the demo");
+  auto* fit =
+      app.add_subcommand("fit", "how well a trained policy reproduces demonstrations, open loop, by phase of the demo");
   fit->add_option("--checkpoint", fo.checkpoint, "policy checkpoint")->required();
   fit->add_option("--demos", fo.demos, "demonstrations (HDF5), e.g. a data cell's dataset.h5")->required();
   fit->add_option("--policy", fo.plugin, "policy plugin (default equivact)");
@@ -360,14 +389,16 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   fit->add_option("--phases", fo.phases, "bins of normalised demonstration time (default 10)");
   fit->add_flag("--json", fit_json, "print JSON");
 
-  auto* rollout = app.add_subcommand("rollout", "run one episode, writing its point clouds (PCD) and a picture (PNG) per step");
+  auto* rollout =
+      app.add_subcommand("rollout", "run one episode, writing its point clouds (PCD) and a picture (PNG) per step");
   rollout->add_option("--task", ra.episode.task, "task plugin")->required();
   rollout->add_option("--setup", ra.episode.setup, "evaluation setup (default original)");
   rollout->add_option("--episode", ra.episode.first, "episode index (default 0)");
   rollout->add_option("--backend", ra.episode.backend, "backend plugin (default bullet)");
   rollout->add_option("--seed", ra.episode.seed, "study seed (default 0)");
   rollout->add_option("--param", ra.episode.params, "task parameter key=value (repeatable)");
-  rollout->add_option("--backend-param", ra.episode.backend_params, "backend parameter key=value (repeatable; `plugins` lists them)");
+  rollout->add_option("--backend-param", ra.episode.backend_params,
+                      "backend parameter key=value (repeatable; `plugins` lists them)");
   rollout->add_option("--policy", ra.plugin, "policy plugin (default: the task's expert)");
   rollout->add_option("--checkpoint", ra.checkpoint, "the policy's checkpoint");
   rollout->add_option("--policy-param", ra.policy_params, "policy parameter key=value (repeatable)");
@@ -384,7 +415,9 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
       PluginRegistry reg;
       reg.scan_default();
       const LoadedPlugin* p = reg.find(PluginKind::policy, o->fo.plugin);
-      if (!p) throw std::runtime_error("no policy plugin '" + o->fo.plugin + "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
+      if (!p)
+        throw std::runtime_error("no policy plugin '" + o->fo.plugin +
+                                 "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
       o->fo.params = parse_params(o->fit_params, p->descriptor->params, o->fo.plugin);
       return cmd_fit(*p->descriptor, o->fo, o->fit_json);
     };

@@ -58,7 +58,8 @@ std::string joined(const std::vector<std::string>& args) {
 
 std::string header(const std::string& name, const fs::path& log, const SlurmOptions& o, int cpus) {
   std::string h = "#!/bin/bash\n";
-  h += fmt::format("#SBATCH --job-name={}\n#SBATCH --output={}\n#SBATCH --cpus-per-task={}\n", name, log.string(), cpus);
+  h +=
+      fmt::format("#SBATCH --job-name={}\n#SBATCH --output={}\n#SBATCH --cpus-per-task={}\n", name, log.string(), cpus);
   if (!o.partition.empty()) h += "#SBATCH --partition=" + o.partition + "\n";
   if (!o.account.empty()) h += "#SBATCH --account=" + o.account + "\n";
   if (!o.time_limit.empty()) h += "#SBATCH --time=" + o.time_limit + "\n";
@@ -95,9 +96,11 @@ bool on_path(const std::string& program) {
 std::vector<SlurmJob> submit_slurm(const Study& study, const Plan& plan, const RunPaths& paths,
                                    const std::string& study_file, const std::vector<std::string>& run_args,
                                    const SlurmOptions& o) {
-  if (o.shards < 1 || o.cpus_per_task < 1) throw std::invalid_argument("--shards and --cpus-per-task must be at least 1");
+  if (o.shards < 1 || o.cpus_per_task < 1)
+    throw std::invalid_argument("--shards and --cpus-per-task must be at least 1");
   if (!o.dry_run && !on_path("sbatch"))
-    throw std::runtime_error("sbatch is not on PATH: submit from a Slurm login node, or write the scripts only with --dry-run");
+    throw std::runtime_error(
+        "sbatch is not on PATH: submit from a Slurm login node, or write the scripts only with --dry-run");
   std::error_code ec;
   const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
   const std::string study_abs = fs::absolute(study_file).string();
@@ -119,16 +122,17 @@ std::vector<SlurmJob> submit_slurm(const Study& study, const Plan& plan, const R
     job.stage = stage_name(s);
     job.array_size = std::min(o.shards, total);
     job.script = (dir / (job.stage + ".sbatch")).string();
-    std::string text = header("equivbench-" + study.name + "-" + job.stage, dir / "logs" / (job.stage + "-%A_%a.out"), o,
-                              o.cpus_per_task);
+    std::string text = header("equivbench-" + study.name + "-" + job.stage, dir / "logs" / (job.stage + "-%A_%a.out"),
+                              o, o.cpus_per_task);
     text += fmt::format("#SBATCH --array=0-{}\n", job.array_size - 1);
     text += fmt::format(
         "# written by `equivbench submit`: shard $SLURM_ARRAY_TASK_ID of {} of the {} stage of study {};\n"
         "# each shard writes its own store under {}/shards, folded by the merge job.\n",
         job.array_size, job.stage, study.name, paths.run_dir);
     text += "cd " + shell_quote(fs::current_path().string()) + "\n";
-    text += shell_quote(exe) + " run " + shell_quote(study_abs) + joined(run_args) + " --stage " + job.stage + " --shard \"${SLURM_ARRAY_TASK_ID}/" +
-            std::to_string(job.array_size) + "\"" + fmt::format(" -j {} --threads {} --plain\n", o.cpus_per_task, o.cpus_per_task);
+    text += shell_quote(exe) + " run " + shell_quote(study_abs) + joined(run_args) + " --stage " + job.stage +
+            " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(job.array_size) + "\"" +
+            fmt::format(" -j {} --threads {} --plain\n", o.cpus_per_task, o.cpus_per_task);
     text += fmt::format(
         "status=$?\n"
         "# {0}: some cells failed; they are recorded (NULL rows, reasons) and the next stage still runs\n"

@@ -12,8 +12,8 @@ namespace equivbench {
 
 struct MergeSummary {
   std::vector<std::string> shard_files;
-  int cells = 0;             // cell rows taken from the shards
-  int kept_done = 0;         // failed shard rows not taken because the study's store has them done
+  int cells = 0;      // cell rows taken from the shards
+  int kept_done = 0;  // failed shard rows not taken because the study's store has them done
 };
 
 // Folds every <run_dir>/shards/*.sqlite into the study's store. Idempotent: a cell's rows replace
@@ -21,11 +21,11 @@ struct MergeSummary {
 MergeSummary merge_shards(const RunPaths& paths, ResultsStore& into, long long run_id);
 
 struct SlurmOptions {
-  int shards = 4;               // array tasks per stage at most (fewer when a stage has fewer cells)
-  int cpus_per_task = 2;        // each array task runs this many cells at once, one thread each
+  int shards = 4;         // array tasks per stage at most (fewer when a stage has fewer cells)
+  int cpus_per_task = 2;  // each array task runs this many cells at once, one thread each
   std::string partition, account, time_limit, memory;
   std::vector<std::string> extra;  // more "#SBATCH" options, verbatim
-  bool dry_run = false;         // write the scripts and print the sbatch commands, submit nothing
+  bool dry_run = false;            // write the scripts and print the sbatch commands, submit nothing
 };
 
 struct SlurmJob {

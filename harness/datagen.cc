@@ -27,8 +27,10 @@ Attributes scene_attributes(const EpisodeRequest& req, const EpisodeScene& scene
   for (const auto& [k, v] : scene.info) {
     char* end = nullptr;
     double d = std::strtod(v.c_str(), &end);
-    if (!v.empty() && *end == '\0') a.numbers[k] = d;
-    else a.texts[k] = v;
+    if (!v.empty() && *end == '\0')
+      a.numbers[k] = d;
+    else
+      a.texts[k] = v;
   }
   a.texts["kind"] = episode_kind_name(req.kind);
   a.texts["setup"] = req.setup;
@@ -46,8 +48,8 @@ Attributes scene_attributes(const EpisodeRequest& req, const EpisodeScene& scene
 }
 
 std::string fmt_episode(int64_t index, const EpisodeOutcome& o) {
-  return "episode " + std::to_string(index) + ": reward " + std::to_string(o.reward) + ", " + std::to_string(o.steps) + " steps" +
-         (o.failure.empty() ? "" : ", " + o.failure);
+  return "episode " + std::to_string(index) + ": reward " + std::to_string(o.reward) + ", " + std::to_string(o.steps) +
+         " steps" + (o.failure.empty() ? "" : ", " + o.failure);
 }
 
 }  // namespace
@@ -69,7 +71,9 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
   const std::string task_name = task_d.name;
   struct {
     const std::function<void(double, const std::string&)>& fn;
-    void send(const Progress& p) { if (fn) fn(p.fraction, p.message); }
+    void send(const Progress& p) {
+      if (fn) fn(p.fraction, p.message);
+    }
   } progress{progress_fn};
 
   Attributes file_attrs;
@@ -90,8 +94,8 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
     const int max_attempts = std::max(200, 4 * count);
     for (int k = 0; kept < count; ++k) {
       if (k >= max_attempts)
-        throw DataFailure("only " + std::to_string(kept) + " of " + std::to_string(count) + " demonstrations reached reward 0.9 in " +
-                          std::to_string(max_attempts) + " attempts");
+        throw DataFailure("only " + std::to_string(kept) + " of " + std::to_string(count) +
+                          " demonstrations reached reward 0.9 in " + std::to_string(max_attempts) + " attempts");
       const EpisodeRequest req = EpisodeRequest::demonstration(study_seed, task_name, k, task_params);
       EpisodeScene scene;
       check(task->make_episode(req, &scene));
@@ -100,9 +104,13 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       opt.execution_noise = r.demo_noise;
       opt.record = true;
       if (!r.demos_to_horizon) opt.done = [&] { return expert->finished(); };
-      EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
-                                     [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); },
-                                     req.seed, opt);
+      EpisodeOutcome o = run_episode(
+          *task, *backend, *observer, scene,
+          [&](const Observation& ob, Action* a) {
+            *a = expert->act(ob);
+            return Status::success();
+          },
+          req.seed, opt);
       ++attempts;
       if (o.failure.find(kBackendUnavailable) != std::string::npos)
         throw DataFailure("demonstration attempt " + std::to_string(k) + ": " + o.failure);
@@ -114,7 +122,8 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       o.record.attrs = scene_attributes(req, scene, o);
       check(writer.write_demo(o.record));
       ++kept;
-      progress.send({static_cast<double>(kept) / count, -1, "demo " + std::to_string(kept) + "/" + std::to_string(count)});
+      progress.send(
+          {static_cast<double>(kept) / count, -1, "demo " + std::to_string(kept) + "/" + std::to_string(count)});
     }
   } else if (kind == "pretrain") {
     const int G = std::max(1, info.pretrain_group_size);
@@ -175,7 +184,8 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
         ++attempts;
       }
       ++kept;
-      progress.send({static_cast<double>(g + 1) / groups, -1, "group " + std::to_string(g + 1) + "/" + std::to_string(groups)});
+      progress.send(
+          {static_cast<double>(g + 1) / groups, -1, "group " + std::to_string(g + 1) + "/" + std::to_string(groups)});
     }
     if (auto tris = task->mesh_triangles(); !tris.empty()) check(writer.write_mesh_triangles(tris));
   } else {
@@ -199,7 +209,8 @@ Status record_demonstrations(const RecordRequest& r, nlohmann::json* summary) {
   const PluginDescriptor& task_d = *r.task;
   const PluginDescriptor& backend_d = *r.backend;
   if (!has_capability(backend_d, capability::teleop))
-    return Status::error("backend '" + backend_d.name + "' has no teleoperation (capability teleop); record runs on a robot, e.g. --backend remote");
+    return Status::error("backend '" + backend_d.name +
+                         "' has no teleoperation (capability teleop); record runs on a robot, e.g. --backend remote");
   std::unique_ptr<Task> task;
   std::unique_ptr<Backend> backend;
   std::unique_ptr<Observer> observer;
@@ -218,7 +229,8 @@ Status record_demonstrations(const RecordRequest& r, nlohmann::json* summary) {
   file_attrs.texts["kind"] = "demos";
   file_attrs.texts["source"] = "teleop";
   file_attrs.texts["backend"] = backend_d.name + " " + backend_d.version;
-  file_attrs.texts["env_args"] = json{{"task", task_d.name}, {"backend", backend_d.name}, {"params", r.task_params}}.dump();
+  file_attrs.texts["env_args"] =
+      json{{"task", task_d.name}, {"backend", backend_d.name}, {"params", r.task_params}}.dump();
   file_attrs.numbers["study_seed"] = static_cast<double>(r.study_seed);
   file_attrs.texts["demo_length"] = "operator";
   const std::string tmp = r.path + ".partial";
@@ -243,8 +255,9 @@ Status record_demonstrations(const RecordRequest& r, nlohmann::json* summary) {
     opt.record = true;
     bool operator_done = false;
     opt.done = [&] { return operator_done || (r.interrupted && *r.interrupted); };
-    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
-                                   [&](const Observation&, Action* a) { return backend->teleop(a, &operator_done); }, req.seed, opt);
+    EpisodeOutcome o = run_episode(
+        *task, *backend, *observer, scene,
+        [&](const Observation&, Action* a) { return backend->teleop(a, &operator_done); }, req.seed, opt);
     if (r.interrupted && *r.interrupted) {
       stopped = Status::error("interrupted during episode " + std::to_string(i) + ", which is not kept");
       break;
@@ -270,13 +283,17 @@ Status record_demonstrations(const RecordRequest& r, nlohmann::json* summary) {
   backend.reset();  // stops a served robot before the file is renamed into place
   if (Status s = writer.close(); !s) return s;
   std::error_code ec;
-  if (kept > 0) fs::rename(tmp, r.path, ec);
-  else fs::remove(tmp, ec);
+  if (kept > 0)
+    fs::rename(tmp, r.path, ec);
+  else
+    fs::remove(tmp, ec);
   if (ec) return Status::error(r.path + ": cannot rename into place: " + ec.message());
   *summary = {{"kept", kept},
               {"discarded", discarded},
               {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
-  if (stopped && kept == 0) stopped = Status::error("no episode was kept (" + std::to_string(discarded) + " failed or scored below --min-reward)");
+  if (stopped && kept == 0)
+    stopped =
+        Status::error("no episode was kept (" + std::to_string(discarded) + " failed or scored below --min-reward)");
   if (!stopped)
     return Status::error(stopped.message + "; " + std::to_string(kept) + " demonstrations recorded before it are " +
                          (kept > 0 ? "in " + r.path : "none, so no file was written"));

@@ -180,7 +180,8 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
       rec.points = obs.num_points();
       rec.obs_ee_pos.insert(rec.obs_ee_pos.end(), obs.ee_pos.begin(), obs.ee_pos.end());
       rec.obs_gripper.insert(rec.obs_gripper.end(), obs.gripper.begin(), obs.gripper.end());
-      for (int e = 0; e < E; ++e) rec.obs_attached.push_back(e < static_cast<int>(state.held_node.size()) && state.held_node[e] >= 0);
+      for (int e = 0; e < E; ++e)
+        rec.obs_attached.push_back(e < static_cast<int>(state.held_node.size()) && state.held_node[e] >= 0);
       rec.actions.insert(rec.actions.end(), action.values.begin(), action.values.end());
     }
 

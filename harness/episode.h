@@ -26,12 +26,12 @@ std::unique_ptr<Observer> make_observer(const PluginDescriptor& backend, std::st
 using Controller = std::function<Status(const Observation& obs, Action* action)>;
 
 struct EpisodeOptions {
-  EpisodeStart start;            // what the backend is told (task, setup, index, seed)
-  bool backend_grips = false;    // the backend has the "grips" capability: no harness grasp rule
+  EpisodeStart start;          // what the backend is told (task, setup, index, seed)
+  bool backend_grips = false;  // the backend has the "grips" capability: no harness grasp rule
   // demonstrations only: each episode draws u ~ U[0, 1) and adds N(0, (execution_noise * u)^2) m/s to
   // every velocity component it executes (0 = none)
   double execution_noise = 0.0;
-  bool record = false;           // keep every frame (datasets, rollouts)
+  bool record = false;  // keep every frame (datasets, rollouts)
   bool reward_every_step = false;
   std::function<bool()> done;  // checked before each control step (demos stop at the sketch's end)
   std::function<void(const Observation&, const Action&, const WorldState&)> on_step;  // rollouts
@@ -53,8 +53,8 @@ struct EpisodeOutcome {
 };
 
 constexpr double kDemoExecutionNoise = 0.02;  // m/s: the default scale of execution_noise (tasks.md 2.7)
-constexpr double kGraspRadius = 0.15;  // metres, fixed (docs/design/tasks.md 2.2)
-constexpr float kVelocityClip = 1.0f;  // m/s per component
+constexpr double kGraspRadius = 0.15;         // metres, fixed (docs/design/tasks.md 2.2)
+constexpr float kVelocityClip = 1.0f;         // m/s per component
 constexpr int kMinCloudPoints = 16;
 
 // Options for an episode of `request` on `backend`: what the backend is told, and whether it grips itself.

@@ -57,8 +57,7 @@ struct FitSums {
 nlohmann::json fit_report(const PluginDescriptor& plugin, const FitOptions& o) {
   if (o.phases < 1) throw std::runtime_error("--phases must be at least 1");
   auto policy = plugin.create_policy();
-  if (Status s = policy->load(o.checkpoint, o.params, 1); !s)
-    throw std::runtime_error(s.message);
+  if (Status s = policy->load(o.checkpoint, o.params, 1); !s) throw std::runtime_error(s.message);
   DatasetReader reader;
   if (Status s = reader.open(o.demos); !s) throw std::runtime_error(s.message);
   std::vector<FitSums> bins(o.phases);
@@ -77,8 +76,8 @@ nlohmann::json fit_report(const PluginDescriptor& plugin, const FitOptions& o) {
       Action act;
       if (Status s = policy->act(obs, &act); !s) throw std::runtime_error(s.message);
       if (act.values.size() != size_t(4 * E))
-        throw std::runtime_error(fmt::format("{}: the policy returned {} values for {} end-effectors", o.checkpoint,
-                                             act.values.size(), E));
+        throw std::runtime_error(
+            fmt::format("{}: the policy returned {} values for {} end-effectors", o.checkpoint, act.values.size(), E));
       const float* demo = rec.actions.data() + size_t(t) * 4 * E;
       const int bin = std::min(o.phases - 1, t * o.phases / std::max(rec.steps, 1));
       bins[bin].add(act.values.data(), demo, E);
@@ -91,8 +90,11 @@ nlohmann::json fit_report(const PluginDescriptor& plugin, const FitOptions& o) {
     j["phase"] = {double(b) / o.phases, double(b + 1) / o.phases};
     phases.push_back(j);
   }
-  return {{"checkpoint", o.checkpoint}, {"demos", o.demos}, {"demonstrations", reader.num_demos()},
-          {"all", all.to_json()},       {"phases", phases}};
+  return {{"checkpoint", o.checkpoint},
+          {"demos", o.demos},
+          {"demonstrations", reader.num_demos()},
+          {"all", all.to_json()},
+          {"phases", phases}};
 }
 
 int cmd_fit(const PluginDescriptor& plugin, const FitOptions& o, bool json) {
@@ -101,13 +103,17 @@ int cmd_fit(const PluginDescriptor& plugin, const FitOptions& o, bool json) {
     std::cout << r.dump(1) << "\n";
     return 0;
   }
-  std::cout << fmt::format("{} on {} ({} demonstrations), open loop:\n", o.checkpoint, o.demos, r["demonstrations"].get<int>());
-  std::cout << "phase t/T     frames  velocity rel. error  velocity cosine  speed demo / policy (m/s)  gripper accuracy\n";
+  std::cout << fmt::format("{} on {} ({} demonstrations), open loop:\n", o.checkpoint, o.demos,
+                           r["demonstrations"].get<int>());
+  std::cout
+      << "phase t/T     frames  velocity rel. error  velocity cosine  speed demo / policy (m/s)  gripper accuracy\n";
   auto row = [](const std::string& label, const nlohmann::json& j) {
-    const std::string rel = j["velocity_rel_error"].is_null() ? "-" : fmt::format("{:.3f}", j["velocity_rel_error"].get<double>());
-    std::cout << fmt::format("{:<12} {:>7}  {:>19}  {:>15.3f}  {:>12.4f} / {:<12.4f}  {:>16.3f}\n", label, j["frames"].get<int>(),
-                             rel, j["velocity_cosine"].get<double>(), j["demo_speed_rms"].get<double>(),
-                             j["policy_speed_rms"].get<double>(), j["gripper_accuracy"].get<double>());
+    const std::string rel =
+        j["velocity_rel_error"].is_null() ? "-" : fmt::format("{:.3f}", j["velocity_rel_error"].get<double>());
+    std::cout << fmt::format("{:<12} {:>7}  {:>19}  {:>15.3f}  {:>12.4f} / {:<12.4f}  {:>16.3f}\n", label,
+                             j["frames"].get<int>(), rel, j["velocity_cosine"].get<double>(),
+                             j["demo_speed_rms"].get<double>(), j["policy_speed_rms"].get<double>(),
+                             j["gripper_accuracy"].get<double>());
   };
   for (const auto& ph : r["phases"])
     row(fmt::format("{:.1f}-{:.1f}", ph["phase"][0].get<double>(), ph["phase"][1].get<double>()), ph);

@@ -14,8 +14,8 @@ namespace equivbench {
 
 struct FitOptions {
   std::string checkpoint, demos, plugin = "equivact";  // plugin: the name main() looks up
-  ParamMap params;  // policy parameters, already checked against the plugin's
-  int phases = 10;  // bins of normalised demonstration time t / T
+  ParamMap params;                                     // policy parameters, already checked against the plugin's
+  int phases = 10;                                     // bins of normalised demonstration time t / T
   uint64_t seed = 0;
 };
 

@@ -36,8 +36,8 @@ Status write_label_png(const std::string& path, const DepthImage& img) {
     return Status::error(path + ": PNG encoding failed");
   }
   png_init_io(png, f);
-  png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int y = 0; y < img.height; ++y) png_write_row(png, &rgb[static_cast<size_t>(y) * img.width * 3]);
   png_write_end(png, nullptr);

@@ -11,10 +11,14 @@ namespace equivbench {
 
 const char* stage_name(Stage s) {
   switch (s) {
-    case Stage::data: return "data";
-    case Stage::pretrain: return "pretrain";
-    case Stage::train: return "train";
-    case Stage::eval: return "eval";
+    case Stage::data:
+      return "data";
+    case Stage::pretrain:
+      return "pretrain";
+    case Stage::train:
+      return "train";
+    case Stage::eval:
+      return "eval";
   }
   return "?";
 }
@@ -155,7 +159,8 @@ class Builder {
     return add(std::move(c));
   }
 
-  void eval_cell(const std::string& task, const MethodDef& m, const std::string& setup, int seed, const std::string& backend) {
+  void eval_cell(const std::string& task, const MethodDef& m, const std::string& setup, int seed,
+                 const std::string& backend) {
     Cell c;
     c.stage = Stage::eval;
     c.task = task;

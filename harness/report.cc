@@ -58,11 +58,20 @@ std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -91,8 +100,8 @@ std::string color_of(const Study& study, const std::string& name) {
 }
 
 const std::map<std::string, std::string> kSetupLabels = {{"original", "Original"}, {"rot", "Rot"},
-                                                          {"scale", "Scale"},       {"rot_scale", "Rot+Scale"},
-                                                          {"pos", "Pos"},           {"large", "Large"}};
+                                                         {"scale", "Scale"},       {"rot_scale", "Rot+Scale"},
+                                                         {"pos", "Pos"},           {"large", "Large"}};
 std::string setup_label(const std::string& s) {
   auto it = kSetupLabels.find(s);
   return it == kSetupLabels.end() ? s : it->second;
@@ -149,15 +158,19 @@ std::string svg_chart(const Study& study, const Artefact& a, const std::string& 
       const CellStats& st = s->second;
       const double x = x0 + b * bar_w;
       const double h = plot_h * std::clamp(st.mean, 0.0, 1.0);
-      o << fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\"><title>{} {}: {:.3f} ± {:.3f}</title></rect>\n",
-                       x, top + plot_h - h, bar_w - 2, h, color_of(study, rows[b]), html_escape(label_of(study, rows[b])),
-                       setup_label(a.setups[g]), st.mean, st.ci95);
+      o << fmt::format(
+          "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\"><title>{} {}: {:.3f} ± "
+          "{:.3f}</title></rect>\n",
+          x, top + plot_h - h, bar_w - 2, h, color_of(study, rows[b]), html_escape(label_of(study, rows[b])),
+          setup_label(a.setups[g]), st.mean, st.ci95);
       if (st.ci95 > 0) {
         const double lo = top + plot_h - plot_h * std::clamp(st.mean - st.ci95, 0.0, 1.0);
         const double hi = top + plot_h - plot_h * std::clamp(st.mean + st.ci95, 0.0, 1.0);
         const double cx = x + (bar_w - 2) / 2;
-        o << fmt::format("<path d=\"M{0:.1f} {1:.1f}V{2:.1f}M{3:.1f} {1:.1f}H{4:.1f}M{3:.1f} {2:.1f}H{4:.1f}\" stroke=\"#222\" fill=\"none\"/>\n",
-                         cx, lo, hi, cx - 3, cx + 3);
+        o << fmt::format(
+            "<path d=\"M{0:.1f} {1:.1f}V{2:.1f}M{3:.1f} {1:.1f}H{4:.1f}M{3:.1f} {2:.1f}H{4:.1f}\" stroke=\"#222\" "
+            "fill=\"none\"/>\n",
+            cx, lo, hi, cx - 3, cx + 3);
       }
     }
     o << fmt::format("<text x=\"{:.1f}\" y=\"{:.0f}\" text-anchor=\"middle\">{}</text>\n", x0 + bars * bar_w / 2,
@@ -187,7 +200,8 @@ struct Summary {
   double mean = 0, ci = 0;
   int tasks = 0;
 };
-Summary summarise(const ReportData& d, const std::string& artefact, const std::string& method, const std::string& setup) {
+Summary summarise(const ReportData& d, const std::string& artefact, const std::string& method,
+                  const std::string& setup) {
   Summary s;
   auto a = d.stats.find(artefact);
   if (a == d.stats.end()) return s;
@@ -226,7 +240,8 @@ std::vector<std::string> claims(const Study& study, const ReportData& d) {
       ok &= o.tasks > 0 && o.mean >= 0.6;
       nums += label_of(study, m) + " " + show(o) + "; ";
     }
-    out.push_back("(a) All methods do well in Original (mean over tasks >= 0.6 for each): " + verdict(ok) + ". " + nums);
+    out.push_back("(a) All methods do well in Original (mean over tasks >= 0.6 for each): " + verdict(ok) + ". " +
+                  nums);
     bool drops = true, aug_low = true;
     nums.clear();
     const Summary pn_o = summarise(d, "fig5", "pointnet_bc", "original");
@@ -237,17 +252,19 @@ std::vector<std::string> claims(const Study& study, const ReportData& d) {
       aug_low &= aug.tasks && eq.tasks && aug.mean < eq.mean - 0.1;
       nums += setup_label(s) + ": PointNet+BC " + show(pn) + ", _aug " + show(aug) + ", EquivAct " + show(eq) + "; ";
     }
-    out.push_back("(b) PointNet+BC drops sharply under Rot, Scale and Rot+Scale (each more than 0.2 below its Original " +
-                  show(pn_o) + ") and augmentation does not recover it (PointNet+BC_aug more than 0.1 below EquivAct): " +
-                  verdict(drops && aug_low) + (drops && !aug_low ? " (the drop is, the second part is not)" : "") + ". " + nums);
+    out.push_back(
+        "(b) PointNet+BC drops sharply under Rot, Scale and Rot+Scale (each more than 0.2 below its Original " +
+        show(pn_o) + ") and augmentation does not recover it (PointNet+BC_aug more than 0.1 below EquivAct): " +
+        verdict(drops && aug_low) + (drops && !aug_low ? " (the drop is, the second part is not)" : "") + ". " + nums);
     const Summary pc_o = summarise(d, "fig5", "pointcontrast_bc", "original");
     const Summary pc_r = summarise(d, "fig5", "pointcontrast_bc", "rot");
     const Summary pc_s = summarise(d, "fig5", "pointcontrast_bc", "scale");
     const bool holds_rot = pc_r.tasks && pc_r.mean >= pc_o.mean - 0.1;
     const bool drops_scale = pc_s.tasks && pc_s.mean < pc_o.mean - 0.2;
-    out.push_back("(c) PointContrast+BC holds under Rot (within 0.1 of Original) but not under Scale (more than 0.2 below): " +
-                  verdict(holds_rot && drops_scale) + ". Original " + show(pc_o) + ", Rot " + show(pc_r) + ", Scale " +
-                  show(pc_s) + ".");
+    out.push_back(
+        "(c) PointContrast+BC holds under Rot (within 0.1 of Original) but not under Scale (more than 0.2 below): " +
+        verdict(holds_rot && drops_scale) + ". Original " + show(pc_o) + ", Rot " + show(pc_r) + ", Scale " +
+        show(pc_s) + ".");
     const Summary eq_o = summarise(d, "fig5", "equivact", "original");
     bool holds = eq_o.tasks > 0;
     nums = "Original " + show(eq_o);
@@ -256,7 +273,8 @@ std::vector<std::string> claims(const Study& study, const ReportData& d) {
       holds &= e.tasks && e.mean >= eq_o.mean - 0.1;
       nums += ", " + setup_label(s) + " " + show(e);
     }
-    out.push_back("(d) EquivAct holds in all setups (each within 0.1 of its Original): " + verdict(holds) + ". " + nums + ".");
+    out.push_back("(d) EquivAct holds in all setups (each within 0.1 of its Original): " + verdict(holds) + ". " +
+                  nums + ".");
   }
   if (has("fig6")) {
     const std::vector<std::string> all = {"original", "rot", "scale", "rot_scale"};
@@ -301,12 +319,14 @@ std::vector<std::string> claims(const Study& study, const ReportData& d) {
         }
       }
       rot_worst &= worst == "rot" || worst == "rot_scale";
-      rot_nums += " " + task + ": the largest drop of w/o equivariance is under " + (worst.empty() ? "—" : setup_label(worst)) +
-                  " (" + num(worst_drop) + ");";
+      rot_nums += " " + task + ": the largest drop of w/o equivariance is under " +
+                  (worst.empty() ? "—" : setup_label(worst)) + " (" + num(worst_drop) + ");";
     }
-    out.push_back("(e) Removing pre-training or equivariance hurts (mean over tasks and setups below EquivAct's), most under "
-                  "rotation for covering and closing: " + verdict(hurts && rot_worst) +
-                  (hurts && !rot_worst ? " (it hurts, but not most under rotation)" : "") + ". Means: " + nums + ";" + rot_nums);
+    out.push_back(
+        "(e) Removing pre-training or equivariance hurts (mean over tasks and setups below EquivAct's), most under "
+        "rotation for covering and closing: " +
+        verdict(hurts && rot_worst) + (hurts && !rot_worst ? " (it hurts, but not most under rotation)" : "") +
+        ". Means: " + nums + ";" + rot_nums);
   }
   return out;
 }
@@ -409,23 +429,30 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
   md << "# " << title << "\n\n";
   md << fmt::format("Study `{}`, profile `{}`, backend `{}`, seeds {}, {} episodes per cell.\n\n", study.name,
                     profile_name(study.profile), study.backend, json(study.seeds).dump(), study.episodes);
-  md << fmt::format("Revision `{}`, harness {}, host `{}` ({} cores), first run {}.\n\n", ctx.value("git_revision", "?"),
-                    ctx.value("harness_version", "?"), ctx.value("host", "?"), ctx.value("cores", 0), ctx.value("date", "?"));
+  md << fmt::format("Revision `{}`, harness {}, host `{}` ({} cores), first run {}.\n\n",
+                    ctx.value("git_revision", "?"), ctx.value("harness_version", "?"), ctx.value("host", "?"),
+                    ctx.value("cores", 0), ctx.value("date", "?"));
   md << "Each cell: mean ± std of the final reward, with n and the 95% t interval; over seeds when the study has "
         "several, else over episodes. Best per column in bold (oracle excluded). Failed or missing episodes are "
         "counted; physics failures score 0.\n\n";
   html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html_escape(title)
-       << "</title>\n<style>body{font-family:Helvetica,Arial,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
-          "table{border-collapse:collapse;margin:1em 0;font-size:13px}th,td{border:1px solid #ccc;padding:4px 8px;text-align:center}"
-          "th{background:#f3f3f3}td.m{text-align:left;white-space:nowrap}small{color:#666}.swatch{display:inline-block;width:10px;"
+       << "</title>\n<style>body{font-family:Helvetica,Arial,sans-serif;max-width:1200px;margin:2em auto;padding:0 "
+          "1em;color:#222}"
+          "table{border-collapse:collapse;margin:1em 0;font-size:13px}th,td{border:1px solid #ccc;padding:4px "
+          "8px;text-align:center}"
+          "th{background:#f3f3f3}td.m{text-align:left;white-space:nowrap}small{color:#666}.swatch{display:inline-block;"
+          "width:10px;"
           "height:10px;margin-right:6px}</style></head><body>\n";
   html << "<h1>" << html_escape(title) << "</h1>\n<p>"
-       << html_escape(fmt::format("Study {}, profile {}, backend {}, seeds {}, {} episodes per cell. Revision {}, harness {}, host {} ({} cores), first run {}.",
+       << html_escape(fmt::format("Study {}, profile {}, backend {}, seeds {}, {} episodes per cell. Revision {}, "
+                                  "harness {}, host {} ({} cores), first run {}.",
                                   study.name, profile_name(study.profile), study.backend, json(study.seeds).dump(),
                                   study.episodes, ctx.value("git_revision", "?"), ctx.value("harness_version", "?"),
                                   ctx.value("host", "?"), ctx.value("cores", 0), ctx.value("date", "?")))
-       << "</p>\n<p>Each cell: mean ± std of the final reward with n and the 95% t interval (over seeds when there are several, "
-          "else over episodes); best per column in bold (oracle excluded); failed or missing episodes are counted.</p>\n";
+       << "</p>\n<p>Each cell: mean ± std of the final reward with n and the 95% t interval (over seeds when there are "
+          "several, "
+          "else over episodes); best per column in bold (oracle excluded); failed or missing episodes are "
+          "counted.</p>\n";
 
   json tables = json::array();
   for (const auto& a : study.artefacts) {
@@ -433,7 +460,8 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
     const auto& by_task = data.stats.at(a.name);
     md << "## " << (a.title.empty() ? a.name : a.title) << "\n\n";
     if (a.backend != study.backend) md << "Backend: `" << a.backend << "`.\n\n";
-    html << "<h2>" << html_escape(a.title.empty() ? a.name : a.title) << "</h2>\n<table>\n<tr><th rowspan=\"2\">method</th>";
+    html << "<h2>" << html_escape(a.title.empty() ? a.name : a.title)
+         << "</h2>\n<table>\n<tr><th rowspan=\"2\">method</th>";
     // header: column groups tasks, sub-columns setups
     md << "| method |";
     for (const auto& task : a.tasks) {
@@ -461,10 +489,21 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
           const bool bold = m != "oracle" && st.n > 0 && best && st.mean == *best;
           md << " " << cell_text(st, bold, false) << " |";
           html << "<td>" << cell_text(st, bold, true) << "</td>";
-          tables.push_back({{"artefact", a.name}, {"backend", a.backend}, {"task", task}, {"method", m}, {"setup", s}, {"n", st.n},
-                            {"unit", st.unit}, {"mean", st.n ? json(st.mean) : json(nullptr)}, {"std", st.std},
-                            {"ci95", st.ci95}, {"episodes", st.episodes}, {"failed", st.failed},
-                            {"expected", st.expected}, {"seed_means", st.seed_means}, {"wall_s", st.wall_s}});
+          tables.push_back({{"artefact", a.name},
+                            {"backend", a.backend},
+                            {"task", task},
+                            {"method", m},
+                            {"setup", s},
+                            {"n", st.n},
+                            {"unit", st.unit},
+                            {"mean", st.n ? json(st.mean) : json(nullptr)},
+                            {"std", st.std},
+                            {"ci95", st.ci95},
+                            {"episodes", st.episodes},
+                            {"failed", st.failed},
+                            {"expected", st.expected},
+                            {"seed_means", st.seed_means},
+                            {"wall_s", st.wall_s}});
         }
       }
       md << "\n";
@@ -504,12 +543,14 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
     // the paper's numbers beside ours
     if (a.paper.is_object() && !a.paper.empty()) {
       md << "\nThe paper's values:\n\n| method | task | setup | paper | ours |\n|---|---|---|---|---|\n";
-      html << "<p>The paper's values beside ours:</p><table><tr><th>method</th><th>task</th><th>setup</th><th>paper</th><th>ours</th></tr>\n";
+      html << "<p>The paper's values beside "
+              "ours:</p><table><tr><th>method</th><th>task</th><th>setup</th><th>paper</th><th>ours</th></tr>\n";
       for (auto m = a.paper.begin(); m != a.paper.end(); ++m)
         for (auto t = m.value().begin(); t != m.value().end(); ++t)
           for (auto s = t.value().begin(); s != t.value().end(); ++s) {
             std::string ours = "—";
-            if (by_task.count(t.key()) && by_task.at(t.key()).count(m.key()) && by_task.at(t.key()).at(m.key()).count(s.key())) {
+            if (by_task.count(t.key()) && by_task.at(t.key()).count(m.key()) &&
+                by_task.at(t.key()).at(m.key()).count(s.key())) {
               const CellStats& st = by_task.at(t.key()).at(m.key()).at(s.key());
               if (st.n) ours = num(st.mean) + " ± " + num(st.ci95);
             }
@@ -555,13 +596,26 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
   // results.json: a context block with a schema version; readers ignore unknown fields
   json rows = json::array();
   for (const auto& r : data.rows)
-    rows.push_back({{"backend", r.backend}, {"task", r.task}, {"method", r.method}, {"setup", r.setup}, {"seed", r.seed},
-                    {"episodes", r.episodes}, {"failed", r.failed}, {"mean", r.mean ? json(*r.mean) : json(nullptr)},
-                    {"std", r.std}, {"wall_s", r.wall_s}, {"cell", r.cell_key}, {"status", r.status}});
+    rows.push_back({{"backend", r.backend},
+                    {"task", r.task},
+                    {"method", r.method},
+                    {"setup", r.setup},
+                    {"seed", r.seed},
+                    {"episodes", r.episodes},
+                    {"failed", r.failed},
+                    {"mean", r.mean ? json(*r.mean) : json(nullptr)},
+                    {"std", r.std},
+                    {"wall_s", r.wall_s},
+                    {"cell", r.cell_key},
+                    {"status", r.status}});
   json out = {{"schema_version", 1},
               {"context", ctx},
-              {"study", {{"name", study.name}, {"profile", profile_name(study.profile)}, {"backend", study.backend},
-                         {"seeds", study.seeds}, {"episodes", study.episodes}}},
+              {"study",
+               {{"name", study.name},
+                {"profile", profile_name(study.profile)},
+                {"backend", study.backend},
+                {"seeds", study.seeds},
+                {"episodes", study.episodes}}},
               {"rows", rows},
               {"tables", tables}};
   put("results.json", out.dump(1) + "\n");
@@ -569,9 +623,10 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
   // results.csv (RFC 4180: CRLF line ends, quoted fields where needed), one row per cell and seed
   std::string csv = "backend,task,method,setup,seed,episodes,failed,mean,std,wall_s,status,cell\r\n";
   for (const auto& r : data.rows)
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\r\n", csv_field(r.backend), csv_field(r.task), csv_field(r.method),
-                       csv_field(r.setup), r.seed, r.episodes, r.failed, r.mean ? fmt::format("{:.17g}", *r.mean) : "",
-                       fmt::format("{:.17g}", r.std), fmt::format("{:.6g}", r.wall_s), csv_field(r.status), r.cell_key);
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\r\n", csv_field(r.backend), csv_field(r.task),
+                       csv_field(r.method), csv_field(r.setup), r.seed, r.episodes, r.failed,
+                       r.mean ? fmt::format("{:.17g}", *r.mean) : "", fmt::format("{:.17g}", r.std),
+                       fmt::format("{:.6g}", r.wall_s), csv_field(r.status), r.cell_key);
   put("results.csv", csv);
   return written;
 }

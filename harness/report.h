@@ -17,11 +17,11 @@ class ResultsStore;
 
 // Statistics of one (task, method, setup) over seeds.
 struct CellStats {
-  int n = 0;             // seeds with at least one scored episode (or episodes, when one seed)
-  std::string unit;      // "seeds" or "episodes"
+  int n = 0;                           // seeds with at least one scored episode (or episodes, when one seed)
+  std::string unit;                    // "seeds" or "episodes"
   double mean = 0, std = 0, ci95 = 0;  // ci95: half-width of the 95% t interval
-  int episodes = 0;      // scored episodes
-  int failed = 0;        // failed (physics, policy) or missing episodes
+  int episodes = 0;                    // scored episodes
+  int failed = 0;                      // failed (physics, policy) or missing episodes
   int expected = 0;
   std::vector<double> seed_means;  // per seed, in seed order
   double wall_s = 0;               // mean wall time per scored episode

@@ -22,7 +22,8 @@ RunPaths run_paths(const Study& study, const std::string& results_root) {
 
 bool parse_stage_option(const std::string& text, Stage* stage) {
   if (text.empty()) return false;
-  if (!parse_stage(text, stage)) throw std::invalid_argument("--stage '" + text + "': expected data, pretrain, train or eval");
+  if (!parse_stage(text, stage))
+    throw std::invalid_argument("--stage '" + text + "': expected data, pretrain, train or eval");
   return true;
 }
 
@@ -41,9 +42,7 @@ std::string shard_store_path(const RunPaths& paths, const std::string& stage, co
       .string();
 }
 
-fs::path cell_dir(const RunPaths& paths, const Cell& c) {
-  return fs::path(paths.cache) / stage_name(c.stage) / c.key;
-}
+fs::path cell_dir(const RunPaths& paths, const Cell& c) { return fs::path(paths.cache) / stage_name(c.stage) / c.key; }
 
 std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths) {
   auto row = store.cell(cell.key);

@@ -26,14 +26,14 @@ using robot::monotonic_s;
 
 using robot::is_loopback;
 
-
 class SimulatedRobot {
  public:
   SimulatedRobot(const RobotServerOptions& o, const PluginRegistry& registry) : o_(o), registry_(registry) {
     const LoadedPlugin* b = registry.find(PluginKind::backend, o.backend);
     if (!b) throw std::runtime_error("robot-server: no backend plugin '" + o.backend + "'");
     if (has_capability(*b->descriptor, capability::hardware))
-      throw std::runtime_error("robot-server: '" + o.backend + "' is not a simulator; the reference robot wraps a physics backend");
+      throw std::runtime_error("robot-server: '" + o.backend +
+                               "' is not a simulator; the reference robot wraps a physics backend");
     backend_ = b->descriptor->create_backend(o.backend_params);
   }
 
@@ -44,8 +44,8 @@ class SimulatedRobot {
     if (!robot::parse_frame(frame, &req)) {
       refuse(rep, "not a robot protocol message (" + std::to_string(frame.size()) + " bytes)");
     } else if (req.protocol() != robot::kProtocolVersion) {
-      refuse(rep, "protocol version " + std::to_string(req.protocol()) + " is not served here; this robot speaks version " +
-                      std::to_string(robot::kProtocolVersion));
+      refuse(rep, "protocol version " + std::to_string(req.protocol()) +
+                      " is not served here; this robot speaks version " + std::to_string(robot::kProtocolVersion));
     } else {
       dispatch(req, rep);
     }
@@ -89,29 +89,39 @@ class SimulatedRobot {
   void dispatch(const pb::Request& req, pb::Reply* rep) {
     rep->set_ok(true);
     switch (req.body_case()) {
-      case pb::Request::kHello: return hello(req.hello(), rep);
-      case pb::Request::kStartEpisode: return start(req.start_episode(), rep);
-      case pb::Request::kObserve: return observe(rep);
-      case pb::Request::kCommand: return command(req.command(), rep);
-      case pb::Request::kStopEpisode: return stop_episode(req.stop_episode(), rep);
+      case pb::Request::kHello:
+        return hello(req.hello(), rep);
+      case pb::Request::kStartEpisode:
+        return start(req.start_episode(), rep);
+      case pb::Request::kObserve:
+        return observe(rep);
+      case pb::Request::kCommand:
+        return command(req.command(), rep);
+      case pb::Request::kStopEpisode:
+        return stop_episode(req.stop_episode(), rep);
       case pb::Request::kEmergencyStop:
         estopped_ = true;
         halt();
         if (lifecycle_ == pb::ACTIVE) lifecycle_ = pb::INACTIVE;
-        std::cerr << "robot-server: EMERGENCY STOP (" << req.emergency_stop().reason() << "); latched until reset" << std::endl;
+        std::cerr << "robot-server: EMERGENCY STOP (" << req.emergency_stop().reason() << "); latched until reset"
+                  << std::endl;
         return;
       case pb::Request::kResetEmergencyStop:
         estopped_ = false;
         std::cerr << "robot-server: emergency stop reset" << std::endl;
         return;
-      case pb::Request::kHeartbeat: return heartbeat(rep);
-      case pb::Request::kTeleop: return teleop(rep);
-      case pb::Request::BODY_NOT_SET: return refuse(rep, "the request has no body");
+      case pb::Request::kHeartbeat:
+        return heartbeat(rep);
+      case pb::Request::kTeleop:
+        return teleop(rep);
+      case pb::Request::BODY_NOT_SET:
+        return refuse(rep, "the request has no body");
     }
   }
 
   void hello(const pb::Hello& h, pb::Reply* rep) {
-    if (lifecycle_ == pb::ACTIVE) std::cerr << "robot-server: a new client (" << h.client() << ") ends the running episode" << std::endl;
+    if (lifecycle_ == pb::ACTIVE)
+      std::cerr << "robot-server: a new client (" << h.client() << ") ends the running episode" << std::endl;
     halt();
     lifecycle_ = pb::INACTIVE;
     pb::HelloReply* m = rep->mutable_hello();
@@ -137,11 +147,12 @@ class SimulatedRobot {
     EpisodeStart start;
     if (Status s = robot::decode_start(msg, &episode, &start); !s) return refuse(rep, "start_episode: " + s.message);
     if (episode.scene.grippers.size() != o_.effectors)
-      return refuse(rep, "the scene has " + std::to_string(episode.scene.grippers.size()) + " grippers; this robot has " +
-                             std::to_string(o_.effectors));
+      return refuse(rep, "the scene has " + std::to_string(episode.scene.grippers.size()) +
+                             " grippers; this robot has " + std::to_string(o_.effectors));
     task_.reset();
     teleoperator_.reset();
-    if (start.teleop && o_.teleop == "none") return refuse(rep, "this robot has no teleoperator (robot-server --teleop)");
+    if (start.teleop && o_.teleop == "none")
+      return refuse(rep, "this robot has no teleoperator (robot-server --teleop)");
     if (o_.score || start.teleop) {
       const LoadedPlugin* t = registry_.find(PluginKind::task, start.task);
       if (!t) return refuse(rep, "no task plugin '" + start.task + "' on the robot side to score or teleoperate it");
@@ -149,7 +160,8 @@ class SimulatedRobot {
       // the scripted teleoperator: the task's expert, on the scene as the robot received it
       if (start.teleop) teleoperator_ = task_->make_expert(episode);
     }
-    if (Status s = backend_->build(episode.scene); !s) return refuse(rep, "cannot reset to the sampled scene: " + s.message);
+    if (Status s = backend_->build(episode.scene); !s)
+      return refuse(rep, "cannot reset to the sampled scene: " + s.message);
     episode_ = std::move(episode);
     start_ = start;
     points_rng_ = Rng(start.seed, "points");
@@ -168,13 +180,15 @@ class SimulatedRobot {
     if (o_.capture_latency_ms > 0) sleep_unlocked(o_.capture_latency_ms);
     const double captured = monotonic_s();
     Observation obs;
-    if (Status s = camera_.observe(*backend_, episode_, points_rng_, &obs); !s) return refuse(rep, "camera: " + s.message);
+    if (Status s = camera_.observe(*backend_, episode_, points_rng_, &obs); !s)
+      return refuse(rep, "camera: " + s.message);
     pb::Observation* m = rep->mutable_observation();
     const int n = obs.num_points();
     for (int i = 0; i < n; ++i) {
       if (o_.drop_fraction > 0 && noise_rng_.uniform() < o_.drop_fraction) continue;
       for (int d = 0; d < 3; ++d)
-        m->add_points(obs.points[3 * i + d] + (o_.point_noise_std > 0 ? static_cast<float>(noise_rng_.normal(0, o_.point_noise_std)) : 0.f));
+        m->add_points(obs.points[3 * i + d] +
+                      (o_.point_noise_std > 0 ? static_cast<float>(noise_rng_.normal(0, o_.point_noise_std)) : 0.f));
     }
     WorldState st;
     backend_->read_state(&st);
@@ -187,11 +201,13 @@ class SimulatedRobot {
 
   void command(const pb::Command& cmd, pb::Reply* rep) {
     if (estopped_) return refuse(rep, "command refused: the emergency stop is latched");
-    if (lifecycle_ != pb::ACTIVE) return refuse(rep, "command refused: no episode is running (motion only when active)");
+    if (lifecycle_ != pb::ACTIVE)
+      return refuse(rep, "command refused: no episode is running (motion only when active)");
     if (failed_) return refuse(rep, "command refused: the simulated world has failed");
     if (Status s = robot::check_command(cmd, o_.effectors, o_.max_speed); !s) return refuse(rep, s.message);
     if (cmd.seq() <= last_seq_)
-      return refuse(rep, "command seq " + std::to_string(cmd.seq()) + " is not after " + std::to_string(last_seq_) + "; stale or replayed");
+      return refuse(rep, "command seq " + std::to_string(cmd.seq()) + " is not after " + std::to_string(last_seq_) +
+                             "; stale or replayed");
     if (o_.command_latency_ms > 0) sleep_unlocked(o_.command_latency_ms);
     last_seq_ = cmd.seq();
     last_command_s_ = monotonic_s();
@@ -312,8 +328,10 @@ int run_robot_server(const RobotServerOptions& o, const PluginRegistry& registry
   const bool curve = !o.curve_secret.empty() || !o.authorized_keys.empty();
   if (!is_loopback(o.endpoint) && !curve) {
     std::cerr << "robot-server: " << o.endpoint
-              << " is not a loopback address; anyone on that network could drive the robot. Bind tcp://127.0.0.1:PORT, or give "
-                 "the robot CURVE keys: --curve-secret ROBOT.key_secret --authorized-keys DIR (equivbench robot-keys; docs/hardware.md)"
+              << " is not a loopback address; anyone on that network could drive the robot. Bind tcp://127.0.0.1:PORT, "
+                 "or give "
+                 "the robot CURVE keys: --curve-secret ROBOT.key_secret --authorized-keys DIR (equivbench robot-keys; "
+                 "docs/hardware.md)"
               << std::endl;
     return kExitError;
   }
@@ -321,9 +339,11 @@ int run_robot_server(const RobotServerOptions& o, const PluginRegistry& registry
     robot::CurveKeys keys;
     std::vector<std::string> authorized;
     if (curve) {
-      if (o.curve_secret.empty() || o.authorized_keys.empty()) throw std::runtime_error("robot-server: CURVE needs both --curve-secret and --authorized-keys");
+      if (o.curve_secret.empty() || o.authorized_keys.empty())
+        throw std::runtime_error("robot-server: CURVE needs both --curve-secret and --authorized-keys");
       if (!zmq_has("curve")) throw std::runtime_error("robot-server: this libzmq is built without CURVE");
-      for (const Status& s : {robot::read_key_file(o.curve_secret, true, &keys), robot::read_authorized_keys(o.authorized_keys, &authorized)})
+      for (const Status& s : {robot::read_key_file(o.curve_secret, true, &keys),
+                              robot::read_authorized_keys(o.authorized_keys, &authorized)})
         if (!s) throw std::runtime_error("robot-server: " + s.message);
     }
     SimulatedRobot robot(o, registry);
@@ -339,12 +359,14 @@ int run_robot_server(const RobotServerOptions& o, const PluginRegistry& registry
     socket.bind(o.endpoint);
     // the bound address, with the port the system chose for tcp://127.0.0.1:* (tests read it from here)
     std::cerr << "robot-server: " << o.robot << " (" << o.backend << ", " << (o.realtime ? "real time" : "lock-step")
-              << ", watchdog " << o.watchdog_ms << " ms" << (curve ? ", CURVE: " + std::to_string(authorized.size()) + " authorized keys" : "")
-              << ") serving protocol " << robot::kProtocolVersion << " on "
-              << socket.get(zmq::sockopt::last_endpoint) << std::endl;
+              << ", watchdog " << o.watchdog_ms << " ms"
+              << (curve ? ", CURVE: " + std::to_string(authorized.size()) + " authorized keys" : "")
+              << ") serving protocol " << robot::kProtocolVersion << " on " << socket.get(zmq::sockopt::last_endpoint)
+              << std::endl;
     std::thread physics;
     if (o.realtime) physics = std::thread([&] { robot.physics_loop(stop); });
-    zmq::pollitem_t items[] = {{socket.handle(), 0, ZMQ_POLLIN, 0}, {gate ? gate->socket().handle() : nullptr, 0, ZMQ_POLLIN, 0}};
+    zmq::pollitem_t items[] = {{socket.handle(), 0, ZMQ_POLLIN, 0},
+                               {gate ? gate->socket().handle() : nullptr, 0, ZMQ_POLLIN, 0}};
     while (!stop) {
       try {
         zmq::poll(items, gate ? 2 : 1, std::chrono::milliseconds(50));

@@ -53,10 +53,14 @@ struct Running {
 
 double default_limit(Stage s) {
   switch (s) {
-    case Stage::data: return 3 * 3600;
-    case Stage::pretrain: return 12 * 3600;
-    case Stage::train: return 12 * 3600;
-    case Stage::eval: return 6 * 3600;
+    case Stage::data:
+      return 3 * 3600;
+    case Stage::pretrain:
+      return 12 * 3600;
+    case Stage::train:
+      return 12 * 3600;
+    case Stage::eval:
+      return 6 * 3600;
   }
   return 3600;
 }
@@ -127,7 +131,9 @@ class Scheduler {
       display();
     }
     if (opt_.progress_tty) std::cout << std::endl;
-    store_.end_run(run_id_, summary_.interrupted ? "interrupted" : summary_.failed ? "finished with failures" : "finished");
+    store_.end_run(run_id_, summary_.interrupted ? "interrupted"
+                            : summary_.failed    ? "finished with failures"
+                                                 : "finished");
     return summary_;
   }
 
@@ -139,7 +145,10 @@ class Scheduler {
       fs::path dir = cell_dir(paths_, in);
       std::ifstream f(dir / "done.json");
       json done = json::parse(f, nullptr, false);
-      out.push_back({{"key", k}, {"stage", stage_name(in.stage)}, {"kind", in.kind}, {"dir", dir.string()},
+      out.push_back({{"key", k},
+                     {"stage", stage_name(in.stage)},
+                     {"kind", in.kind},
+                     {"dir", dir.string()},
                      {"outputs", done.is_object() ? done.value("outputs", json::object()) : json::object()}});
     }
     return out;
@@ -159,7 +168,8 @@ class Scheduler {
     return files;
   }
 
-  CellRow row_for(const Cell& c, const std::string& status, const std::string& reason, double wall, const json& outputs) {
+  CellRow row_for(const Cell& c, const std::string& status, const std::string& reason, double wall,
+                  const json& outputs) {
     CellRow r;
     r.key = c.key;
     r.stage = stage_name(c.stage);
@@ -391,8 +401,8 @@ class Scheduler {
         r.last_plain_print = now;
         const CellProcess& p = *r.process;
         std::string loss = p.loss >= 0 ? fmt::format(" loss {:.4g}", p.loss) : "";
-        print_line(fmt::format("       {} {:.0f}%{} {} (ETA {})", plan_.cells[i].label(), 100 * p.fraction, loss, p.message,
-                               fmt_duration(eta())));
+        print_line(fmt::format("       {} {:.0f}%{} {} (ETA {})", plan_.cells[i].label(), 100 * p.fraction, loss,
+                               p.message, fmt_duration(eta())));
       }
   }
 

@@ -18,10 +18,10 @@ struct RunOptions {
   int jobs = 0;                          // cells at once; 0 = number of cores
   int threads = 0;                       // total thread budget; 0 = number of cores
   bool retry_failed = false;
-  std::string stage;                     // "": every stage; else only this stage's cells
-  std::string shard;                     // "i/N": only the cells whose rank (within `stage`) % N == i
+  std::string stage;  // "": every stage; else only this stage's cells
+  std::string shard;  // "i/N": only the cells whose rank (within `stage`) % N == i
   std::string command_line;
-  bool progress_tty = false;             // redraw a status block instead of printing lines
+  bool progress_tty = false;  // redraw a status block instead of printing lines
 };
 
 struct RunSummary {

@@ -171,8 +171,8 @@ void ResultsStore::commit_cell(const CellRow& c, const std::vector<EpisodeRow>& 
     if (c.run_id > 0) put.integer(12, c.run_id);  // else NULL: a cell committed outside a run (tests, merge)
     put.text(13, now_utc()).step();
     for (const auto& e : episodes) {
-      Statement ep(db_,
-                   "INSERT INTO episodes (cell_key, episode, reward, steps, wall_s, failure, info) VALUES (?,?,?,?,?,?,?)");
+      Statement ep(
+          db_, "INSERT INTO episodes (cell_key, episode, reward, steps, wall_s, failure, info) VALUES (?,?,?,?,?,?,?)");
       ep.text(1, c.key).integer(2, e.episode).real(3, e.reward).opt_int(4, e.steps).real(5, e.wall_s);
       ep.text(6, e.failure).text(7, e.info.dump()).step();
     }

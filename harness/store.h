@@ -18,7 +18,7 @@ struct EpisodeRow {
   std::optional<double> reward;  // NULL when the episode never ran or its cell failed
   std::optional<int> steps;
   std::optional<double> wall_s;
-  std::string failure;  // "", "physics_failure: ...", "cell failed: ..."
+  std::string failure;                             // "", "physics_failure: ...", "cell failed: ..."
   nlohmann::json info = nlohmann::json::object();  // reward curve summary, empty-cloud events, ...
 };
 

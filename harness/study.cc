@@ -16,18 +16,25 @@ namespace equivbench {
 
 const char* profile_name(Profile p) {
   switch (p) {
-    case Profile::smoke: return "smoke";
-    case Profile::quick: return "quick";
-    case Profile::paper: return "paper";
+    case Profile::smoke:
+      return "smoke";
+    case Profile::quick:
+      return "quick";
+    case Profile::paper:
+      return "paper";
   }
   return "?";
 }
 
 bool parse_profile(const std::string& text, Profile* p) {
-  if (text == "smoke") *p = Profile::smoke;
-  else if (text == "quick") *p = Profile::quick;
-  else if (text == "paper") *p = Profile::paper;
-  else return false;
+  if (text == "smoke")
+    *p = Profile::smoke;
+  else if (text == "quick")
+    *p = Profile::quick;
+  else if (text == "paper")
+    *p = Profile::paper;
+  else
+    return false;
   return true;
 }
 
@@ -49,9 +56,12 @@ struct ProfileDefaults {
 };
 ProfileDefaults defaults_for(Profile p) {
   switch (p) {
-    case Profile::smoke: return {2, 4, 2, {0}};
-    case Profile::quick: return {20, 40, 10, {0}};
-    case Profile::paper: return {50, 200, 50, {0, 1, 2}};
+    case Profile::smoke:
+      return {2, 4, 2, {0}};
+    case Profile::quick:
+      return {20, 40, 10, {0}};
+    case Profile::paper:
+      return {50, 200, 50, {0, 1, 2}};
   }
   return {0, 0, 0, {0}};
 }
@@ -178,7 +188,8 @@ void check_params(Checker& c, const YAML::Node& node, const std::string& owner, 
       if (it == specs->end()) {
         std::vector<std::string> names;
         for (const auto& s : *specs) names.push_back(s.key);
-        c.fail(kv.first, key, "unknown parameter of " + owner + " (accepted: " + (names.empty() ? "none" : join(names, ", ")) + ")");
+        c.fail(kv.first, key,
+               "unknown parameter of " + owner + " (accepted: " + (names.empty() ? "none" : join(names, ", ")) + ")");
         continue;
       }
       std::string why;
@@ -245,9 +256,10 @@ std::string default_methods_file(const std::string& study_path) {
 
 namespace {
 
-const std::set<std::string> kStudyKeys = {"study", "title", "include", "profile", "backend", "seed", "seeds",
-                                          "episodes", "oracle", "methods_file", "data", "tasks_config", "backend_config",
-                                          "method_overrides", "variants", "limits", "artefacts", "tasks", "methods", "setups"};
+const std::set<std::string> kStudyKeys = {
+    "study",    "title",  "include",      "profile", "backend",      "seed",           "seeds",
+    "episodes", "oracle", "methods_file", "data",    "tasks_config", "backend_config", "method_overrides",
+    "variants", "limits", "artefacts",    "tasks",   "methods",      "setups"};
 const std::set<std::string> kArtefactKeys = {"name", "title", "backend", "tasks", "methods", "setups", "paper"};
 const std::set<std::string> kMethodKeys = {"label", "plugin", "color", "recipe", "recipe_params", "params", "doc"};
 // A study's own method variants: a catalogue method with some of its parameters changed.
@@ -300,8 +312,10 @@ void parse_artefacts(Checker& c, const YAML::Node& root, const std::string& stud
     for (const auto& node : list) {
       if (!c.expect_map(node, "artefacts", kArtefactKeys)) continue;
       Artefact a = defaults;
-      if (!node["name"]) c.fail(node, "name", "every artefact needs a name");
-      else c.scalar(node["name"], "name", &a.name);
+      if (!node["name"])
+        c.fail(node, "name", "every artefact needs a name");
+      else
+        c.scalar(node["name"], "name", &a.name);
       if (node["title"]) c.scalar(node["title"], "title", &a.title);
       if (node["backend"]) c.scalar(node["backend"], "backend", &a.backend);
       read_lists(node, &a);
@@ -343,8 +357,10 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   if (!c.expect_map(root, "", kStudyKeys)) throw StudyError(c.problems());
 
   // --- identity and profile ---
-  if (!root["study"]) c.fail(root, "study", "missing: every study needs a name");
-  else c.scalar(root["study"], "study", &study.name);
+  if (!root["study"])
+    c.fail(root, "study", "missing: every study needs a name");
+  else
+    c.scalar(root["study"], "study", &study.name);
   if (root["title"]) c.scalar(root["title"], "title", &study.title);
   std::string profile_text = profile_override;
   if (profile_text.empty() && root["profile"]) c.scalar(root["profile"], "profile", &profile_text);
@@ -360,7 +376,8 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   // --- sizes ---
   if (root["seed"]) c.as(root["seed"], "seed", &study.seed, "a non-negative integer");
   if (const auto s = root["seeds"]) {
-    if (!s.IsSequence() || s.size() == 0) c.fail(s, "seeds", "expected a non-empty list of integers");
+    if (!s.IsSequence() || s.size() == 0)
+      c.fail(s, "seeds", "expected a non-empty list of integers");
     else {
       study.seeds.clear();
       for (const auto& item : s) {
@@ -376,14 +393,16 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   }
   if (root["oracle"]) c.as(root["oracle"], "oracle", &study.oracle, "true or false");
   if (const auto d = root["data"]) {
-    if (c.expect_map(d, "data", {"demos", "pretrain", "demo_length", "demo_noise", "tasks", "pretrain_backend", "demos_files"})) {
+    if (c.expect_map(d, "data",
+                     {"demos", "pretrain", "demo_length", "demo_noise", "tasks", "pretrain_backend", "demos_files"})) {
       if (const auto f = d["demos_files"]; f && c.expect_map(f, "data.demos_files", {}))
         for (const auto& kv : f) {
           const std::string task = kv.first.as<std::string>();
           std::string file;
           if (!c.scalar(kv.second, task, &file)) continue;
           fs::path path = fs::path(file).is_absolute() ? fs::path(file) : fs::path(c.file()).parent_path() / file;
-          if (!fs::is_regular_file(path)) c.fail(kv.second, task, "demonstrations file " + path.string() + " does not exist");
+          if (!fs::is_regular_file(path))
+            c.fail(kv.second, task, "demonstrations file " + path.string() + " does not exist");
           study.demos_files[task] = fs::absolute(path).lexically_normal().string();
         }
       if (d["pretrain_backend"]) c.scalar(d["pretrain_backend"], "pretrain_backend", &study.pretrain_backend);
@@ -451,7 +470,8 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
            "no backend plugin '" + study.backend + "' (" + available(registry, PluginKind::backend) + ")");
 
   if (const auto bc = root["backend_config"])
-    check_params(c, bc, "backend " + study.backend, study.profile, backend ? &backend->params : nullptr, &study.backend_params);
+    check_params(c, bc, "backend " + study.backend, study.profile, backend ? &backend->params : nullptr,
+                 &study.backend_params);
 
   // pre-training data comes from a simulator: a robot cannot pose sampled states (the paper's recipe)
   if (!study.pretrain_backend.empty()) {
@@ -460,10 +480,12 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
       c.fail(root["data"]["pretrain_backend"], "pretrain_backend",
              "no backend plugin '" + study.pretrain_backend + "' (" + available(registry, PluginKind::backend) + ")");
     else if (pb && has_capability(*pb, capability::hardware))
-      c.fail(root["data"]["pretrain_backend"], "pretrain_backend", "'" + study.pretrain_backend + "' is not a simulator");
+      c.fail(root["data"]["pretrain_backend"], "pretrain_backend",
+             "'" + study.pretrain_backend + "' is not a simulator");
   } else if (backend && has_capability(*backend, capability::hardware)) {
     c.fail(root["backend"], "backend",
-           "backend '" + study.backend + "' is a robot; pre-training data needs a simulator: set data.pretrain_backend (e.g. bullet)");
+           "backend '" + study.backend +
+               "' is a robot; pre-training data needs a simulator: set data.pretrain_backend (e.g. bullet)");
   }
 
   // --- artefacts (with includes) ---
@@ -475,8 +497,9 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   for (auto& a : study.artefacts) {
     if (!backend_override.empty() || a.backend.empty()) a.backend = study.backend;
     if (registry && a.backend != study.backend && !find_plugin(registry, PluginKind::backend, a.backend))
-      c.fail(root["artefacts"], a.name, "artefact '" + a.name + "' names backend '" + a.backend + "' (" +
-                                            available(registry, PluginKind::backend) + ")");
+      c.fail(root["artefacts"], a.name,
+             "artefact '" + a.name + "' names backend '" + a.backend + "' (" +
+                 available(registry, PluginKind::backend) + ")");
   }
 
   // --- tasks ---
@@ -499,7 +522,8 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
     const TaskInfo& info = t->task;
     std::set<std::string> checked;  // each backend that runs this task can run it
     for (const auto& a : study.artefacts) {
-      if (std::find(a.tasks.begin(), a.tasks.end(), task) == a.tasks.end() || !checked.insert(a.backend).second) continue;
+      if (std::find(a.tasks.begin(), a.tasks.end(), task) == a.tasks.end() || !checked.insert(a.backend).second)
+        continue;
       const PluginDescriptor* b = find_plugin(registry, PluginKind::backend, a.backend);
       if (!b) continue;
       for (const auto& cap : t->capabilities)
@@ -513,7 +537,8 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
         for (const auto& setup : a.setups)
           if (std::find(info.setups.begin(), info.setups.end(), setup) == info.setups.end())
             c.fail(root["artefacts"] ? root["artefacts"] : root["setups"], setup,
-                   "task '" + task + "' has no evaluation setup '" + setup + "' (it has: " + join(info.setups, ", ") + ")");
+                   "task '" + task + "' has no evaluation setup '" + setup + "' (it has: " + join(info.setups, ", ") +
+                       ")");
   }
   if (const auto tc = root["tasks_config"]; tc && c.expect_map(tc, "tasks_config", {}))
     for (const auto& kv : tc) {
@@ -526,15 +551,17 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
                    &study.task_params[task]);
     }
   for (const auto& [task, _] : study.demos_files)
-    if (!tasks.count(task)) c.fail(root["data"]["demos_files"], task, "data.demos_files names a task the study does not run");
+    if (!tasks.count(task))
+      c.fail(root["data"]["demos_files"], task, "data.demos_files names a task the study does not run");
   if (const auto dt = study.data_per_task; !dt.empty())
     for (const auto& [task, _] : dt)
       if (!tasks.count(task)) c.fail(root["data"], task, "data.tasks names a task the study does not run");
 
   // --- methods ---
-  study.methods_file = root["methods_file"]
-                           ? fs::weakly_canonical(fs::path(study.file).parent_path() / root["methods_file"].as<std::string>()).string()
-                           : default_methods_file(study.file);
+  study.methods_file =
+      root["methods_file"]
+          ? fs::weakly_canonical(fs::path(study.file).parent_path() / root["methods_file"].as<std::string>()).string()
+          : default_methods_file(study.file);
   Checker mc(study.methods_file);
   YAML::Node methods_root = load_yaml(study.methods_file, &mc.problems());
   YAML::Node catalogue = methods_root ? methods_root["methods"] : YAML::Node();
@@ -581,8 +608,10 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
         std::vector<std::string> known;
         if (catalogue && catalogue.IsMap())
           for (const auto& kv : catalogue) known.push_back(kv.first.as<std::string>());
-        c.fail(variant ? variant["base"] : root["artefacts"] ? root["artefacts"] : root["methods"], base,
-               "unknown method (not in " + study.methods_file + "; known: " + join(known, ", ") + ")");
+        c.fail(variant             ? variant["base"]
+               : root["artefacts"] ? root["artefacts"]
+                                   : root["methods"],
+               base, "unknown method (not in " + study.methods_file + "; known: " + join(known, ", ") + ")");
         continue;
       }
       if (!mc.expect_map(node, name, kMethodKeys)) continue;
@@ -597,7 +626,8 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
       const PluginDescriptor* p = find_plugin(registry, PluginKind::policy, m.plugin);
       if (registry && !p) {
         mc.fail(node["plugin"], "plugin",
-                "method '" + name + "' needs policy plugin '" + m.plugin + "' (" + available(registry, PluginKind::policy) + ")");
+                "method '" + name + "' needs policy plugin '" + m.plugin + "' (" +
+                    available(registry, PluginKind::policy) + ")");
         continue;
       }
       const std::vector<ParamSpec>* recipe_specs = nullptr;
@@ -608,8 +638,8 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
           std::vector<std::string> names;
           for (const auto& r : p->recipes) names.push_back(r.name);
           mc.fail(node["recipe"], "recipe",
-                  "plugin '" + m.plugin + "' has no pre-training recipe '" + m.recipe + "' (it has: " +
-                      (names.empty() ? "none" : join(names, ", ")) + ")");
+                  "plugin '" + m.plugin + "' has no pre-training recipe '" + m.recipe +
+                      "' (it has: " + (names.empty() ? "none" : join(names, ", ")) + ")");
         }
       }
       check_params(mc, node["params"], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);

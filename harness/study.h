@@ -31,18 +31,18 @@ class StudyError : public std::runtime_error {
 };
 
 struct MethodDef {
-  std::string name;    // key in the methods file, e.g. "equivact"
-  std::string label;   // as in the paper, e.g. "EquivAct"
-  std::string plugin;  // policy plugin name
-  std::string color;   // one colour per method in every figure
-  std::string recipe;  // pre-training recipe of the same plugin ("" = none)
+  std::string name;        // key in the methods file, e.g. "equivact"
+  std::string label;       // as in the paper, e.g. "EquivAct"
+  std::string plugin;      // policy plugin name
+  std::string color;       // one colour per method in every figure
+  std::string recipe;      // pre-training recipe of the same plugin ("" = none)
   ParamMap params;         // resolved for the study's profile
   ParamMap recipe_params;  // resolved for the study's profile
   bool oracle = false;     // the task's scripted expert (no plugin)
 };
 
 struct Artefact {
-  std::string name;   // "fig5", "fig6", "table1", ...
+  std::string name;  // "fig5", "fig6", "table1", ...
   std::string title;
   std::string backend;  // resolved: the artefact's own, or the study's (--backend overrides both)
   std::vector<std::string> tasks, methods, setups;
@@ -60,19 +60,20 @@ struct Study {
   std::string title;
   Profile profile = Profile::quick;
   std::string backend;
-  ParamMap backend_params;     // backend_config, checked against the backend plugin
-  uint64_t seed = 0;           // study seed: episode seeds derive from it
-  std::vector<int> seeds;      // training seeds
-  int episodes = 0;            // per evaluation cell
-  bool oracle = true;          // evaluate the task's expert as a reference row
-  int demos = 0;               // demonstrations per task
+  ParamMap backend_params;        // backend_config, checked against the backend plugin
+  uint64_t seed = 0;              // study seed: episode seeds derive from it
+  std::vector<int> seeds;         // training seeds
+  int episodes = 0;               // per evaluation cell
+  bool oracle = true;             // evaluate the task's expert as a reference row
+  int demos = 0;                  // demonstrations per task
   bool demos_to_horizon = false;  // data.demo_length: horizon (record the expert's hold to T), else the sketch
-  double demo_noise = kDemoExecutionNoise;  // data.demo_noise: m/s, scale of the demonstrations' execution noise
-  int pretrain = 0;            // pre-training episodes (or samples, per task) per task
+  double demo_noise = kDemoExecutionNoise;         // data.demo_noise: m/s, scale of the demonstrations' execution noise
+  int pretrain = 0;                                // pre-training episodes (or samples, per task) per task
   std::map<std::string, std::string> demos_files;  // data.demos_files: task -> imported demonstrations (HDF5)
-  std::string pretrain_backend;  // data.pretrain_backend: the simulator of the pre-training data ("" = the cells' backend)
+  std::string
+      pretrain_backend;  // data.pretrain_backend: the simulator of the pre-training data ("" = the cells' backend)
   std::map<std::string, std::map<std::string, int>> data_per_task;  // task -> {demos|pretrain -> n}
-  std::map<std::string, ParamMap> task_params;  // task -> configuration
+  std::map<std::string, ParamMap> task_params;                      // task -> configuration
   Limits limits;
   std::vector<Artefact> artefacts;
   std::map<std::string, MethodDef> methods;  // every method named by an artefact, resolved
@@ -85,8 +86,8 @@ struct Study {
 
 // Loads and validates a study. Throws StudyError listing every problem; `registry` supplies the
 // plugins that tasks, methods and the backend name (nullptr skips plugin checks).
-Study load_study(const std::string& path, const PluginRegistry* registry,
-                 const std::string& backend_override = "", const std::string& profile_override = "");
+Study load_study(const std::string& path, const PluginRegistry* registry, const std::string& backend_override = "",
+                 const std::string& profile_override = "");
 
 // The default methods file for a study: ../policies/methods.yaml beside it, else the installed copy.
 std::string default_methods_file(const std::string& study_path);

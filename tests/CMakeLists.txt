@@ -105,3 +105,9 @@ add_test(NAME cluster.slurm_single_node
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_single_node.sh $<TARGET_FILE:equivbench>
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(cluster.slurm_single_node PROPERTIES TIMEOUT 600)
+
+# Formatting: every tracked C++ file follows .clang-format, and the check fails on a misformatted file.
+add_test(NAME format.tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME format.fails_on_a_misformatted_file
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR} tests/format/misformatted.cc)
+set_tests_properties(format.fails_on_a_misformatted_file PROPERTIES PASS_REGULAR_EXPRESSION "1 of 1 files are not formatted")

@@ -48,12 +48,15 @@ const std::vector<ParamSpec>& cloth_specs() {
       {"kchr", ParamType::number, "1", "rigid contact hardness"},
       {"kkhr", ParamType::number, "1", "kinetic (static and kinematic) contact hardness"},
       {"kahr", ParamType::number, "1", "anchor hardness"},
-      {"self_collision", ParamType::boolean, "false", "node-repulsion self-collision pass (docs/design/physics.md 3, workaround B)"},
+      {"self_collision", ParamType::boolean, "false",
+       "node-repulsion self-collision pass (docs/design/physics.md 3, workaround B)"},
   };
   return s;
 }
 
-btVector3 bt(const Vec3& v) { return btVector3(static_cast<btScalar>(v[0]), static_cast<btScalar>(v[1]), static_cast<btScalar>(v[2])); }
+btVector3 bt(const Vec3& v) {
+  return btVector3(static_cast<btScalar>(v[0]), static_cast<btScalar>(v[1]), static_cast<btScalar>(v[2]));
+}
 Vec3 vec(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 btQuaternion bt(const geo::Quat& q) {
   return btQuaternion(static_cast<btScalar>(q[1]), static_cast<btScalar>(q[2]), static_cast<btScalar>(q[3]),
@@ -84,7 +87,8 @@ class BulletBackend final : public Backend {
     dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
     broadphase_ = std::make_unique<btDbvtBroadphase>();
     solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
-    world_ = std::make_unique<btSoftRigidDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(), config_.get());
+    world_ =
+        std::make_unique<btSoftRigidDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(), config_.get());
     world_->setGravity(bt(scene.gravity));
     world_->getSolverInfo().m_numIterations = solver_iterations_;
     btSoftBodyWorldInfo& info = world_->getWorldInfo();
@@ -99,8 +103,8 @@ class BulletBackend final : public Backend {
 
     if (scene.floor) {
       // a 40 m x 40 m static slab whose top face is z = 0
-      add_rigid(std::make_unique<btBoxShape>(btVector3(20, 20, 0.5)), btTransform(btQuaternion::getIdentity(), btVector3(0, 0, -0.5)),
-                0, 0.5, 0, kStatic, kDynamic | kSoft);
+      add_rigid(std::make_unique<btBoxShape>(btVector3(20, 20, 0.5)),
+                btTransform(btQuaternion::getIdentity(), btVector3(0, 0, -0.5)), 0, 0.5, 0, kStatic, kDynamic | kSoft);
       floor_ = bodies_.back();
     }
     for (const auto& b : scene.boxes) {
@@ -110,8 +114,9 @@ class BulletBackend final : public Backend {
       // of the thinnest side
       const double thinnest = std::min({b.half_extents[0], b.half_extents[1], b.half_extents[2]});
       shape->setMargin(static_cast<btScalar>(std::min(0.04, 0.2 * thinnest)));
-      btRigidBody* body = add_rigid(std::move(shape), bt(b.pose), b.mass, b.friction, b.restitution,
-                                    dynamic ? kDynamic : kStatic, dynamic ? (kStatic | kDynamic | kGripper | kSoft) : (kDynamic | kSoft));
+      btRigidBody* body =
+          add_rigid(std::move(shape), bt(b.pose), b.mass, b.friction, b.restitution, dynamic ? kDynamic : kStatic,
+                    dynamic ? (kStatic | kDynamic | kGripper | kSoft) : (kDynamic | kSoft));
       if (dynamic && (b.inertia[0] > 0 || b.inertia[1] > 0 || b.inertia[2] > 0)) {
         body->setMassProps(static_cast<btScalar>(b.mass), bt(b.inertia));
         body->updateInertiaTensor();
@@ -120,7 +125,8 @@ class BulletBackend final : public Backend {
     }
     for (size_t i = 0; i < scene.boxes.size(); ++i)
       for (int other : scene.boxes[i].no_collision_with) {
-        if (other < 0 || other >= static_cast<int>(box_bodies_.size())) return Status::error("no_collision_with names box " + std::to_string(other));
+        if (other < 0 || other >= static_cast<int>(box_bodies_.size()))
+          return Status::error("no_collision_with names box " + std::to_string(other));
         box_bodies_[i]->setIgnoreCollisionCheck(box_bodies_[other], true);
         box_bodies_[other]->setIgnoreCollisionCheck(box_bodies_[i], true);
       }
@@ -269,8 +275,11 @@ class BulletBackend final : public Backend {
         parent_t = parent->getWorldTransform();
       }
       std::unique_ptr<btHingeConstraint> c;
-      if (parent) c = std::make_unique<btHingeConstraint>(*flap, *parent, flap0.inverse() * world_a, parent_t.inverse() * world_b);
-      else c = std::make_unique<btHingeConstraint>(*flap, flap0.inverse() * world_a);
+      if (parent)
+        c = std::make_unique<btHingeConstraint>(*flap, *parent, flap0.inverse() * world_a,
+                                                parent_t.inverse() * world_b);
+      else
+        c = std::make_unique<btHingeConstraint>(*flap, flap0.inverse() * world_a);
       if (!parent) {
         // the single-body constructor puts frame B at frame A in the world: turn it as above
         c->getBFrame() = world_b;
@@ -305,7 +314,8 @@ class BulletBackend final : public Backend {
     std::vector<btVector3> x(n);
     std::vector<btScalar> masses(n, static_cast<btScalar>(patch.mass / n));
     for (int i = 0; i < n; ++i)
-      x[i] = btVector3(static_cast<btScalar>(patch.rest_positions[3 * i]), static_cast<btScalar>(patch.rest_positions[3 * i + 1]),
+      x[i] = btVector3(static_cast<btScalar>(patch.rest_positions[3 * i]),
+                       static_cast<btScalar>(patch.rest_positions[3 * i + 1]),
                        static_cast<btScalar>(patch.rest_positions[3 * i + 2]));
     auto body = std::make_unique<btSoftBody>(&world_->getWorldInfo(), n, x.data(), masses.data());
     std::set<std::pair<int, int>> edges;
@@ -339,8 +349,9 @@ class BulletBackend final : public Backend {
       rest_ = patch.rest_positions;
       spacing_ = 1e9;
       for (const auto& e : edges)
-        spacing_ = std::min(spacing_, geo::distance({rest_[3 * e.first], rest_[3 * e.first + 1], rest_[3 * e.first + 2]},
-                                                    {rest_[3 * e.second], rest_[3 * e.second + 1], rest_[3 * e.second + 2]}));
+        spacing_ =
+            std::min(spacing_, geo::distance({rest_[3 * e.first], rest_[3 * e.first + 1], rest_[3 * e.first + 2]},
+                                             {rest_[3 * e.second], rest_[3 * e.second + 1], rest_[3 * e.second + 2]}));
     }
     world_->addSoftBody(body.get(), kSoft, kStatic | kDynamic);
     cloths_.push_back(body.get());
@@ -356,7 +367,8 @@ class BulletBackend final : public Backend {
     std::map<std::array<int64_t, 3>, std::vector<int>> cells;
     const int n = c->m_nodes.size();
     auto cell_of = [d](const btVector3& x) {
-      return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(x.x() / d)), static_cast<int64_t>(std::floor(x.y() / d)),
+      return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(x.x() / d)),
+                                    static_cast<int64_t>(std::floor(x.y() / d)),
                                     static_cast<int64_t>(std::floor(x.z() / d))};
     };
     for (int i = 0; i < n; ++i) cells[cell_of(c->m_nodes[i].m_x)].push_back(i);
@@ -405,12 +417,15 @@ class BulletBackend final : public Backend {
   Status check_blow_up() const {
     for (size_t c = 0; c < cloths_.size(); ++c) {
       const std::vector<int32_t> held = c == 0 ? grasps_.nodes() : std::vector<int32_t>{};  // grasps hold cloth 0
-      if (Status s = cloth::check_blow_up(node_positions(*cloths_[c]), node_velocities(*cloths_[c]), held, cloth_rest_[c]); !s)
+      if (Status s =
+              cloth::check_blow_up(node_positions(*cloths_[c]), node_velocities(*cloths_[c]), held, cloth_rest_[c]);
+          !s)
         return s;
     }
     for (const auto& h : hinges_) {
       const btRigidBody* b = box_bodies_[h.body];
-      if (Status s = backend_kit::check_flap(vec(b->getWorldTransform().getOrigin()), vec(b->getAngularVelocity())); !s) return s;
+      if (Status s = backend_kit::check_flap(vec(b->getWorldTransform().getOrigin()), vec(b->getAngularVelocity())); !s)
+        return s;
     }
     return Status::success();
   }
@@ -471,7 +486,8 @@ PluginDescriptor describe() {
   d.name = "bullet";
   d.version = "1.1.0";  // 1.1: flap speed limit
   d.doc = "Bullet 3.24: classic soft-rigid world, soft-body cloth, kinematic sphere grippers, hinged flaps";
-  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated), std::string(capability::cloth)};
+  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated),
+                    std::string(capability::cloth)};
   d.params = backend_specs();
   d.libraries = {"bullet " + std::to_string(BT_BULLET_VERSION / 100) + "." + std::to_string(BT_BULLET_VERSION % 100)};
   d.create_backend = [](const ParamMap& p) { return std::make_unique<BulletBackend>(p); };

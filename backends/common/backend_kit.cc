@@ -17,9 +17,11 @@ void Grasps::reset(size_t grippers) {
 }
 
 Status Grasps::check_attach(const std::string& engine, int gripper, int cloth, int node, size_t cloth_nodes) const {
-  if (gripper < 0 || gripper >= static_cast<int>(held_.size())) return Status::error(engine + ": no gripper " + std::to_string(gripper));
+  if (gripper < 0 || gripper >= static_cast<int>(held_.size()))
+    return Status::error(engine + ": no gripper " + std::to_string(gripper));
   if (cloth != 0 || cloth_nodes == 0) return Status::error(engine + ": no cloth " + std::to_string(cloth));
-  if (node < 0 || node >= static_cast<int>(cloth_nodes)) return Status::error(engine + ": no cloth node " + std::to_string(node));
+  if (node < 0 || node >= static_cast<int>(cloth_nodes))
+    return Status::error(engine + ": no cloth node " + std::to_string(node));
   return Status::success();
 }
 
@@ -52,8 +54,10 @@ Status FailureLatch::trip(const Status& s) {
   return s;
 }
 
-void report(const std::vector<geo::Vec3>& gripper_positions, const Grasps& grasps, const FailureLatch& latch, WorldState* s) {
-  for (const geo::Vec3& p : gripper_positions) s->gripper_positions.insert(s->gripper_positions.end(), p.begin(), p.end());
+void report(const std::vector<geo::Vec3>& gripper_positions, const Grasps& grasps, const FailureLatch& latch,
+            WorldState* s) {
+  for (const geo::Vec3& p : gripper_positions)
+    s->gripper_positions.insert(s->gripper_positions.end(), p.begin(), p.end());
   s->held_node = grasps.nodes();
   s->failed = latch.failed();
   s->failure = latch.why();
@@ -61,13 +65,15 @@ void report(const std::vector<geo::Vec3>& gripper_positions, const Grasps& grasp
 
 Status check_joint_angles(const std::string& engine, const std::vector<double>& angles, size_t hinges) {
   if (angles.size() == hinges) return Status::success();
-  return Status::error(engine + ": " + std::to_string(angles.size()) + " angles for " + std::to_string(hinges) + " hinges");
+  return Status::error(engine + ": " + std::to_string(angles.size()) + " angles for " + std::to_string(hinges) +
+                       " hinges");
 }
 
 ParamSpec flap_speed_limit_spec() {
-  return {"flap_max_speed", ParamType::number, "40",
-          "flap speed limit (rad/s), enforced after every physics step: a kinematic gripper wedging a flap against a wall "
-          "drives it at hundreds of rad/s, which a force-limited real gripper cannot (docs/design/physics.md 6)"};
+  return {
+      "flap_max_speed", ParamType::number, "40",
+      "flap speed limit (rad/s), enforced after every physics step: a kinematic gripper wedging a flap against a wall "
+      "drives it at hundreds of rad/s, which a force-limited real gripper cannot (docs/design/physics.md 6)"};
 }
 
 geo::Vec3 limit_speed(const geo::Vec3& w, double max_speed) {
@@ -85,7 +91,8 @@ Status check_flap(const geo::Vec3& position, const geo::Vec3& angular_velocity) 
   return Status::success();
 }
 
-void scene_triangles(const SceneDesc& scene, const std::vector<Pose>& box_poses, const std::vector<std::vector<double>>& cloth_nodes,
+void scene_triangles(const SceneDesc& scene, const std::vector<Pose>& box_poses,
+                     const std::vector<std::vector<double>>& cloth_nodes,
                      const std::vector<geo::Vec3>& gripper_positions, TriangleSoup* soup) {
   soup->clear();
   for (size_t i = 0; i < box_poses.size() && i < scene.boxes.size(); ++i)

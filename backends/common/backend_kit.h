@@ -54,7 +54,8 @@ class FailureLatch {
 };
 
 // The tail of read_state every engine shares: gripper positions, held nodes and the failure.
-void report(const std::vector<geo::Vec3>& gripper_positions, const Grasps& grasps, const FailureLatch& latch, WorldState* s);
+void report(const std::vector<geo::Vec3>& gripper_positions, const Grasps& grasps, const FailureLatch& latch,
+            WorldState* s);
 
 // The argument check of set_joint_angles: one angle per hinge.
 Status check_joint_angles(const std::string& engine, const std::vector<double>& angles, size_t hinges);
@@ -68,7 +69,8 @@ Status check_flap(const geo::Vec3& position, const geo::Vec3& angular_velocity);
 
 // The scene as the shared camera sees it: every box at its pose, every cloth (node positions per
 // cloth) with its triangles, every gripper as a sphere.
-void scene_triangles(const SceneDesc& scene, const std::vector<Pose>& box_poses, const std::vector<std::vector<double>>& cloth_nodes,
+void scene_triangles(const SceneDesc& scene, const std::vector<Pose>& box_poses,
+                     const std::vector<std::vector<double>>& cloth_nodes,
                      const std::vector<geo::Vec3>& gripper_positions, TriangleSoup* soup);
 
 }  // namespace equivbench::backend_kit

@@ -328,7 +328,8 @@ class OdeBackend final : public Backend {
 
   Status check_bodies() const {
     if (!nodes_.empty())
-      if (Status s = cloth::check_blow_up(node_positions(), node_velocities(), grasps_.nodes(), cloth_rest_); !s) return s;
+      if (Status s = cloth::check_blow_up(node_positions(), node_velocities(), grasps_.nodes(), cloth_rest_); !s)
+        return s;
     for (const auto& h : hinges_) {
       dBodyID b = box_bodies_[h.body];
       const dReal* p = dBodyGetPosition(b);
@@ -382,7 +383,8 @@ PluginDescriptor describe() {
   d.name = "ode";
   d.version = "1.1.0";  // 1.1: flap speed limit
   d.doc = "ODE 0.16.2: hinged flaps, kinematic sphere grippers, a cloth of spheres joined by soft distance joints";
-  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated), std::string(capability::cloth)};
+  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated),
+                    std::string(capability::cloth)};
   d.params = backend_specs();
   d.libraries = {"ode 0.16.2"};
   d.create_backend = [](const ParamMap& p) { return std::make_unique<OdeBackend>(p); };

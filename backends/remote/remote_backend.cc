@@ -28,14 +28,22 @@ namespace pb = robot::pb;
 std::vector<ParamSpec> remote_specs() {
   return {
       {"endpoint", ParamType::text, "tcp://127.0.0.1:5555", "the robot server's ZeroMQ address"},
-      {"timeout_ms", ParamType::integer, "5000", "longest wait for one reply; then the robot counts as lost and the cell fails, ms"},
-      {"control_rate_hz", ParamType::number, "0", "real-time robots: control steps per second (0 = the task's 1/control_dt)"},
-      {"keepalive_ms", ParamType::integer, "50", "real-time robots: resend the held command this often within a step, ms"},
-      {"serve", ParamType::text, "", "start a reference robot server over this physics backend for the run (ignores endpoint)"},
-      {"operator", ParamType::text, "", "who sets up and scores episodes on a robot that cannot reset or score (\"\" = nobody)"},
-      {"server_key", ParamType::text, "", "the robot's CURVE public key file (ROBOT.key); needed for a non-loopback endpoint"},
-      {"client_key", ParamType::text, "", "this harness's CURVE key pair (NAME.key_secret), whose NAME.key the robot authorizes"},
-      {"operator_console", ParamType::text, "/dev/tty", "where the operator reads instructions and answers (a file of answers for scripted runs)"},
+      {"timeout_ms", ParamType::integer, "5000",
+       "longest wait for one reply; then the robot counts as lost and the cell fails, ms"},
+      {"control_rate_hz", ParamType::number, "0",
+       "real-time robots: control steps per second (0 = the task's 1/control_dt)"},
+      {"keepalive_ms", ParamType::integer, "50",
+       "real-time robots: resend the held command this often within a step, ms"},
+      {"serve", ParamType::text, "",
+       "start a reference robot server over this physics backend for the run (ignores endpoint)"},
+      {"operator", ParamType::text, "",
+       "who sets up and scores episodes on a robot that cannot reset or score (\"\" = nobody)"},
+      {"server_key", ParamType::text, "",
+       "the robot's CURVE public key file (ROBOT.key); needed for a non-loopback endpoint"},
+      {"client_key", ParamType::text, "",
+       "this harness's CURVE key pair (NAME.key_secret), whose NAME.key the robot authorizes"},
+      {"operator_console", ParamType::text, "/dev/tty",
+       "where the operator reads instructions and answers (a file of answers for scripted runs)"},
   };
 }
 
@@ -43,7 +51,8 @@ std::vector<ParamSpec> remote_specs() {
 // (the terminal; a file of prepared answers in scripted runs). One line per answer.
 class Operator {
  public:
-  Operator(std::string name, const std::string& console) : name_(std::move(name)), in_(console), out_(console == "/dev/tty" ? console : "/dev/stderr", std::ios::app) {
+  Operator(std::string name, const std::string& console)
+      : name_(std::move(name)), in_(console), out_(console == "/dev/tty" ? console : "/dev/stderr", std::ios::app) {
     if (!in_) throw std::runtime_error("remote: operator '" + name_ + "' has no console: cannot open " + console);
   }
   const std::string& name() const { return name_; }
@@ -89,8 +98,8 @@ class ServedRobot {
     if (pid_ == 0) {
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the cell that started it
       if (::getppid() != parent) ::_exit(1);
-      ::execl(exe.c_str(), exe.c_str(), "robot-server", "--backend", physics.c_str(), "--endpoint", endpoint->c_str(), "--name",
-              name.c_str(), "--teleop", "expert", static_cast<char*>(nullptr));
+      ::execl(exe.c_str(), exe.c_str(), "robot-server", "--backend", physics.c_str(), "--endpoint", endpoint->c_str(),
+              "--name", name.c_str(), "--teleop", "expert", static_cast<char*>(nullptr));
       ::_exit(127);
     }
   }
@@ -144,10 +153,12 @@ class RemoteBackend final : public Backend {
   Status begin_episode(const EpisodeScene& episode, const EpisodeStart& start) override {
     if (Status s = connect(static_cast<uint32_t>(episode.scene.grippers.size())); !s) return s;
     if (!hello_.can_reset() && operator_name_.empty())
-      return Status::error(std::string(kBackendUnavailable) + "robot '" + hello_.robot() +
-                           "' cannot reset to a sampled scene: name the person who sets it up (backend parameter operator)");
+      return Status::error(
+          std::string(kBackendUnavailable) + "robot '" + hello_.robot() +
+          "' cannot reset to a sampled scene: name the person who sets it up (backend parameter operator)");
     if (start.teleop && !hello_.can_teleop())
-      return Status::error(std::string(kBackendUnavailable) + "robot '" + hello_.robot() + "' has no teleoperation device (its Hello reply says can_teleop false)");
+      return Status::error(std::string(kBackendUnavailable) + "robot '" + hello_.robot() +
+                           "' has no teleoperation device (its Hello reply says can_teleop false)");
     // our turn on the robot until end_episode; a refused start gives it back at once (a second lock of
     // the same file by this process would wait for itself)
     turn_.reset();
@@ -171,7 +182,8 @@ class RemoteBackend final : public Backend {
     physics_dt_ = episode.scene.dt;
     closed_.assign(effectors_, false);
     state_ = WorldState();
-    for (const GripperBody& g : episode.scene.grippers) state_.gripper_positions.insert(state_.gripper_positions.end(), g.position.begin(), g.position.end());
+    for (const GripperBody& g : episode.scene.grippers)
+      state_.gripper_positions.insert(state_.gripper_positions.end(), g.position.begin(), g.position.end());
     state_.held_node.assign(effectors_, -1);
     active_ = true;
     return Status::success();
@@ -185,7 +197,8 @@ class RemoteBackend final : public Backend {
     const pb::Observation& o = rep.observation();
     if (o.points_size() % 3 != 0 || static_cast<uint32_t>(o.ee_pos_size()) != 3 * effectors_)
       return Status::error("robot observation: " + std::to_string(o.points_size()) + " point values, " +
-                           std::to_string(o.ee_pos_size()) + " end-effector values for " + std::to_string(effectors_) + " effectors");
+                           std::to_string(o.ee_pos_size()) + " end-effector values for " + std::to_string(effectors_) +
+                           " effectors");
     for (float x : o.points())
       if (!std::isfinite(x)) return Status::error("robot observation: a point is not finite");
     obs->points.assign(o.points().begin(), o.points().end());
@@ -200,9 +213,11 @@ class RemoteBackend final : public Backend {
     pb::Reply rep;
     if (Status s = link_->call(req, &rep); !s) return s;
     const pb::TeleopReply& t = rep.teleop();
-    if (static_cast<uint32_t>(t.velocity_size()) != 3 * effectors_ || static_cast<uint32_t>(t.closed_size()) != effectors_)
-      return Status::error("robot teleop: " + std::to_string(t.velocity_size()) + " velocity values and " + std::to_string(t.closed_size()) +
-                           " gripper states for " + std::to_string(effectors_) + " effectors");
+    if (static_cast<uint32_t>(t.velocity_size()) != 3 * effectors_ ||
+        static_cast<uint32_t>(t.closed_size()) != effectors_)
+      return Status::error("robot teleop: " + std::to_string(t.velocity_size()) + " velocity values and " +
+                           std::to_string(t.closed_size()) + " gripper states for " + std::to_string(effectors_) +
+                           " effectors");
     command->values.assign(4 * effectors_, 0.f);
     for (uint32_t e = 0; e < effectors_; ++e) {
       for (int d = 0; d < 3; ++d) command->values[4 * e + d] = static_cast<float>(t.velocity(3 * e + d));
@@ -213,7 +228,9 @@ class RemoteBackend final : public Backend {
   }
 
   Status grip(const std::vector<bool>& closed) override {
-    if (closed.size() != effectors_) return Status::error("grip: " + std::to_string(closed.size()) + " states for " + std::to_string(effectors_) + " effectors");
+    if (closed.size() != effectors_)
+      return Status::error("grip: " + std::to_string(closed.size()) + " states for " + std::to_string(effectors_) +
+                           " effectors");
     closed_ = closed;
     return Status::success();
   }
@@ -292,13 +309,16 @@ class RemoteBackend final : public Backend {
   Status security(robot::ClientSecurity* out) const {
     if (server_key_.empty() && client_key_.empty()) {
       if (!serve_.empty() || robot::is_loopback(endpoint_)) return Status::success();
-      return Status::error(std::string(kBackendUnavailable) + endpoint_ +
-                           " is not a loopback address: set the backend parameters server_key (the robot's ROBOT.key) and client_key "
-                           "(this harness's NAME.key_secret) so the link is authenticated and encrypted (docs/hardware.md section 2)");
+      return Status::error(
+          std::string(kBackendUnavailable) + endpoint_ +
+          " is not a loopback address: set the backend parameters server_key (the robot's ROBOT.key) and client_key "
+          "(this harness's NAME.key_secret) so the link is authenticated and encrypted (docs/hardware.md section 2)");
     }
-    if (server_key_.empty() || client_key_.empty()) return Status::error(std::string(kBackendUnavailable) + "remote: CURVE needs both server_key and client_key");
+    if (server_key_.empty() || client_key_.empty())
+      return Status::error(std::string(kBackendUnavailable) + "remote: CURVE needs both server_key and client_key");
     robot::CurveKeys robot_keys;
-    for (const Status& s : {robot::read_key_file(server_key_, false, &robot_keys), robot::read_key_file(client_key_, true, &out->client)})
+    for (const Status& s :
+         {robot::read_key_file(server_key_, false, &robot_keys), robot::read_key_file(client_key_, true, &out->client)})
       if (!s) return Status::error(std::string(kBackendUnavailable) + s.message);
     out->server_public_key = robot_keys.public_key;
     return Status::success();
@@ -328,25 +348,32 @@ class RemoteBackend final : public Backend {
       std::string why;
       if (!served_ || std::chrono::steady_clock::now() > give_up || !served_->alive(&why)) {
         link_.reset();
-        return served_ && !why.empty() ? Status::error(std::string(kBackendUnavailable) + "the reference robot server (" + serve_ + ") " + why) : s;
+        return served_ && !why.empty() ? Status::error(std::string(kBackendUnavailable) +
+                                                       "the reference robot server (" + serve_ + ") " + why)
+                                       : s;
       }
     }
-    if (served_) link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_, keys);  // the start-up probe's short timeout is over
+    if (served_)
+      link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_,
+                                                 keys);  // the start-up probe's short timeout is over
     hello_ = rep.hello();
     if (hello_.effectors() != effectors) {
       link_.reset();
-      return Status::error("robot '" + hello_.robot() + "' has " + std::to_string(hello_.effectors()) + " end effectors; the task needs " +
-                           std::to_string(effectors));
+      return Status::error("robot '" + hello_.robot() + "' has " + std::to_string(hello_.effectors()) +
+                           " end effectors; the task needs " + std::to_string(effectors));
     }
     return Status::success();
   }
 
   // What the operator sets up: the task, the episode, and the sampled offsets and scales (scene.info).
   static std::string instructions(const EpisodeScene& episode, const EpisodeStart& start) {
-    std::string text = "task " + start.task + ", setup " + start.setup + ", " + start.kind + " episode " + std::to_string(start.index) + ":\n";
+    std::string text = "task " + start.task + ", setup " + start.setup + ", " + start.kind + " episode " +
+                       std::to_string(start.index) + ":\n";
     for (const auto& [k, v] : episode.info)
       if (k != "kind") text += "  " + k + " = " + v + "\n";
-    text += "  (dx, dy: metres from the demonstration pose; psi: radians about the vertical; scale_*: sizes relative to it)\n";
+    text +=
+        "  (dx, dy: metres from the demonstration pose; psi: radians about the vertical; scale_*: sizes relative to "
+        "it)\n";
     if (!start.instructions.empty()) text += start.instructions + "\n";
     return text;
   }
@@ -357,10 +384,12 @@ class RemoteBackend final : public Backend {
     } catch (const std::exception& e) {
       return Status::error(std::string(kBackendUnavailable) + e.what());
     }
-    operator_->say("\n" + operator_->name() + ", set the scene up:\n" + text + "press Enter when it is ready (or type abort): ");
+    operator_->say("\n" + operator_->name() + ", set the scene up:\n" + text +
+                   "press Enter when it is ready (or type abort): ");
     std::string line;
     if (!operator_->answer(&line) || line == "abort")
-      return Status::error(std::string(kBackendUnavailable) + "operator " + operator_->name() + " aborted the episode before it started");
+      return Status::error(std::string(kBackendUnavailable) + "operator " + operator_->name() +
+                           " aborted the episode before it started");
     return Status::success();
   }
 
@@ -419,16 +448,19 @@ PluginDescriptor describe() {
   d.kind = PluginKind::backend;
   d.name = "remote";
   d.version = "0.1.0";
-  d.doc = "a robot behind the EquivBench robot protocol (ZeroMQ + protobuf); `equivbench robot-server` is a simulated one";
+  d.doc =
+      "a robot behind the EquivBench robot protocol (ZeroMQ + protobuf); `equivbench robot-server` is a simulated one";
   // what the robot's world holds is the robot side's business: the task's needs are not checked here
-  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated), std::string(capability::cloth),
-                    std::string(capability::hardware), std::string(capability::observation), std::string(capability::grips),
+  d.capabilities = {std::string(capability::rigid),       std::string(capability::articulated),
+                    std::string(capability::cloth),       std::string(capability::hardware),
+                    std::string(capability::observation), std::string(capability::grips),
                     std::string(capability::teleop)};
   d.params = remote_specs();
   d.libraries = {"libzmq " + std::to_string(ZMQ_VERSION_MAJOR) + "." + std::to_string(ZMQ_VERSION_MINOR) + "." +
                      std::to_string(ZMQ_VERSION_PATCH),
                  "protobuf " + std::to_string(GOOGLE_PROTOBUF_VERSION / 1000000) + "." +
-                     std::to_string(GOOGLE_PROTOBUF_VERSION / 1000 % 1000) + "." + std::to_string(GOOGLE_PROTOBUF_VERSION % 1000)};
+                     std::to_string(GOOGLE_PROTOBUF_VERSION / 1000 % 1000) + "." +
+                     std::to_string(GOOGLE_PROTOBUF_VERSION % 1000)};
   d.create_backend = [](const ParamMap& p) { return std::make_unique<RemoteBackend>(p); };
   return d;
 }

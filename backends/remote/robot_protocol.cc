@@ -38,7 +38,9 @@ void encode_pose(const Pose& p, pb::Pose* m) {
   put(m->mutable_rotation(), p.rotation);
 }
 
-bool decode_pose(const pb::Pose& m, Pose* p) { return get(m.position(), &p->position) && get(m.rotation(), &p->rotation); }
+bool decode_pose(const pb::Pose& m, Pose* p) {
+  return get(m.position(), &p->position) && get(m.rotation(), &p->rotation);
+}
 
 }  // namespace
 
@@ -126,7 +128,8 @@ Status decode_start(const pb::StartEpisode& msg, EpisodeScene* episode, EpisodeS
   s.floor = m.floor();
   if (!get(m.gravity(), &s.gravity)) return Status::error("scene.gravity: expected 3 finite numbers");
   s.dt = m.dt();
-  if (!(s.dt > 0 && s.dt < 1)) return Status::error("scene.dt: expected a physics step in (0, 1) s, got " + std::to_string(s.dt));
+  if (!(s.dt > 0 && s.dt < 1))
+    return Status::error("scene.dt: expected a physics step in (0, 1) s, got " + std::to_string(s.dt));
   const int nboxes = m.boxes_size();
   for (int i = 0; i < nboxes; ++i) {
     const pb::BoxBody& b = m.boxes(i);
@@ -134,7 +137,8 @@ Status decode_start(const pb::StartEpisode& msg, EpisodeScene* episode, EpisodeS
     const std::string where = "scene.boxes[" + std::to_string(i) + "]";
     box.name = b.name();
     box.label = b.label();
-    if (!get(b.half_extents(), &box.half_extents) || !decode_pose(b.pose(), &box.pose) || !get(b.inertia(), &box.inertia))
+    if (!get(b.half_extents(), &box.half_extents) || !decode_pose(b.pose(), &box.pose) ||
+        !get(b.inertia(), &box.inertia))
       return Status::error(where + ": half_extents, pose and inertia need 3, 3+4 and 3 finite numbers");
     box.mass = b.mass();
     box.friction = b.friction();
@@ -167,7 +171,8 @@ Status decode_start(const pb::StartEpisode& msg, EpisodeScene* episode, EpisodeS
     cloth.nx = c.nx();
     cloth.ny = c.ny();
     const int64_t nodes = static_cast<int64_t>(cloth.nx) * cloth.ny;
-    if (cloth.nx < 2 || cloth.ny < 2 || nodes > 1'000'000 || c.rest_positions_size() != 3 * nodes || !all_finite(c.rest_positions()))
+    if (cloth.nx < 2 || cloth.ny < 2 || nodes > 1'000'000 || c.rest_positions_size() != 3 * nodes ||
+        !all_finite(c.rest_positions()))
       return Status::error(where + ": expected nx, ny >= 2 and nx*ny*3 finite rest positions");
     cloth.rest_positions.assign(c.rest_positions().begin(), c.rest_positions().end());
     if (c.triangles_size() % 3 != 0) return Status::error(where + ".triangles: not a multiple of 3");
@@ -191,12 +196,14 @@ Status decode_start(const pb::StartEpisode& msg, EpisodeScene* episode, EpisodeS
     s.grippers.push_back(gripper);
   }
   Camera& cam = episode->camera;
-  if (!get(msg.camera().eye(), &cam.eye) || !get(msg.camera().target(), &cam.target) || !get(msg.camera().up(), &cam.up))
+  if (!get(msg.camera().eye(), &cam.eye) || !get(msg.camera().target(), &cam.target) ||
+      !get(msg.camera().up(), &cam.up))
     return Status::error("camera: eye, target and up need 3 finite numbers each");
   cam.fov_deg = msg.camera().fov_deg();
   cam.width = msg.camera().width();
   cam.height = msg.camera().height();
-  if (cam.width <= 0 || cam.height <= 0 || cam.width > 8192 || cam.height > 8192 || !(cam.fov_deg > 0 && cam.fov_deg < 180))
+  if (cam.width <= 0 || cam.height <= 0 || cam.width > 8192 || cam.height > 8192 ||
+      !(cam.fov_deg > 0 && cam.fov_deg < 180))
     return Status::error("camera: width and height in 1..8192 and fov_deg in (0, 180) expected");
   episode->segments.assign(msg.segments().begin(), msg.segments().end());
   episode->n_points = msg.n_points();
@@ -246,10 +253,11 @@ Status decode_state(const pb::State& msg, WorldState* state) {
 }
 
 Status check_command(const pb::Command& cmd, uint32_t effectors, double max_speed) {
-  if (static_cast<uint32_t>(cmd.velocity_size()) != 3 * effectors || static_cast<uint32_t>(cmd.closed_size()) != effectors)
+  if (static_cast<uint32_t>(cmd.velocity_size()) != 3 * effectors ||
+      static_cast<uint32_t>(cmd.closed_size()) != effectors)
     return Status::error("command: expected " + std::to_string(3 * effectors) + " velocity components and " +
-                         std::to_string(effectors) + " gripper states, got " + std::to_string(cmd.velocity_size()) + " and " +
-                         std::to_string(cmd.closed_size()));
+                         std::to_string(effectors) + " gripper states, got " + std::to_string(cmd.velocity_size()) +
+                         " and " + std::to_string(cmd.closed_size()));
   for (int i = 0; i < cmd.velocity_size(); ++i) {
     const double v = cmd.velocity(i);
     if (!std::isfinite(v)) return Status::error("command: velocity component " + std::to_string(i) + " is not finite");
@@ -257,7 +265,8 @@ Status check_command(const pb::Command& cmd, uint32_t effectors, double max_spee
       return Status::error("command: velocity component " + std::to_string(i) + " = " + std::to_string(v) +
                            " m/s exceeds the robot's limit of " + std::to_string(max_speed) + " m/s");
   }
-  if (!(cmd.duration_s() > 0 && cmd.duration_s() <= 10)) return Status::error("command: duration_s must be in (0, 10] s");
+  if (!(cmd.duration_s() > 0 && cmd.duration_s() <= 10))
+    return Status::error("command: duration_s must be in (0, 10] s");
   return Status::success();
 }
 
@@ -272,16 +281,19 @@ zmq::message_t to_frame(const google::protobuf::Message& msg) {
 }
 
 bool is_loopback(const std::string& endpoint) {
-  return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 ||
-         endpoint.rfind("inproc://", 0) == 0;
+  return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 ||
+         endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0;
 }
 
 namespace {
 
 std::string certificate(const CurveKeys& k, bool with_secret) {
-  std::string text = "#   ZeroMQ CURVE certificate written by equivbench robot-keys\n"
-                     "#   " + std::string(with_secret ? "THIS FILE HOLDS A SECRET KEY: share NAME.key, never this file" : "the public key: give it to the other end") +
-                     "\nmetadata\ncurve\n    public-key = \"" + k.public_key + "\"\n";
+  std::string text =
+      "#   ZeroMQ CURVE certificate written by equivbench robot-keys\n"
+      "#   " +
+      std::string(with_secret ? "THIS FILE HOLDS A SECRET KEY: share NAME.key, never this file"
+                              : "the public key: give it to the other end") +
+      "\nmetadata\ncurve\n    public-key = \"" + k.public_key + "\"\n";
   if (with_secret) text += "    secret-key = \"" + k.secret_key + "\"\n";
   return text;
 }
@@ -308,7 +320,8 @@ bool is_z85_key(const std::string& k) {
 Status write_key_pair(const std::string& dir, const std::string& name, CurveKeys* keys) {
   if (!zmq_has("curve")) return Status::error("this libzmq is built without CURVE (libsodium)");
   char pub[41], sec[41];
-  if (zmq_curve_keypair(pub, sec) != 0) return Status::error(std::string("zmq_curve_keypair: ") + zmq_strerror(zmq_errno()));
+  if (zmq_curve_keypair(pub, sec) != 0)
+    return Status::error(std::string("zmq_curve_keypair: ") + zmq_strerror(zmq_errno()));
   keys->public_key = pub;
   keys->secret_key = sec;
   std::error_code ec;
@@ -316,7 +329,8 @@ Status write_key_pair(const std::string& dir, const std::string& name, CurveKeys
   const std::string base = (std::filesystem::path(dir) / name).string();
   {
     std::ofstream out(base + ".key_secret", std::ios::trunc);
-    std::filesystem::permissions(base + ".key_secret", std::filesystem::perms::owner_read | std::filesystem::perms::owner_write, ec);
+    std::filesystem::permissions(base + ".key_secret",
+                                 std::filesystem::perms::owner_read | std::filesystem::perms::owner_write, ec);
     out << certificate(*keys, true);
     if (!out) return Status::error(base + ".key_secret: cannot write");
   }
@@ -333,7 +347,9 @@ Status read_key_file(const std::string& path, bool need_secret, CurveKeys* keys)
   ss << in.rdbuf();
   keys->public_key = certificate_value(ss.str(), "public-key");
   keys->secret_key = certificate_value(ss.str(), "secret-key");
-  if (!is_z85_key(keys->public_key)) return Status::error(path + ": no public-key = \"<40 Z85 characters>\" line (a ZeroMQ certificate, equivbench robot-keys)");
+  if (!is_z85_key(keys->public_key))
+    return Status::error(
+        path + ": no public-key = \"<40 Z85 characters>\" line (a ZeroMQ certificate, equivbench robot-keys)");
   if (need_secret && !is_z85_key(keys->secret_key))
     return Status::error(path + ": holds no secret key; give the NAME.key_secret file, not NAME.key");
   return Status::success();
@@ -375,10 +391,13 @@ void CurveGate::handle() {
   }
   const bool ok = !key.empty() && std::find(authorized_.begin(), authorized_.end(), key) != authorized_.end();
   const std::string address = frames.size() > 3 ? frames[3].to_string() : "?";
-  if (!ok) std::cerr << "robot side: refused a client from " << address << ": its key " << (key.empty() ? "is missing" : key + " is not authorized") << std::endl;
+  if (!ok)
+    std::cerr << "robot side: refused a client from " << address << ": its key "
+              << (key.empty() ? "is missing" : key + " is not authorized") << std::endl;
   const std::string request_id = frames.size() > 1 ? frames[1].to_string() : "";
   const std::string reply[] = {"1.0", request_id, ok ? "200" : "400", ok ? "OK" : "not authorized", ok ? key : "", ""};
-  for (size_t i = 0; i < 6; ++i) socket_.send(zmq::buffer(reply[i]), i < 5 ? zmq::send_flags::sndmore : zmq::send_flags::none);
+  for (size_t i = 0; i < 6; ++i)
+    socket_.send(zmq::buffer(reply[i]), i < 5 ? zmq::send_flags::sndmore : zmq::send_flags::none);
 }
 
 RobotLink::RobotLink(std::string endpoint, int timeout_ms, ClientSecurity security)
@@ -404,22 +423,26 @@ Status RobotLink::call(pb::Request& request, pb::Reply* reply) {
   try {
     if (!socket_->send(to_frame(request), zmq::send_flags::none)) {
       connect();
-      return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": could not send within " + std::to_string(timeout_ms_) + " ms");
+      return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": could not send within " +
+                           std::to_string(timeout_ms_) + " ms");
     }
     zmq::message_t frame;
     if (!socket_->recv(frame, zmq::recv_flags::none)) {
       connect();  // a REQ socket that missed its reply cannot send again
-      return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": no reply within " + std::to_string(timeout_ms_) +
-                           " ms (is the robot server running" +
+      return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": no reply within " +
+                           std::to_string(timeout_ms_) + " ms (is the robot server running" +
                            (security_.enabled() ? ", and does it admit this client's key?)" : "?)"));
     }
-    if (!parse_frame(frame, reply)) return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": the reply is not a protocol message");
+    if (!parse_frame(frame, reply))
+      return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ +
+                           ": the reply is not a protocol message");
   } catch (const zmq::error_t& e) {
     connect();
     return Status::error(std::string(kBackendUnavailable) + "robot " + endpoint_ + ": " + e.what());
   }
   if (!reply->ok())  // a latched emergency stop ends the cell, not just the episode
-    return Status::error(std::string(reply->estopped() ? kBackendUnavailable : "") + "robot " + endpoint_ + " refused: " + reply->error());
+    return Status::error(std::string(reply->estopped() ? kBackendUnavailable : "") + "robot " + endpoint_ +
+                         " refused: " + reply->error());
   return Status::success();
 }
 

@@ -32,7 +32,8 @@ using geo::Vec3;
 const std::vector<ParamSpec>& backend_specs() {
   static const std::vector<ParamSpec> s = {
       {"accuracy", ParamType::number, "1e-3", "accuracy of the error-controlled integrator (scenes without cloth)"},
-      {"contact.stiffness", ParamType::number, "1e7", "gripper-flap compliant contact stiffness (elastic foundation, Pa/m)"},
+      {"contact.stiffness", ParamType::number, "1e7",
+       "gripper-flap compliant contact stiffness (elastic foundation, Pa/m)"},
       {"contact.dissipation", ParamType::number, "1.0", "gripper-flap contact dissipation (s/m)"},
       {"stop.stiffness", ParamType::number, "20", "flap joint-limit stiffness (N m/rad)"},
       {"stop.dissipation", ParamType::number, "0.5", "flap joint-limit dissipation (s/rad)"},
@@ -141,8 +142,14 @@ class ClothForce final : public SimTK::Force::Custom::Implementation {
     const double* q = s.getQ().getContiguousScalarData();
     const double* u = s.getU().getContiguousScalarData();
     double* out = mobility.updContiguousScalarData();
-    auto pos = [&](int i) { const double* x = q + m.q_index[i]; return SimTK::Vec3(x[0], x[1], x[2]); };
-    auto vel = [&](int i) { const double* x = u + m.u_index[i]; return SimTK::Vec3(x[0], x[1], x[2]); };
+    auto pos = [&](int i) {
+      const double* x = q + m.q_index[i];
+      return SimTK::Vec3(x[0], x[1], x[2]);
+    };
+    auto vel = [&](int i) {
+      const double* x = u + m.u_index[i];
+      return SimTK::Vec3(x[0], x[1], x[2]);
+    };
     auto push = [&](int i, const SimTK::Vec3& f) {
       double* x = out + m.u_index[i];
       x[0] += f[0];
@@ -228,8 +235,8 @@ struct World {
   SimTK::GeneralForceSubsystem forces{system};
   SimTK::ContactTrackerSubsystem tracker{system};
   SimTK::CompliantContactSubsystem contact{system, tracker};
-  std::vector<SimTK::MobilizedBody> boxes;  // per scene box: a Pin for a hinged flap, invalid when static
-  std::vector<SimTK::MobilizedBody::Pin> flaps;      // per hinge
+  std::vector<SimTK::MobilizedBody> boxes;       // per scene box: a Pin for a hinged flap, invalid when static
+  std::vector<SimTK::MobilizedBody::Pin> flaps;  // per hinge
   std::vector<SimTK::MobilizedBody::Translation> grippers, nodes;
   std::vector<SimTK::Motion::Custom> node_motions;
   std::unique_ptr<SimTK::Integrator> integrator;
@@ -257,7 +264,8 @@ class SimbodyBackend final : public Backend {
       const double t = s.getTime();
       for (size_t g = 0; g < paths_->start.size(); ++g) {
         paths_->start[g] = paths_->position(static_cast<int>(g), t);
-        paths_->velocity[g] = g < velocity.size() ? Vec3{velocity[g][0], velocity[g][1], velocity[g][2]} : Vec3{0, 0, 0};
+        paths_->velocity[g] =
+            g < velocity.size() ? Vec3{velocity[g][0], velocity[g][1], velocity[g][2]} : Vec3{0, 0, 0};
       }
       paths_->t0 = t;
       world_->integrator->initialize(s);
@@ -358,20 +366,22 @@ class SimbodyBackend final : public Backend {
     for (const Hinge& h : scene.hinges) {
       if (h.body < 0 || h.body >= static_cast<int>(scene.boxes.size()) || scene.boxes[h.body].mass <= 0)
         return Status::error("simbody: hinge body " + std::to_string(h.body) + " is not a dynamic box");
-      if (h.parent >= 0 && scene.boxes[h.parent].mass > 0) return Status::error("simbody: hinges to moving parents are not supported");
+      if (h.parent >= 0 && scene.boxes[h.parent].mass > 0)
+        return Status::error("simbody: hinges to moving parents are not supported");
       const BoxBody& b = scene.boxes[h.body];
       const SimTK::Vec3 half = sim(b.half_extents);
-      const SimTK::Inertia inertia = b.inertia[0] > 0 ? SimTK::Inertia(sim(b.inertia))
-                                                      : SimTK::Inertia(b.mass * SimTK::UnitInertia::brick(half));
+      const SimTK::Inertia inertia =
+          b.inertia[0] > 0 ? SimTK::Inertia(sim(b.inertia)) : SimTK::Inertia(b.mass * SimTK::UnitInertia::brick(half));
       SimTK::Body::Rigid body(SimTK::MassProperties(b.mass, SimTK::Vec3(0), inertia));
       // Pin turns about the common z axis of its frames: F on the ground at the pivot with z along
       // the axis, M on the flap where F sits when q = 0 (the flap at its pose in BoxBody::pose)
       const SimTK::Transform X_GF(SimTK::Rotation(SimTK::UnitVec3(sim(h.axis)), SimTK::ZAxis), sim(h.pivot));
       const SimTK::Transform X_BM = ~transform_of(b.pose) * X_GF;
-      body.addContactSurface(SimTK::Transform(),
-                             SimTK::ContactSurface(SimTK::ContactGeometry::TriangleMesh(SimTK::PolygonalMesh::createBrickMesh(half, 6)),
-                                                   hard, 0.002)
-                                 .joinClique(flap_clique));
+      body.addContactSurface(
+          SimTK::Transform(),
+          SimTK::ContactSurface(SimTK::ContactGeometry::TriangleMesh(SimTK::PolygonalMesh::createBrickMesh(half, 6)),
+                                hard, 0.002)
+              .joinClique(flap_clique));
       SimTK::MobilizedBody::Pin flap(w->matter.Ground(), X_GF, body, X_BM);
       SimTK::Force::MobilityLinearStop(w->forces, flap, SimTK::MobilizerQIndex(0), p_.number("stop.stiffness"),
                                        p_.number("stop.dissipation"), h.lower, h.upper);
@@ -381,7 +391,8 @@ class SimbodyBackend final : public Backend {
     }
     for (size_t i = 0; i < scene.boxes.size(); ++i)
       if (scene.boxes[i].mass > 0 && !w->boxes[i].isInSubsystem())
-        return Status::error("simbody: box '" + scene.boxes[i].name + "' is dynamic but not hinged; free rigid bodies are not modelled");
+        return Status::error("simbody: box '" + scene.boxes[i].name +
+                             "' is dynamic but not hinged; free rigid bodies are not modelled");
 
     // grippers: prescribed Translation bodies; only those that push rigid bodies carry a contact sphere
     for (size_t g = 0; g < scene.grippers.size(); ++g) {
@@ -391,8 +402,9 @@ class SimbodyBackend final : public Backend {
       paths_->min_height.push_back(gr.min_height);
       SimTK::Body::Rigid body(SimTK::MassProperties(1.0, SimTK::Vec3(0), SimTK::UnitInertia::sphere(gr.radius)));
       if (gr.pushes_rigid && !w->flaps.empty())
-        body.addContactSurface(SimTK::Transform(),
-                               SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(gr.radius), hard, 0.002).joinClique(gripper_clique));
+        body.addContactSurface(
+            SimTK::Transform(),
+            SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(gr.radius), hard, 0.002).joinClique(gripper_clique));
       SimTK::MobilizedBody::Translation mobod(w->matter.Ground(), SimTK::Transform(), body, SimTK::Transform());
       SimTK::Motion::Custom(mobod, new FollowGripper(paths_, static_cast<int>(g), -1));
       w->grippers.push_back(mobod);
@@ -458,7 +470,7 @@ class SimbodyBackend final : public Backend {
     const int split = std::max(1, static_cast<int>(std::ceil(scene.dt / limit)));
     cloth_step_ = scene.dt / split;
     m->c_contact = 2 * 0.5 * std::sqrt(m->k_contact * m->node_mass);  // half of critical damping
-    m->c_friction = 0.5 * m->node_mass / cloth_step_;                   // stiction as stiff as the step allows
+    m->c_friction = 0.5 * m->node_mass / cloth_step_;                 // stiction as stiff as the step allows
     for (size_t i = 0; i < scene.boxes.size(); ++i) {
       const SimTK::Transform X_WB = transform_of(scene.boxes[i].pose);
       m->boxes.push_back({~X_WB, X_WB.R(), scene.boxes[i].half_extents});
@@ -469,7 +481,8 @@ class SimbodyBackend final : public Backend {
     paths_->offset.assign(m->n, Vec3{0, 0, 0});
     const SimTK::MassProperties point(m->node_mass, SimTK::Vec3(0), SimTK::UnitInertia::sphere(m->radius));
     for (int i = 0; i < m->n; ++i) {
-      SimTK::MobilizedBody::Translation node(w->matter.Ground(), SimTK::Transform(), SimTK::Body::Rigid(point), SimTK::Transform());
+      SimTK::MobilizedBody::Translation node(w->matter.Ground(), SimTK::Transform(), SimTK::Body::Rigid(point),
+                                             SimTK::Transform());
       SimTK::Motion::Custom held(node, new FollowGripper(paths_, -1, i));
       held.setDisabledByDefault(true);
       w->nodes.push_back(node);
@@ -486,7 +499,8 @@ class SimbodyBackend final : public Backend {
     while (integ.getTime() < t - 1e-12) {
       const auto status = integ.stepTo(t);
       if (status == SimTK::Integrator::StartOfContinuousInterval) continue;
-      if (integ.isSimulationOver()) throw std::runtime_error(integ.getTerminationReasonString(integ.getTerminationReason()));
+      if (integ.isSimulationOver())
+        throw std::runtime_error(integ.getTerminationReasonString(integ.getTerminationReason()));
     }
   }
 
@@ -515,7 +529,8 @@ class SimbodyBackend final : public Backend {
   Status check_bodies() const {
     const SimTK::State& s = world_->integrator->getState();
     if (!world_->nodes.empty())
-      if (Status st = cloth::check_blow_up(node_positions(s), node_velocities(s), grasps_.nodes(), cloth_rest_); !st) return st;
+      if (Status st = cloth::check_blow_up(node_positions(s), node_velocities(s), grasps_.nodes(), cloth_rest_); !st)
+        return st;
     for (const auto& f : world_->flaps) {
       const double q = f.getOneQ(s, 0), u = f.getOneU(s, 0);
       if (!std::isfinite(q) || !std::isfinite(u)) return Status::error("a flap is not finite");
@@ -540,9 +555,11 @@ PluginDescriptor describe() {
   d.kind = PluginKind::backend;
   d.name = "simbody";
   d.version = "1.0.0";
-  d.doc = "Simbody 3.7: pinned flaps with joint stops pushed by prescribed grippers through compliant contact; "
-          "a cloth of point masses driven by one custom spring-and-contact force at a fixed explicit step";
-  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated), std::string(capability::cloth)};
+  d.doc =
+      "Simbody 3.7: pinned flaps with joint stops pushed by prescribed grippers through compliant contact; "
+      "a cloth of point masses driven by one custom spring-and-contact force at a fixed explicit step";
+  d.capabilities = {std::string(capability::rigid), std::string(capability::articulated),
+                    std::string(capability::cloth)};
   d.params = backend_specs();
   d.libraries = {"simbody 3.7"};
   d.create_backend = [](const ParamMap& p) { return std::make_unique<SimbodyBackend>(p); };

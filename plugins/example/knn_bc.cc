@@ -124,7 +124,8 @@ class KnnBc final : public Policy {
                            static_cast<float>(time_weight_ * obs.t / horizon_)};
       for (size_t s = 0; s < count; ++s) {
         float d2 = 0;
-        for (int j = 0; j < kFeature; ++j) d2 += (features_[s * kFeature + j] - q[j]) * (features_[s * kFeature + j] - q[j]);
+        for (int j = 0; j < kFeature; ++j)
+          d2 += (features_[s * kFeature + j] - q[j]) * (features_[s * kFeature + j] - q[j]);
         dist[s] = {d2, s};
       }
       std::partial_sort(dist.begin(), dist.begin() + k, dist.end());

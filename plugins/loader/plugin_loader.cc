@@ -18,18 +18,25 @@ namespace equivbench {
 
 const char* kind_name(PluginKind kind) {
   switch (kind) {
-    case PluginKind::policy: return "policy";
-    case PluginKind::backend: return "backend";
-    case PluginKind::task: return "task";
+    case PluginKind::policy:
+      return "policy";
+    case PluginKind::backend:
+      return "backend";
+    case PluginKind::task:
+      return "task";
   }
   return "unknown";
 }
 
 bool parse_kind(const std::string& text, PluginKind* kind) {
-  if (text == "policy") *kind = PluginKind::policy;
-  else if (text == "backend") *kind = PluginKind::backend;
-  else if (text == "task") *kind = PluginKind::task;
-  else return false;
+  if (text == "policy")
+    *kind = PluginKind::policy;
+  else if (text == "backend")
+    *kind = PluginKind::backend;
+  else if (text == "task")
+    *kind = PluginKind::task;
+  else
+    return false;
   return true;
 }
 
@@ -48,7 +55,8 @@ std::vector<std::string> plugin_search_path() {
       if (!item.empty()) dirs.push_back(item);
   }
   std::string exe = executable_dir();
-  if (!exe.empty()) dirs.push_back((fs::path(exe) / ".." / "lib" / "equivbench" / "plugins").lexically_normal().string());
+  if (!exe.empty())
+    dirs.push_back((fs::path(exe) / ".." / "lib" / "equivbench" / "plugins").lexically_normal().string());
   std::string installed = EQUIVBENCH_INSTALL_PLUGIN_DIR;
   if (!installed.empty() && std::find(dirs.begin(), dirs.end(), installed) == dirs.end()) dirs.push_back(installed);
   return dirs;

@@ -65,9 +65,11 @@ std::vector<ParamSpec> recipe_specs() {
       {"decoder.blocks", ParamType::integer, "1", "decoder residual blocks n_Psi"},
       {"decoder.out_dim", ParamType::integer, "32", "contrastive feature width D"},
       {"decoder.local_features", ParamType::boolean, "false",
-       "feed the decoder the features of the observed point nearest each query, so pre-training trains the per-point features"},
+       "feed the decoder the features of the observed point nearest each query, so pre-training trains the per-point "
+       "features"},
       {"nce.tau", ParamType::number, "0.07", "PointInfoNCE temperature"},
-      {"nce.include_positive", ParamType::boolean, "false", "include the positive in the denominator (PointContrast's code)"},
+      {"nce.include_positive", ParamType::boolean, "false",
+       "include the positive in the denominator (PointContrast's code)"},
       {"nce.points", ParamType::integer, "4096", "corresponding vertices P per pair"},
       {"pretrain.steps", ParamType::integer, "20000", "pre-training steps"},
       {"pretrain.batch", ParamType::integer, "16", "pairs per step"},
@@ -79,9 +81,12 @@ std::vector<ParamSpec> recipe_specs() {
 }
 
 json encoder_config(const Params& p) {
-  return {{"variant", p.text("variant")},        {"hidden", p.integer("encoder.hidden")},
-          {"out_channels", p.integer("encoder.out_channels")}, {"blocks", p.integer("encoder.blocks")},
-          {"knn", p.integer("encoder.knn")},     {"points", p.integer("encoder.points")},
+  return {{"variant", p.text("variant")},
+          {"hidden", p.integer("encoder.hidden")},
+          {"out_channels", p.integer("encoder.out_channels")},
+          {"blocks", p.integer("encoder.blocks")},
+          {"knn", p.integer("encoder.knn")},
+          {"points", p.integer("encoder.points")},
           {"twin_width", p.integer("twin.width")}};
 }
 
@@ -110,8 +115,10 @@ struct Encoder : torch::nn::Module {
 struct PretrainNet : torch::nn::Module {
   PretrainNet(const json& enc, const DecoderConfig& dec) {
     encoder = register_module("encoder", std::make_shared<Encoder>(enc));
-    if (encoder->scalar) sdec = register_module("sdec", ScalarDecoder(encoder->channels(), dec));
-    else vdec = register_module("vdec", ImplicitDecoder(encoder->channels(), dec));
+    if (encoder->scalar)
+      sdec = register_module("sdec", ScalarDecoder(encoder->channels(), dec));
+    else
+      vdec = register_module("vdec", ImplicitDecoder(encoder->channels(), dec));
   }
   // z at query points [B, M, 3] of clouds [B, N, 3]
   torch::Tensor features(const torch::Tensor& cloud, const torch::Tensor& queries) {
@@ -131,9 +138,12 @@ struct HeadConfig {
   bool grip_eef = true;          // grip.eef_channels
 
   json to_json() const {
-    return {{"velocity_hidden", velocity_hidden}, {"gripper_hidden", gripper_hidden},
-            {"effectors", effectors},             {"velocity_input", velocity_eef ? "local_eef" : "local"},
-            {"velocity_global", velocity_global}, {"grip_eef_channels", grip_eef}};
+    return {{"velocity_hidden", velocity_hidden},
+            {"gripper_hidden", gripper_hidden},
+            {"effectors", effectors},
+            {"velocity_input", velocity_eef ? "local_eef" : "local"},
+            {"velocity_global", velocity_global},
+            {"grip_eef_channels", grip_eef}};
   }
   static HeadConfig from_json(const json& j) {
     HeadConfig h;
@@ -220,8 +230,8 @@ torch::Tensor velocity_input(const PolicyNet& net, const Features& f, const torc
   torch::Tensor local = f.local, x = frame_x;
   if (pts.defined()) {
     const auto batch = torch::arange(B).unsqueeze(1).expand_as(pts);
-    x = frame_x.index({batch, pts});  // [B, P, 3]
-    local = scalar ? f.local.permute({0, 2, 1}).index({batch, pts}).permute({0, 2, 1})           // [B, C, P]
+    x = frame_x.index({batch, pts});                                                           // [B, P, 3]
+    local = scalar ? f.local.permute({0, 2, 1}).index({batch, pts}).permute({0, 2, 1})         // [B, C, P]
                    : f.local.permute({0, 3, 1, 2}).index({batch, pts}).permute({0, 2, 3, 1});  // [B, C, 3, P]
   }
   const int64_t P = x.size(1);
@@ -249,7 +259,7 @@ HeadOutput heads(PolicyNet& net, const Features& f, const torch::Tensor& ee_worl
   const int64_t B = ee_world.size(0), E = ee_world.size(1);
   const bool scalar = net.encoder->scalar;
   const auto y = (ee_world - f.c.unsqueeze(1)) / f.s.view({-1, 1, 1});  // normalised [B, E, 3]
-  out.nearest = nearest_point(f.x, y);                                   // [B, E], SIM(3)-invariant
+  out.nearest = nearest_point(f.x, y);                                  // [B, E], SIM(3)-invariant
   const auto batch = torch::arange(B).unsqueeze(1).expand({B, E});
   const auto y_head = scalar ? ee_world : y;  // end-effectors in the frame of the head
   auto run_velocity = [&](const torch::Tensor& in) { return scalar ? net.svel->forward(in) : net.vvel->forward(in); };
@@ -272,7 +282,7 @@ HeadOutput heads(PolicyNet& net, const Features& f, const torch::Tensor& ee_worl
   }
   if (scalar) {
     const auto Fk = f.local.permute({0, 2, 1}).index({batch, out.nearest});  // [B, E, C]
-    const auto xk = f.world.index({batch, out.nearest});                  // [B, E, 3]
+    const auto xk = f.world.index({batch, out.nearest});                     // [B, E, 3]
     const auto g = f.global.unsqueeze(1).expand({B, E, f.global.size(1)});
     std::vector<torch::Tensor> parts{Fk, g};
     if (net.head.grip_eef) parts.insert(parts.end(), {ee_world, ee_world - xk});
@@ -298,9 +308,12 @@ class EquivAct final : public Policy {
     set_threads(ctx.threads);
     torch::manual_seed(ctx.seed);
     json enc = encoder_config(p);
-    if (ctx.recipe == "vn_psi") enc["variant"] = "vn";
-    else if (ctx.recipe == "twin_psi" || ctx.recipe == "twin_psi_aug") enc["variant"] = "scalar";
-    else return Status::error("equivact has no recipe '" + ctx.recipe + "'");
+    if (ctx.recipe == "vn_psi")
+      enc["variant"] = "vn";
+    else if (ctx.recipe == "twin_psi" || ctx.recipe == "twin_psi_aug")
+      enc["variant"] = "scalar";
+    else
+      return Status::error("equivact has no recipe '" + ctx.recipe + "'");
     const bool augment = ctx.recipe == "twin_psi_aug";
     DecoderConfig dec;
     dec.hidden = p.integer("decoder.hidden");
@@ -316,7 +329,8 @@ class EquivAct final : public Policy {
     std::vector<size_t> order(data.pairs.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
-    const size_t held = std::min(order.size() - 1, static_cast<size_t>(std::ceil(p.number("pretrain.holdout") * order.size())));
+    const size_t held =
+        std::min(order.size() - 1, static_cast<size_t>(std::ceil(p.number("pretrain.holdout") * order.size())));
     const std::vector<size_t> holdout(order.begin(), order.begin() + held), train(order.begin() + held, order.end());
     const int64_t steps = p.integer("pretrain.steps"), batch = p.integer("pretrain.batch");
     const int64_t npts = p.integer("encoder.points"), nverts = p.integer("nce.points");
@@ -324,13 +338,14 @@ class EquivAct final : public Policy {
     const bool with_positive = p.boolean("nce.include_positive");
     Trainer trainer(net.parameters(), p.number("pretrain.lr"), steps);
     double first_loss = -1, last_loss = 0;
-    auto make_batch = [&](const std::vector<size_t>& pool, Rng& r, torch::Tensor* x1, torch::Tensor* x2, torch::Tensor* m1,
-                          torch::Tensor* m2) {
+    auto make_batch = [&](const std::vector<size_t>& pool, Rng& r, torch::Tensor* x1, torch::Tensor* x2,
+                          torch::Tensor* m1, torch::Tensor* m2) {
       std::vector<torch::Tensor> a, b, c, d;
       for (int64_t k = 0; k < batch; ++k) {
         const auto& pair = data.pairs[pool[r.below(pool.size())]];
         const int first = static_cast<int>(r.below(2));  // which member anchors
-        torch::Tensor p1 = data.points[pair.group][first][pair.frame], p2 = data.points[pair.group][1 - first][pair.frame];
+        torch::Tensor p1 = data.points[pair.group][first][pair.frame],
+                      p2 = data.points[pair.group][1 - first][pair.frame];
         torch::Tensor q1 = data.mesh[pair.group][first][pair.frame], q2 = data.mesh[pair.group][1 - first][pair.frame];
         if (augment) {  // Siamese: each member its own pose + scale, its mesh with it
           const SimTransform t1 = random_transform(r, true, true, true), t2 = random_transform(r, true, true, true);
@@ -350,7 +365,8 @@ class EquivAct final : public Policy {
       *m1 = torch::stack(c);
       *m2 = torch::stack(d);
     };
-    auto batch_loss = [&](const torch::Tensor& x1, const torch::Tensor& x2, const torch::Tensor& m1, const torch::Tensor& m2) {
+    auto batch_loss = [&](const torch::Tensor& x1, const torch::Tensor& x2, const torch::Tensor& m1,
+                          const torch::Tensor& m2) {
       const auto z1 = net.features(x1, m1), z2 = net.features(x2, m2);
       std::vector<torch::Tensor> losses;
       for (int64_t k = 0; k < z1.size(0); ++k) losses.push_back(point_info_nce(z1[k], z2[k], tau, with_positive));
@@ -379,15 +395,23 @@ class EquivAct final : public Policy {
       for (int64_t k = 0; k < z1.size(0); ++k) accuracy += correspondence_accuracy(z1[k], z2[k]) / z1.size(0);
     }
     if (ctx.log)
-      ctx.log("pre-training " + ctx.recipe + ": loss " + std::to_string(first_loss) + " -> " + std::to_string(last_loss) +
-              ", held-out correspondence accuracy " + std::to_string(accuracy) + " (chance " +
-              std::to_string(1.0 / std::min<int64_t>(nverts, data.mesh[0][0].size(1))) + ")");
+      ctx.log("pre-training " + ctx.recipe + ": loss " + std::to_string(first_loss) + " -> " +
+              std::to_string(last_loss) + ", held-out correspondence accuracy " + std::to_string(accuracy) +
+              " (chance " + std::to_string(1.0 / std::min<int64_t>(nverts, data.mesh[0][0].size(1))) + ")");
     *checkpoint = (fs::path(ctx.out_dir) / "encoder.pt").string();
-    json config = {{"kind", "equivact_pretrain"},    {"recipe", ctx.recipe},         {"encoder", enc},
+    json config = {{"kind", "equivact_pretrain"},
+                   {"recipe", ctx.recipe},
+                   {"encoder", enc},
                    {"decoder",
-                    {{"hidden", dec.hidden}, {"blocks", dec.blocks}, {"out_dim", dec.out_dim}, {"local_features", dec.local_features}}},
-                   {"first_loss", first_loss},       {"last_loss", last_loss},       {"holdout_accuracy", accuracy},
-                   {"skipped_steps", trainer.skipped()}, {"seed", ctx.seed}};
+                    {{"hidden", dec.hidden},
+                     {"blocks", dec.blocks},
+                     {"out_dim", dec.out_dim},
+                     {"local_features", dec.local_features}}},
+                   {"first_loss", first_loss},
+                   {"last_loss", last_loss},
+                   {"holdout_accuracy", accuracy},
+                   {"skipped_steps", trainer.skipped()},
+                   {"seed", ctx.seed}};
     return save_checkpoint(*checkpoint, net, config);
   } catch (const std::exception& e) {
     return Status::error(std::string("equivact pre-training: ") + e.what());
@@ -459,7 +483,8 @@ class EquivAct final : public Policy {
       s_all = torch::clamp_min(safe_norm(pts - c_all.unsqueeze(1), 2, false).mean(1), 1e-8);
       x_all = (pts - c_all.unsqueeze(1)) / s_all.view({-1, 1, 1});
     }
-    const auto vel = demos.actions.index({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(0, 3)});
+    const auto vel =
+        demos.actions.index({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(0, 3)});
     const auto speed = safe_norm(vel, 2, false);  // [F, E]
     v_ref_ = scalar ? std::sqrt((speed * speed).mean().item<double>())
                     : std::sqrt(((speed / s_all.unsqueeze(1)) * (speed / s_all.unsqueeze(1))).mean().item<double>());
@@ -470,7 +495,8 @@ class EquivAct final : public Policy {
     const std::string sigma_text = p.text("loss.sigma");
     sigma_ = sigma_text == "auto" ? std::max(0.05, d90 * d90) : std::stod(sigma_text);
     const double grip_weight = p.number("loss.grip_weight");
-    const auto grip_target = (demos.actions.index({torch::indexing::Slice(), torch::indexing::Slice(), 3}) >= 0.5).to(torch::kFloat);
+    const auto grip_target =
+        (demos.actions.index({torch::indexing::Slice(), torch::indexing::Slice(), 3}) >= 0.5).to(torch::kFloat);
 
     std::vector<torch::Tensor> params;
     for (auto& kv : net_->named_parameters())
@@ -483,7 +509,8 @@ class EquivAct final : public Policy {
       std::vector<int64_t> idx(batch), drawn(batch);
       for (auto& i : idx) i = static_cast<int64_t>(rng.below(F));
       // with one draw, no random number is taken, so the stream is that of the single-draw cache
-      for (int64_t k = 0; k < batch; ++k) drawn[k] = (draws > 1 ? static_cast<int64_t>(rng.below(draws)) : 0) * F + idx[k];
+      for (int64_t k = 0; k < batch; ++k)
+        drawn[k] = (draws > 1 ? static_cast<int64_t>(rng.below(draws)) : 0) * F + idx[k];
       const auto sel = torch::tensor(idx, torch::kLong), sel_drawn = torch::tensor(drawn, torch::kLong);
       Features f;
       if (cache) {

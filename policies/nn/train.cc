@@ -118,7 +118,11 @@ torch::Tensor sample_rows(const torch::Tensor& x, int64_t n, Rng& rng) {
 }
 
 Trainer::Trainer(std::vector<torch::Tensor> params, double lr, int64_t steps, double clip)
-    : params_(params), adam_(params, torch::optim::AdamOptions(lr).betas({0.9, 0.999})), lr_(lr), steps_(std::max<int64_t>(1, steps)), clip_(clip) {}
+    : params_(params),
+      adam_(params, torch::optim::AdamOptions(lr).betas({0.9, 0.999})),
+      lr_(lr),
+      steps_(std::max<int64_t>(1, steps)),
+      clip_(clip) {}
 
 double Trainer::lr_at(int64_t step) const {
   const double warm = std::max(1.0, 0.02 * steps_);
@@ -206,8 +210,8 @@ Status load_checkpoint(const std::string& path, torch::nn::Module& module) {
   return Status::success();
 }
 
-void report_progress(const TrainContext& ctx, int64_t step, int64_t steps, double loss, const std::string& what, double base,
-                     double span) {
+void report_progress(const TrainContext& ctx, int64_t step, int64_t steps, double loss, const std::string& what,
+                     double base, double span) {
   if (!ctx.progress) return;
   const int64_t every = std::max<int64_t>(1, steps / 50);
   if (step % every != 0 && step != steps - 1) return;

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
 #include "equivbench/interfaces.h"
 #include "equivbench/random.h"
@@ -42,12 +42,13 @@ Status load_pretrain(const std::vector<std::string>& paths, PretrainData* out);
 
 // x -> R_z S (x - p) + p + t on points; v -> R_z S v on vectors (docs/design/networks.md 8).
 struct SimTransform {
-  torch::Tensor linear;  // [3, 3] = R_z S
-  torch::Tensor pivot, shift;  // [3]
+  torch::Tensor linear;                                // [3, 3] = R_z S
+  torch::Tensor pivot, shift;                          // [3]
   torch::Tensor points(const torch::Tensor& x) const;  // [..., 3]
   torch::Tensor vectors(const torch::Tensor& v) const;
 };
-SimTransform random_transform(Rng& rng, bool yaw, bool scale, bool translate, const std::array<double, 3>& pivot = {0, 0, 0});
+SimTransform random_transform(Rng& rng, bool yaw, bool scale, bool translate,
+                              const std::array<double, 3>& pivot = {0, 0, 0});
 
 // n rows of x [N, 3] drawn uniformly without replacement (all of them when n >= N).
 torch::Tensor sample_rows(const torch::Tensor& x, int64_t n, Rng& rng);

@@ -74,12 +74,12 @@ VNEdgeInputImpl::VNEdgeInputImpl(int64_t hidden, double alpha) {
 
 torch::Tensor VNEdgeInputImpl::forward(const torch::Tensor& x, const torch::Tensor& idx) {
   const int64_t K = idx.size(2);
-  const auto xj = gather_neighbours(x, idx);                         // [B, N, K, 3]
-  const auto xi = x.unsqueeze(2).expand_as(xj);                      // [B, N, K, 3]
+  const auto xj = gather_neighbours(x, idx);     // [B, N, K, 3]
+  const auto xi = x.unsqueeze(2).expand_as(xj);  // [B, N, K, 3]
   const auto xi_hat = safe_normalize(xi, 3);
   const auto cross = torch::linalg_cross(xi_hat, xj, 3);
-  auto edge = torch::stack({cross, xj - xi, xi}, 1);                 // [B, 3, N, K, 3]
-  edge = edge.permute({0, 1, 4, 2, 3});                              // [B, 3, 3, N, K]
+  auto edge = torch::stack({cross, xj - xi, xi}, 1);  // [B, 3, N, K, 3]
+  edge = edge.permute({0, 1, 4, 2, 3});               // [B, 3, 3, N, K]
   (void)K;
   return layer->forward(edge).mean(4);
 }
@@ -99,12 +99,12 @@ VNEncoderImpl::VNEncoderImpl(const EncoderConfig& c) : cfg(c) {
 Latent VNEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& idx_in) {
   Latent z;
   // centroid and mean radius factored out: only rotation remains below
-  z.c = points.mean(1);                                               // [B, 3]
+  z.c = points.mean(1);  // [B, 3]
   const auto centred = points - z.c.unsqueeze(1);
   z.s = torch::clamp_min(safe_norm(centred, 2, false).mean(1), 1e-8);  // [B]
   z.x_norm = centred / z.s.view({-1, 1, 1});
   z.idx = idx_in.defined() ? idx_in : knn(z.x_norm, cfg.knn);
-  auto y = edge->forward(z.x_norm, z.idx);                            // [B, H, 3, N]
+  auto y = edge->forward(z.x_norm, z.idx);  // [B, H, 3, N]
   std::vector<torch::Tensor> kept;
   for (int64_t l = 0; l < cfg.blocks; ++l) {
     y = blocks_a[l]->as<VNLinearLeakyReLU>()->forward(y);
@@ -112,7 +112,7 @@ Latent VNEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& 
     y = blocks_b[l]->as<VNLinearLeakyReLU>()->forward(torch::cat({y, g}, 1));
     kept.push_back(y);
   }
-  auto V = out->forward(torch::cat(kept, 1));                         // [B, C, 3, N]
+  auto V = out->forward(torch::cat(kept, 1));  // [B, C, 3, N]
   if (cfg.out_rms_norm) {
     // one SIM(3)-invariant scalar per cloud: counters shrinking magnitudes, keeps equivariance
     const auto rho = torch::sqrt(torch::clamp_min((V * V).sum(2).mean({1, 2}), kEps * kEps));
@@ -140,7 +140,8 @@ void build_mlp(torch::nn::Module& m, int64_t in_dim, const DecoderConfig& cfg, t
     (*residual)->push_back(first);
     (*residual)->push_back(second);
   }
-  *out = m.register_module("last", torch::nn::Linear(cfg.hidden, cfg.out_dim));  // not "in": a Python keyword breaks the archive
+  *out = m.register_module(
+      "last", torch::nn::Linear(cfg.hidden, cfg.out_dim));  // not "in": a Python keyword breaks the archive
 }
 
 torch::Tensor run_mlp(torch::nn::Linear& in, torch::nn::ModuleList& residual, torch::nn::Linear& out,
@@ -163,7 +164,8 @@ ImplicitDecoderImpl::ImplicitDecoderImpl(int64_t C, const DecoderConfig& cfg) : 
 namespace {
 
 // Rows of per-point features [B, N, ...] at the point of `points` [B, N, 3] nearest each query [B, M, 3].
-torch::Tensor at_nearest_point(const torch::Tensor& features, const torch::Tensor& points, const torch::Tensor& queries) {
+torch::Tensor at_nearest_point(const torch::Tensor& features, const torch::Tensor& points,
+                               const torch::Tensor& queries) {
   const auto idx = nearest_point(points, queries);  // [B, M]
   auto shape = features.sizes().vec();
   shape[1] = idx.size(1);
@@ -177,12 +179,12 @@ torch::Tensor at_nearest_point(const torch::Tensor& features, const torch::Tenso
 torch::Tensor ImplicitDecoderImpl::forward(const Latent& z, const torch::Tensor& queries) {
   const auto q = (queries - z.c.unsqueeze(1)) / z.s.view({-1, 1, 1});  // [B, M, 3]
   const auto u = torch::bmm(q, z.R.transpose(1, 2));                   // <Theta_R,c, q>: [B, M, C]
-  const auto len = safe_norm(q, 2, true);                               // [B, M, 1]
-  const auto inv = z.inv.unsqueeze(1).expand({-1, q.size(1), -1});      // [B, M, C]
+  const auto len = safe_norm(q, 2, true);                              // [B, M, 1]
+  const auto inv = z.inv.unsqueeze(1).expand({-1, q.size(1), -1});     // [B, M, C]
   if (!local_features) return run_mlp(in, residual, out, torch::cat({u, len, inv}, 2));
   const auto V = at_nearest_point(z.V.permute({0, 3, 1, 2}), z.x_norm, q);  // [B, M, C, 3]
-  const auto with_global = (V * z.R.unsqueeze(1)).sum(3);                     // <V_c, Theta_R,c>: [B, M, C]
-  const auto with_query = (V * q.unsqueeze(2)).sum(3);                        // <V_c, q>: [B, M, C]
+  const auto with_global = (V * z.R.unsqueeze(1)).sum(3);                   // <V_c, Theta_R,c>: [B, M, C]
+  const auto with_query = (V * q.unsqueeze(2)).sum(3);                      // <V_c, q>: [B, M, C]
   return run_mlp(in, residual, out, torch::cat({u, len, inv, with_global, with_query}, 2));
 }
 
@@ -208,9 +210,9 @@ ScalarLatent ScalarEncoderImpl::forward(const torch::Tensor& points, const torch
   z.idx = idx_in.defined() ? idx_in : knn(points, k);
   const auto xj = gather_neighbours(points, z.idx);
   const auto xi = points.unsqueeze(2).expand_as(xj);
-  auto e = edge->forward(torch::cat({xj - xi, xi}, 3));            // [B, N, K, W]
-  e = torch::relu(edge_bn->forward(e.permute({0, 3, 1, 2})));       // [B, W, N, K]
-  auto y = e.mean(3);                                               // [B, W, N]
+  auto e = edge->forward(torch::cat({xj - xi, xi}, 3));        // [B, N, K, W]
+  e = torch::relu(edge_bn->forward(e.permute({0, 3, 1, 2})));  // [B, W, N, K]
+  auto y = e.mean(3);                                          // [B, W, N]
   std::vector<torch::Tensor> kept;
   for (size_t l = 0; l < lin_a->size(); ++l) {
     y = lin_a[l]->as<torch::nn::Linear>()->forward(y.transpose(1, 2)).transpose(1, 2);
@@ -268,7 +270,9 @@ VNVelocityHeadImpl::VNVelocityHeadImpl(int64_t C, int64_t H, double alpha) {
   out = register_module("out", VNLinear(H, 1));
 }
 
-torch::Tensor VNVelocityHeadImpl::forward(const torch::Tensor& V) { return out->forward(b->forward(a->forward(V))).squeeze(1); }
+torch::Tensor VNVelocityHeadImpl::forward(const torch::Tensor& V) {
+  return out->forward(b->forward(a->forward(V))).squeeze(1);
+}
 
 VNGripperHeadImpl::VNGripperHeadImpl(int64_t in_channels, int64_t H, double alpha) {
   a = register_module("a", VNLinearLeakyReLU(in_channels, H, alpha));

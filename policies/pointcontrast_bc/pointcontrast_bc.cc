@@ -105,16 +105,19 @@ class PointContrastBc final : public Policy {
     torch::manual_seed(ctx.seed);
     PretrainData data;
     if (Status s = load_pretrain(ctx.pretrain_datasets, &data); !s) return s;
-    const int64_t width = p.integer("twin.width"), blocks = p.integer("encoder.blocks"), knn_k = p.integer("encoder.knn");
+    const int64_t width = p.integer("twin.width"), blocks = p.integer("encoder.blocks"),
+                  knn_k = p.integer("encoder.knn");
     PretrainNet net(width, blocks, knn_k, p.integer("proj.dim"));
     net.train();
     Rng rng(ctx.seed, "pointcontrast");
     std::vector<size_t> order(data.pairs.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
-    const size_t held = std::min(order.size() - 1, static_cast<size_t>(std::ceil(p.number("pretrain.holdout") * order.size())));
+    const size_t held =
+        std::min(order.size() - 1, static_cast<size_t>(std::ceil(p.number("pretrain.holdout") * order.size())));
     const std::vector<size_t> holdout(order.begin(), order.begin() + held), train(order.begin() + held, order.end());
-    const int64_t npts = p.integer("encoder.points"), nverts = p.integer("nce.points"), batch = p.integer("pretrain.batch");
+    const int64_t npts = p.integer("encoder.points"), nverts = p.integer("nce.points"),
+                  batch = p.integer("pretrain.batch");
     const double tau = p.number("nce.tau"), radius = p.number("match.radius");
     const bool with_positive = p.boolean("nce.include_positive");
     // one pair's matched point features (z1, z2), or undefined when fewer than 16 vertices match
@@ -185,13 +188,21 @@ class PointContrastBc final : public Policy {
       chance /= counted;
     }
     if (ctx.log)
-      ctx.log("pre-training " + ctx.recipe + ": loss " + std::to_string(first_loss) + " -> " + std::to_string(last_loss) +
-              ", held-out correspondence accuracy " + std::to_string(accuracy) + " (chance " + std::to_string(chance) +
-              "), " + std::to_string(skipped_pairs) + " pairs skipped with fewer than 16 matches");
-    json config = {{"kind", "pointcontrast_pretrain"}, {"recipe", ctx.recipe},        {"width", width},
-                   {"blocks", blocks},                 {"knn", knn_k},                {"points", npts},
-                   {"proj_dim", p.integer("proj.dim")}, {"first_loss", first_loss},    {"last_loss", last_loss},
-                   {"holdout_accuracy", accuracy},     {"skipped_pairs", skipped_pairs}};
+      ctx.log("pre-training " + ctx.recipe + ": loss " + std::to_string(first_loss) + " -> " +
+              std::to_string(last_loss) + ", held-out correspondence accuracy " + std::to_string(accuracy) +
+              " (chance " + std::to_string(chance) + "), " + std::to_string(skipped_pairs) +
+              " pairs skipped with fewer than 16 matches");
+    json config = {{"kind", "pointcontrast_pretrain"},
+                   {"recipe", ctx.recipe},
+                   {"width", width},
+                   {"blocks", blocks},
+                   {"knn", knn_k},
+                   {"points", npts},
+                   {"proj_dim", p.integer("proj.dim")},
+                   {"first_loss", first_loss},
+                   {"last_loss", last_loss},
+                   {"holdout_accuracy", accuracy},
+                   {"skipped_pairs", skipped_pairs}};
     *checkpoint = (fs::path(ctx.out_dir) / "backbone.pt").string();
     return save_checkpoint(*checkpoint, net, config);
   } catch (const std::exception& e) {
@@ -202,7 +213,8 @@ class PointContrastBc final : public Policy {
     Params p(ctx.params, policy_specs());
     set_threads(ctx.threads);
     torch::manual_seed(ctx.seed);
-    if (ctx.pretrained.empty()) return Status::error("pointcontrast_bc: the frozen backbone needs a pre-training recipe");
+    if (ctx.pretrained.empty())
+      return Status::error("pointcontrast_bc: the frozen backbone needs a pre-training recipe");
     json pcfg;
     if (Status s = read_checkpoint_config(ctx.pretrained, &pcfg); !s) return s;
     PretrainNet pre(pcfg.at("width"), pcfg.at("blocks"), pcfg.at("knn"), pcfg.at("proj_dim"));
@@ -247,9 +259,17 @@ class PointContrastBc final : public Policy {
     }
     net_->eval();
     if (ctx.log) ctx.log("pointcontrast_bc training: loss " + std::to_string(first) + " -> " + std::to_string(last));
-    config_ = {{"kind", "pointcontrast_bc"}, {"width", pcfg.at("width")}, {"blocks", pcfg.at("blocks")}, {"knn", pcfg.at("knn")},
-               {"points", npts}, {"head", {{"h1", p.integer("head.h1")}, {"h2", p.integer("head.h2")}}}, {"effectors", E},
-               {"v_ref", v_ref_}, {"pretrained", ctx.pretrained}, {"first_loss", first}, {"last_loss", last}};
+    config_ = {{"kind", "pointcontrast_bc"},
+               {"width", pcfg.at("width")},
+               {"blocks", pcfg.at("blocks")},
+               {"knn", pcfg.at("knn")},
+               {"points", npts},
+               {"head", {{"h1", p.integer("head.h1")}, {"h2", p.integer("head.h2")}}},
+               {"effectors", E},
+               {"v_ref", v_ref_},
+               {"pretrained", ctx.pretrained},
+               {"first_loss", first},
+               {"last_loss", last}};
     *checkpoint = (fs::path(ctx.out_dir) / "policy.pt").string();
     return save_checkpoint(*checkpoint, *net_, config_);
   } catch (const std::exception& e) {
@@ -260,8 +280,8 @@ class PointContrastBc final : public Policy {
     json cfg;
     if (Status s = read_checkpoint_of_kind(checkpoint, "pointcontrast_bc", &cfg); !s) return s;
     try {
-      net_ = std::make_shared<PolicyNet>(cfg.at("width"), cfg.at("blocks"), cfg.at("knn"), cfg["head"]["h1"], cfg["head"]["h2"],
-                                         cfg.at("effectors"));
+      net_ = std::make_shared<PolicyNet>(cfg.at("width"), cfg.at("blocks"), cfg.at("knn"), cfg["head"]["h1"],
+                                         cfg["head"]["h2"], cfg.at("effectors"));
       v_ref_ = cfg.at("v_ref");
     } catch (const std::exception& e) {
       return Status::error(checkpoint + ": incomplete configuration: " + e.what());
@@ -300,8 +320,9 @@ PluginDescriptor describe() {
   d.kind = PluginKind::policy;
   d.name = "pointcontrast_bc";
   d.version = "1.0.0";
-  d.doc = "PointContrast(+aug)+BC: scalar twin backbone pre-trained with point-level PointInfoNCE, frozen, MLP head "
-          "(substitutes the twin for PointContrast's sparse-convolution network)";
+  d.doc =
+      "PointContrast(+aug)+BC: scalar twin backbone pre-trained with point-level PointInfoNCE, frozen, MLP head "
+      "(substitutes the twin for PointContrast's sparse-convolution network)";
   d.capabilities = {"bc", "pretrain"};
   d.params = policy_specs();
   const auto r = recipe_specs();

@@ -76,7 +76,9 @@ class PointNetBc final : public Policy {
         copies = std::stoll(p.text("augment.copies"));
       }
     }
-    const json pc = {{"a", p.integer("pointnet.a")}, {"b", p.integer("pointnet.b")}, {"global", p.integer("pointnet.global")},
+    const json pc = {{"a", p.integer("pointnet.a")},
+                     {"b", p.integer("pointnet.b")},
+                     {"global", p.integer("pointnet.global")},
                      {"tnets", p.boolean("pointnet.tnets")}};
     net_ = std::make_shared<Net>(pointnet_config(pc), p.integer("head.h1"), p.integer("head.h2"), E);
     net_->train();
@@ -120,9 +122,15 @@ class PointNetBc final : public Policy {
     if (ctx.log)
       ctx.log("pointnet_bc training: loss " + std::to_string(first) + " -> " + std::to_string(last) + ", " +
               std::to_string(copies) + " augmented copies per demo");
-    config_ = {{"kind", "pointnet_bc"}, {"pointnet", pc},        {"head", {{"h1", p.integer("head.h1")}, {"h2", p.integer("head.h2")}}},
-               {"effectors", E},        {"points", npts},        {"v_ref", v_ref_},
-               {"copies", copies},      {"first_loss", first},   {"last_loss", last}};
+    config_ = {{"kind", "pointnet_bc"},
+               {"pointnet", pc},
+               {"head", {{"h1", p.integer("head.h1")}, {"h2", p.integer("head.h2")}}},
+               {"effectors", E},
+               {"points", npts},
+               {"v_ref", v_ref_},
+               {"copies", copies},
+               {"first_loss", first},
+               {"last_loss", last}};
     *checkpoint = (fs::path(ctx.out_dir) / "policy.pt").string();
     return save_checkpoint(*checkpoint, *net_, config_);
   } catch (const std::exception& e) {
@@ -133,7 +141,8 @@ class PointNetBc final : public Policy {
     json cfg;
     if (Status s = read_checkpoint_of_kind(checkpoint, "pointnet_bc", &cfg); !s) return s;
     try {
-      net_ = std::make_shared<Net>(pointnet_config(cfg.at("pointnet")), cfg["head"]["h1"], cfg["head"]["h2"], cfg.at("effectors"));
+      net_ = std::make_shared<Net>(pointnet_config(cfg.at("pointnet")), cfg["head"]["h1"], cfg["head"]["h2"],
+                                   cfg.at("effectors"));
       v_ref_ = cfg.at("v_ref");
     } catch (const std::exception& e) {
       return Status::error(checkpoint + ": incomplete configuration: " + e.what());

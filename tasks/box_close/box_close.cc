@@ -28,7 +28,8 @@ std::vector<ParamSpec> specs() {
   s.push_back({"flap.friction", ParamType::number, "0.5", "contact friction of the flaps"});
   s.push_back({"expert.sweep_x", ParamType::number, "0.3",
                "inner x of the side-flap sweep, in box lengths L (EquiBot: 0.4; docs/tasks.md says why 0.3)"});
-  s.push_back({"gripper.radius", ParamType::number, "0.02", "gripper sphere radius at unit scale (m); scales with the geometric mean"});
+  s.push_back({"gripper.radius", ParamType::number, "0.02",
+               "gripper sphere radius at unit scale (m); scales with the geometric mean"});
   return s;
 }
 const std::vector<ParamSpec>& param_specs() {
@@ -41,12 +42,23 @@ struct BoxGeometry {
   explicit BoxGeometry(const std::vector<double>& s) : L(0.145 * s[0]), W(0.12 * s[1]), H(0.115 * s[2]) {}
   // part sizes (full) and centres in B, table order
   std::array<Vec3, kParts> sizes() const {
-    return {{{L - kWall, W - kWall, kWall}, {kWall, W - kWall, H}, {kWall, W - kWall, H}, {L + kWall, kWall, H - kWall},
-             {L + kWall, kWall, H}, {L / 3, W, kWall}, {L / 3, W, kWall}, {L + kWall, W + kWall, kWall}}};
+    return {{{L - kWall, W - kWall, kWall},
+             {kWall, W - kWall, H},
+             {kWall, W - kWall, H},
+             {L + kWall, kWall, H - kWall},
+             {L + kWall, kWall, H},
+             {L / 3, W, kWall},
+             {L / 3, W, kWall},
+             {L + kWall, W + kWall, kWall}}};
   }
   std::array<Vec3, kParts> centres() const {
-    return {{{0, 0, kWall / 2}, {-L / 2, 0, H / 2}, {L / 2, 0, H / 2}, {0, -W / 2, (H - kWall) / 2}, {0, W / 2, H / 2},
-             {-(L + kWall) / 2 - L / 6, -kWall / 2, H - kWall / 2}, {(L + kWall) / 2 + L / 6, -kWall / 2, H - kWall / 2},
+    return {{{0, 0, kWall / 2},
+             {-L / 2, 0, H / 2},
+             {L / 2, 0, H / 2},
+             {0, -W / 2, (H - kWall) / 2},
+             {0, W / 2, H / 2},
+             {-(L + kWall) / 2 - L / 6, -kWall / 2, H - kWall / 2},
+             {(L + kWall) / 2 + L / 6, -kWall / 2, H - kWall / 2},
              {0, W + kWall, H + kWall / 2}}};
   }
   // hinge lines in B: pivot and axis of the left flap, right flap and lid
@@ -58,7 +70,9 @@ struct BoxGeometry {
 };
 
 // B -> W: B sits at O (0, 0, H/2), then the placement.
-Vec3 b_to_w(const Placement& pl, const BoxGeometry& g, const Vec3& b) { return pl.to_world({b[0], b[1], b[2] + g.H / 2}); }
+Vec3 b_to_w(const Placement& pl, const BoxGeometry& g, const Vec3& b) {
+  return pl.to_world({b[0], b[1], b[2] + g.H / 2});
+}
 
 // Pose of a flap (0 left, 1 right, 2 lid) at angle q, in B.
 Pose flap_pose_b(const BoxGeometry& g, int flap, double q) {
@@ -147,7 +161,8 @@ class BoxClose final : public Task {
     const auto centres = g.centres();
     for (int i = 0; i < kParts; ++i) {
       BoxBody b;
-      static const char* names[kParts] = {"bottom", "left_wall", "right_wall", "front_wall", "back_wall", "left_flap", "right_flap", "lid"};
+      static const char* names[kParts] = {"bottom",    "left_wall", "right_wall", "front_wall",
+                                          "back_wall", "left_flap", "right_flap", "lid"};
       b.name = names[i];
       b.label = i >= kLeftFlap ? kLabelFlap : kLabelBox;
       b.half_extents = geo::scale(sizes[i], 0.5);
@@ -194,7 +209,8 @@ class BoxClose final : public Task {
     const std::array<double, 3> target{pl.dx, pl.dy, 0.1};
     const double distance = 1.5 * std::max({g.L / 0.2, g.W / 0.2, g.H / 0.1});
     e.camera = pretrain ? pretrain_camera(req.seed, -70, -25, distance, target)
-                        : camera_from_spherical(45.0 * geo::kPi / 180.0 + sample.camera_yaw, -45.0 * geo::kPi / 180.0, distance, target);
+                        : camera_from_spherical(45.0 * geo::kPi / 180.0 + sample.camera_yaw, -45.0 * geo::kPi / 180.0,
+                                                distance, target);
     record_sample(sample, {"x", "y", "z"}, &e);
     e.info["kind"] = episode_kind_name(req.kind);
     e.info["sweep_x"] = p.text("expert.sweep_x");
@@ -203,7 +219,8 @@ class BoxClose final : public Task {
   }
 
   std::unique_ptr<Expert> make_expert(const EpisodeScene& e) const override {
-    const BoxGeometry g({std::stod(e.info.at("scale_x")), std::stod(e.info.at("scale_y")), std::stod(e.info.at("scale_z"))});
+    const BoxGeometry g(
+        {std::stod(e.info.at("scale_x")), std::stod(e.info.at("scale_y")), std::stod(e.info.at("scale_z"))});
     const BoxGeometry u({1, 1, 1});
     Placement pl{std::stod(e.info.at("psi")), std::stod(e.info.at("dx")), std::stod(e.info.at("dy"))};
     // sweep the side flaps past vertical, back out, around and under the lid, then flip the lid

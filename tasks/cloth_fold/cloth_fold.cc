@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "cloth_common.h"
 #include "camera.h"
+#include "cloth_common.h"
 #include "equivbench/params.h"
 
 namespace {
@@ -42,7 +42,8 @@ class ClothFold final : public Task {
     const double sx = sample.scales[0], sy = sample.scales[1];
     const double ax = kClothHalfSide * sx, ay = kClothHalfSide * sy;
     const Placement& pl = sample.placement;
-    e.scene.cloths.push_back(make_task_cloth(ax, ay, 0.0, pl, p.number("cloth.mass"), cloth_material(req.params, param_specs())));
+    e.scene.cloths.push_back(
+        make_task_cloth(ax, ay, 0.0, pl, p.number("cloth.mass"), cloth_material(req.params, param_specs())));
     const double radius = 0.02 * geometric_mean({sx, sy});
     for (int sign : {-1, 1}) {
       GripperBody g;
@@ -75,7 +76,8 @@ class ClothFold final : public Task {
     // 1. lift the +y corners to mid-cloth, a half-side high; 2. lay them on the -y corners, opening
     const double ax = f.ax, ay = f.ay, u = kClothHalfSide;
     SketchSegment lift{{pl.to_world({-ax, 0, ay}), pl.to_world({ax, 0, ay})}, {{-u, 0, u}, {u, 0, u}}, 1.f};
-    SketchSegment lay{{pl.to_world({-ax, -ay, 0.02}), pl.to_world({ax, -ay, 0.02})}, {{-u, -u, 0.02}, {u, -u, 0.02}}, 0.f};
+    SketchSegment lay{
+        {pl.to_world({-ax, -ay, 0.02}), pl.to_world({ax, -ay, 0.02})}, {{-u, -u, 0.02}, {u, -u, 0.02}}, 0.f};
     const std::vector<SketchSegment> sketch = {lift, lay};
     return std::make_unique<SketchExpert>(sketch, unit_start(), 1.f);
   }
@@ -86,7 +88,8 @@ class ClothFold final : public Task {
     const auto& rest = e.scene.cloths[0].rest_positions;
     const auto& now = s.cloth_nodes[0];
     auto node = [](const std::vector<double>& v, int k) { return Vec3{v[3 * k], v[3 * k + 1], v[3 * k + 2]}; };
-    const double d = 0.5 * geo::distance(node(now, 420), node(rest, 0)) + 0.5 * geo::distance(node(now, 440), node(rest, 20));
+    const double d =
+        0.5 * geo::distance(node(now, 420), node(rest, 0)) + 0.5 * geo::distance(node(now, 440), node(rest, 20));
     const double sy = std::stod(e.info.at("scale_cloth_y"));
     return std::clamp(1.0 - std::max(0.0, d - kFoldTolerance) / (2 * kClothHalfSide * sy - kFoldTolerance), 0.0, 1.0);
   }

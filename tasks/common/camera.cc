@@ -41,8 +41,8 @@ Vec3 CameraModel::to_world(const Vec3& c) const {
 Camera camera_from_spherical(double yaw, double pitch, double distance, const std::array<double, 3>& target) {
   Camera c;
   c.target = target;
-  c.eye = {target[0] + distance * std::sin(yaw) * std::cos(pitch), target[1] - distance * std::cos(yaw) * std::cos(pitch),
-           target[2] - distance * std::sin(pitch)};
+  c.eye = {target[0] + distance * std::sin(yaw) * std::cos(pitch),
+           target[1] - distance * std::cos(yaw) * std::cos(pitch), target[2] - distance * std::sin(pitch)};
   c.up = {0, 0, 1};
   return c;
 }
@@ -97,7 +97,8 @@ void rasterize(const CameraModel& cam, const TriangleSoup& soup, DepthImage* img
   }
 }
 
-std::vector<float> unproject_segments(const CameraModel& cam, const DepthImage& img, const std::vector<int32_t>& segments) {
+std::vector<float> unproject_segments(const CameraModel& cam, const DepthImage& img,
+                                      const std::vector<int32_t>& segments) {
   std::vector<float> out;
   for (int v = 0; v < img.height; ++v)
     for (int u = 0; u < img.width; ++u) {
@@ -172,7 +173,8 @@ std::vector<float> downsample(const std::vector<float>& points, int n, const std
 Status save_pcd(const std::string& path, const std::vector<float>& points) {
   pcl::PointCloud<pcl::PointXYZ> cloud;
   cloud.resize(points.size() / 3);
-  for (size_t i = 0; i < cloud.size(); ++i) cloud[i] = pcl::PointXYZ(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
+  for (size_t i = 0; i < cloud.size(); ++i)
+    cloud[i] = pcl::PointXYZ(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
   if (cloud.empty()) cloud.push_back(pcl::PointXYZ(0, 0, 0));  // PCL refuses to write an empty cloud
   if (pcl::io::savePCDFileBinary(path, cloud) != 0) return Status::error(path + ": cannot write PCD");
   return Status::success();
@@ -183,9 +185,12 @@ Status load_cloud(const std::string& path, std::vector<float>* points) {
   const auto dot = path.rfind('.');
   const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
   int rc = -1;
-  if (ext == ".pcd") rc = pcl::io::loadPCDFile(path, cloud);
-  else if (ext == ".ply") rc = pcl::io::loadPLYFile(path, cloud);
-  else return Status::error(path + ": expected a .pcd or .ply file");
+  if (ext == ".pcd")
+    rc = pcl::io::loadPCDFile(path, cloud);
+  else if (ext == ".ply")
+    rc = pcl::io::loadPLYFile(path, cloud);
+  else
+    return Status::error(path + ": expected a .pcd or .ply file");
   if (rc != 0) return Status::error(path + ": cannot read the point cloud");
   points->clear();
   for (const auto& p : cloud) points->insert(points->end(), {p.x, p.y, p.z});
@@ -199,7 +204,8 @@ Status CameraPipeline::observe(const Backend& backend, const EpisodeScene& scene
   rasterize(cam, soup_, &image_);
   raw_ = unproject_segments(cam, image_, scene.segments);
   std::vector<float> pts = raw_;
-  if (scene.voxel && !pts.empty()) pts = voxel_filter(pts, 0.004 * geo::distance(scene.camera.eye, scene.camera.target));
+  if (scene.voxel && !pts.empty())
+    pts = voxel_filter(pts, 0.004 * geo::distance(scene.camera.eye, scene.camera.target));
   obs->points = downsample(pts, scene.n_points, scene.sampler, rng);
   return Status::success();
 }

@@ -1,6 +1,6 @@
 // The shared camera: depth by z-buffer rasterisation of a backend's labelled triangles, segmentation,
-// unprojection to the world frame, voxel pre-filter and down-sampling (docs/design/tasks.md 2.5, docs/design/physics.md 8-9).
-// Every simulation backend gets the same observations from the same triangles.
+// unprojection to the world frame, voxel pre-filter and down-sampling (docs/design/tasks.md 2.5, docs/design/physics.md
+// 8-9). Every simulation backend gets the same observations from the same triangles.
 #pragma once
 
 #include <array>

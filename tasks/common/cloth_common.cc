@@ -4,7 +4,8 @@
 
 namespace equivbench {
 
-ClothPatch make_task_cloth(double ax, double ay, double yc, const Placement& pl, double mass, const ParamMap& material) {
+ClothPatch make_task_cloth(double ax, double ay, double yc, const Placement& pl, double mass,
+                           const ParamMap& material) {
   ClothPatch c = make_cloth_grid(kClothGrid, kClothGrid, -ax, yc - ay, ax / 10, ay / 10, kClothMargin, pl, mass);
   c.material = material;
   return c;

@@ -6,9 +6,9 @@
 
 namespace equivbench {
 
-constexpr int kClothGrid = 21;          // nodes per side
+constexpr int kClothGrid = 21;             // nodes per side
 constexpr double kClothHalfSide = 0.1375;  // a = 0.1375 s at scale 1 (side 0.275 m)
-constexpr double kClothMargin = 0.005;  // m_c: the cloth rests one margin above the floor
+constexpr double kClothMargin = 0.005;     // m_c: the cloth rests one margin above the floor
 
 // The sheet with half-sides (ax, ay) centred at O (0, yc): node (i, j), index 21 j + i, at
 // (-ax + i ax / 10, yc - ay + j ay / 10, m_c) in O, mapped to W.

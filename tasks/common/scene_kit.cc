@@ -87,7 +87,8 @@ void record_sample(const SetupSample& s, const std::vector<std::string>& names, 
   scene->info["psi"] = exact(s.placement.psi);
   scene->info["dx"] = exact(s.placement.dx);
   scene->info["dy"] = exact(s.placement.dy);
-  for (size_t i = 0; i < names.size() && i < s.scales.size(); ++i) scene->info["scale_" + names[i]] = exact(s.scales[i]);
+  for (size_t i = 0; i < names.size() && i < s.scales.size(); ++i)
+    scene->info["scale_" + names[i]] = exact(s.scales[i]);
 }
 
 std::vector<ParamSpec> observation_and_physics_specs(const std::string& default_dt) {
@@ -150,18 +151,21 @@ void append_box_lattice(const Pose& pose, const geo::Vec3& half, int n, std::vec
       for (int k = 0; k < n; ++k) {
         if (i != 0 && i != n - 1 && j != 0 && j != n - 1 && k != 0 && k != n - 1) continue;
         const double f = 1.0 / (n - 1);
-        const geo::Vec3 local{-half[0] + 2 * half[0] * i * f, -half[1] + 2 * half[1] * j * f, -half[2] + 2 * half[2] * k * f};
+        const geo::Vec3 local{-half[0] + 2 * half[0] * i * f, -half[1] + 2 * half[1] * j * f,
+                              -half[2] + 2 * half[2] * k * f};
         const geo::Vec3 w = geo::transform(pose, local);
         xyz->insert(xyz->end(), {static_cast<float>(w[0]), static_cast<float>(w[1]), static_cast<float>(w[2])});
       }
 }
 
-SketchExpert::SketchExpert(std::vector<SketchSegment> segments, std::vector<geo::Vec3> start_unit, float initial_gripper)
+SketchExpert::SketchExpert(std::vector<SketchSegment> segments, std::vector<geo::Vec3> start_unit,
+                           float initial_gripper)
     : segments_(std::move(segments)), gripper_(initial_gripper) {
   std::vector<geo::Vec3> prev = std::move(start_unit);
   for (const auto& s : segments_) {
     double longest = 0;
-    for (size_t e = 0; e < s.targets_unit.size(); ++e) longest = std::max(longest, geo::distance(prev[e], s.targets_unit[e]));
+    for (size_t e = 0; e < s.targets_unit.size(); ++e)
+      longest = std::max(longest, geo::distance(prev[e], s.targets_unit[e]));
     steps_.push_back(s.fixed_steps > 0 ? s.fixed_steps : steps_for(longest));
     prev = s.targets_unit;
   }
@@ -184,7 +188,8 @@ Action SketchExpert::act(const Observation& obs) {
   const SketchSegment& seg = segments_[segment_];
   if (k_ == 0) {  // the segment starts from the observed position
     segment_start_.clear();
-    for (size_t e = 0; e < E; ++e) segment_start_.push_back({obs.ee_pos[3 * e], obs.ee_pos[3 * e + 1], obs.ee_pos[3 * e + 2]});
+    for (size_t e = 0; e < E; ++e)
+      segment_start_.push_back({obs.ee_pos[3 * e], obs.ee_pos[3 * e + 1], obs.ee_pos[3 * e + 2]});
   }
   const int n = steps_[segment_];
   ++k_;
@@ -192,7 +197,8 @@ Action SketchExpert::act(const Observation& obs) {
   const double sigma = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);  // minimum jerk
   const bool last = k_ == n;
   for (size_t e = 0; e < E; ++e) {
-    const geo::Vec3 w = geo::add(segment_start_[e], geo::scale(geo::sub(seg.targets_world[e], segment_start_[e]), sigma));
+    const geo::Vec3 w =
+        geo::add(segment_start_[e], geo::scale(geo::sub(seg.targets_world[e], segment_start_[e]), sigma));
     for (int d = 0; d < 3; ++d)
       a.values[4 * e + d] = static_cast<float>(std::clamp(5.0 * (w[d] - obs.ee_pos[3 * e + d]), -1.0, 1.0));
     a.values[4 * e + 3] = last ? seg.gripper : gripper_;

@@ -131,7 +131,8 @@ class ObjectCover final : public Task {
     box.pose.rotation = pl.rotation();
     box.friction = p.number("box.friction");
     e.scene.boxes.push_back(box);
-    e.scene.cloths.push_back(make_task_cloth(ax, ay, -1.5 * ay, pl, p.number("cloth.mass"), cloth_material(req.params, param_specs())));
+    e.scene.cloths.push_back(
+        make_task_cloth(ax, ay, -1.5 * ay, pl, p.number("cloth.mass"), cloth_material(req.params, param_specs())));
     const double radius = 0.02 * geometric_mean(s);
     for (int sign : {-1, 1}) {
       GripperBody g;
@@ -161,10 +162,12 @@ class ObjectCover final : public Task {
     const double ax = kClothHalfSide * std::stod(e.info.at("scale_cloth_x"));
     const double ay = kClothHalfSide * std::stod(e.info.at("scale_cloth_y"));
     if (e.info.at("kind") == "pretrain")
-      return std::make_unique<SketchExpert>(cloth_script_segments(read_script(e), ClothFrame{ax, ay, -1.5 * ay, pl}, unit_frame()),
-                                            unit_start(), 1.f);
+      return std::make_unique<SketchExpert>(
+          cloth_script_segments(read_script(e), ClothFrame{ax, ay, -1.5 * ay, pl}, unit_frame()), unit_start(), 1.f);
     const double hb = 0.05 * std::stod(e.info.at("scale_box_z")), u = kClothHalfSide, hu = 0.05;
-    auto both = [&](double x, double y, double z) { return std::vector<Vec3>{pl.to_world({-x, y, z}), pl.to_world({x, y, z})}; };
+    auto both = [&](double x, double y, double z) {
+      return std::vector<Vec3>{pl.to_world({-x, y, z}), pl.to_world({x, y, z})};
+    };
     auto unit = [](double x, double y, double z) { return std::vector<Vec3>{{-x, y, z}, {x, y, z}}; };
     // lift to 2.5 box heights, carry over the box, lower and open on the last step
     std::vector<SketchSegment> sketch = {

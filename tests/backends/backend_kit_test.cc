@@ -42,7 +42,8 @@ TEST(BackendKit, AWorldThatBlewUpIsNeverSteppedAgainAndSaysWhy) {
   EXPECT_TRUE(latch.trip(Status::success()));
   EXPECT_FALSE(latch.failed());
   EXPECT_FALSE(latch.trip(Status::error("cloth node 3 is not finite")));
-  EXPECT_EQ(latch.guard("bullet").message, "bullet: this world blew up earlier (cloth node 3 is not finite) and is never stepped again");
+  EXPECT_EQ(latch.guard("bullet").message,
+            "bullet: this world blew up earlier (cloth node 3 is not finite) and is never stepped again");
   WorldState s;
   kit::Grasps g;
   g.reset(1);

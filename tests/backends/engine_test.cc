@@ -30,7 +30,8 @@ ClothPatch flat_cloth(double side, double z) {
   ClothPatch c;
   c.nx = c.ny = 21;
   for (int j = 0; j < 21; ++j)
-    for (int i = 0; i < 21; ++i) c.rest_positions.insert(c.rest_positions.end(), {-side / 2 + i * side / 20, -side / 2 + j * side / 20, z});
+    for (int i = 0; i < 21; ++i)
+      c.rest_positions.insert(c.rest_positions.end(), {-side / 2 + i * side / 20, -side / 2 + j * side / 20, z});
   for (int j = 0; j < 20; ++j)
     for (int i = 0; i < 20; ++i) {
       const int a = 21 * j + i;

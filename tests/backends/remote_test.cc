@@ -42,7 +42,8 @@ std::string slurp(const fs::path& p) {
 class RobotProcess {
  public:
   explicit RobotProcess(std::vector<std::string> argv) {
-    log_ = fs::temp_directory_path() / ("eb_robot_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++) + ".log");
+    log_ = fs::temp_directory_path() /
+           ("eb_robot_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++) + ".log");
     pid_ = ::fork();
     if (pid_ == 0) {
       FILE* f = std::freopen(log_.c_str(), "w", stderr);
@@ -192,7 +193,11 @@ TEST_F(RemoteTest, LoopbackEpisodesEqualTheWrappedEngineExactly) {
       EpisodeOptions opt = episode_options(*d, task_name, req);
       opt.record = true;
       outcomes.push_back(run_episode(
-          *task, *backend, *observer, scene, [&](const Observation& o, Action* a) { *a = expert->act(o); return Status::success(); },
+          *task, *backend, *observer, scene,
+          [&](const Observation& o, Action* a) {
+            *a = expert->act(o);
+            return Status::success();
+          },
           req.seed, opt));
     }
     const EpisodeOutcome &sim = outcomes[0], &robot = outcomes[1];
@@ -220,8 +225,9 @@ class RobotConformance : public RemoteTest, public ::testing::WithParamInterface
       return argv;
     }
     // Debian's interpreter: python3-zmq and python3-protobuf are installed for it
-    return {"/usr/bin/python3", std::string(PROJECT_SOURCE_DIR) + "/examples/robot_side/fake_arm.py", "--endpoint", "tcp://127.0.0.1:*",
-            "--proto-dir", PROTO_DIR};
+    return {"/usr/bin/python3", std::string(PROJECT_SOURCE_DIR) + "/examples/robot_side/fake_arm.py",
+            "--endpoint",       "tcp://127.0.0.1:*",
+            "--proto-dir",      PROTO_DIR};
   }
 };
 
@@ -239,7 +245,8 @@ TEST_P(RobotConformance, RefusesBadFramesAndWrongVersionsAndKeepsServing) {
   wrong.set_protocol(robot::kProtocolVersion + 1);
   r = raw_call(server.endpoint(), wrong.SerializeAsString());
   EXPECT_FALSE(r.ok());
-  EXPECT_NE(r.error().find("protocol version " + std::to_string(robot::kProtocolVersion + 1)), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("protocol version " + std::to_string(robot::kProtocolVersion + 1)), std::string::npos)
+      << r.error();
   robot::RobotLink link(server.endpoint(), 5000);
   EXPECT_TRUE(call(link, hello()).ok()) << "the robot side stopped serving after bad frames";
   EXPECT_GE(call(link, heartbeat()).heartbeat().refused(), 3u);
@@ -389,7 +396,8 @@ TEST_F(RemoteTest, WatchdogStopsTheEffectorsOfAKilledClient) {
   const std::vector<double> c = gripper_positions(link);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(gripper_positions(link), c) << "the gripper still moves after the watchdog";
-  std::cout << "watchdog: stopped " << 1000 * r.heartbeat().last_stop_delay_s() << " ms after the last command" << std::endl;
+  std::cout << "watchdog: stopped " << 1000 * r.heartbeat().last_stop_delay_s() << " ms after the last command"
+            << std::endl;
 }
 
 // A start the robot refuses ends that episode only: the next one on the same backend runs (the
@@ -407,9 +415,13 @@ TEST_F(RemoteTest, ARefusedStartEndsOnlyItsEpisode) {
     ASSERT_TRUE(task->make_episode(req, &scene).ok);
     if (i == 0) scene.n_points = 0;  // refused by the robot side: "n_points: expected 1..1000000"
     auto expert = task->make_expert(scene);
-    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
-                                   [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); }, req.seed,
-                                   episode_options(remote, "object_cover", req));
+    EpisodeOutcome o = run_episode(
+        *task, *backend, *observer, scene,
+        [&](const Observation& ob, Action* a) {
+          *a = expert->act(ob);
+          return Status::success();
+        },
+        req.seed, episode_options(remote, "object_cover", req));
     if (i == 0) {
       EXPECT_NE(o.failure.find("n_points"), std::string::npos) << o.failure;
     } else {
@@ -437,9 +449,10 @@ TEST_F(RemoteTest, ACurveRobotOnTheNetworkAdmitsOnlyAuthorizedKeys) {
   ASSERT_TRUE(robot::write_key_pair(dir.string(), "robot", &robot_keys).ok);
   ASSERT_TRUE(robot::write_key_pair((dir / "authorized").string(), "harness", &harness_keys).ok);
   ASSERT_TRUE(robot::write_key_pair((dir / "others").string(), "intruder", &intruder_keys).ok);
-  EXPECT_EQ(fs::status(dir / "robot.key_secret").permissions() & fs::perms::group_read, fs::perms::none) << "a secret key readable by others";
-  RobotProcess server({EQUIVBENCH_EXE, "robot-server", "--endpoint", "tcp://0.0.0.0:*", "--curve-secret", (dir / "robot.key_secret").string(),
-                       "--authorized-keys", (dir / "authorized").string()});
+  EXPECT_EQ(fs::status(dir / "robot.key_secret").permissions() & fs::perms::group_read, fs::perms::none)
+      << "a secret key readable by others";
+  RobotProcess server({EQUIVBENCH_EXE, "robot-server", "--endpoint", "tcp://0.0.0.0:*", "--curve-secret",
+                       (dir / "robot.key_secret").string(), "--authorized-keys", (dir / "authorized").string()});
   ASSERT_NE(server.endpoint().find("tcp://0.0.0.0:"), std::string::npos) << server.log();
 
   // the authorized harness runs an episode through the remote backend
@@ -453,9 +466,13 @@ TEST_F(RemoteTest, ACurveRobotOnTheNetworkAdmitsOnlyAuthorizedKeys) {
     std::string why;
     auto observer = make_observer(remote, &why);
     auto expert = task->make_expert(scene);
-    return run_episode(*task, *backend, *observer, scene,
-                       [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); }, req.seed,
-                       episode_options(remote, "object_cover", req));
+    return run_episode(
+        *task, *backend, *observer, scene,
+        [&](const Observation& ob, Action* a) {
+          *a = expert->act(ob);
+          return Status::success();
+        },
+        req.seed, episode_options(remote, "object_cover", req));
   };
   EpisodeOutcome ok = episode({{"endpoint", server.endpoint()},
                                {"server_key", (dir / "robot.key").string()},
@@ -465,7 +482,8 @@ TEST_F(RemoteTest, ACurveRobotOnTheNetworkAdmitsOnlyAuthorizedKeys) {
 
   // without keys the client refuses to connect at all
   EpisodeOutcome bare = episode({{"endpoint", server.endpoint()}});
-  EXPECT_NE(bare.failure.find("is not a loopback address: set the backend parameters server_key"), std::string::npos) << bare.failure;
+  EXPECT_NE(bare.failure.find("is not a loopback address: set the backend parameters server_key"), std::string::npos)
+      << bare.failure;
 
   // a client with an unauthorized key, or without CURVE, gets no reply, and the robot logs why
   robot::ClientSecurity intruder{robot_keys.public_key, intruder_keys};
@@ -480,9 +498,9 @@ TEST_F(RemoteTest, ACurveRobotOnTheNetworkAdmitsOnlyAuthorizedKeys) {
   EXPECT_NE(server.log().find(intruder_keys.public_key + " is not authorized"), std::string::npos) << server.log();
 
   // the Python template admits the same keys and no others (pyzmq reads our key files)
-  RobotProcess arm({"/usr/bin/python3", std::string(PROJECT_SOURCE_DIR) + "/examples/robot_side/fake_arm.py", "--endpoint", "tcp://0.0.0.0:*",
-                    "--proto-dir", PROTO_DIR, "--curve-secret", (dir / "robot.key_secret").string(), "--authorized-keys",
-                    (dir / "authorized").string()});
+  RobotProcess arm({"/usr/bin/python3", std::string(PROJECT_SOURCE_DIR) + "/examples/robot_side/fake_arm.py",
+                    "--endpoint", "tcp://0.0.0.0:*", "--proto-dir", PROTO_DIR, "--curve-secret",
+                    (dir / "robot.key_secret").string(), "--authorized-keys", (dir / "authorized").string()});
   robot::RobotLink harness_link(arm.endpoint(), 5000, robot::ClientSecurity{robot_keys.public_key, harness_keys});
   EXPECT_TRUE(call(harness_link, hello()).ok()) << arm.log();
   robot::RobotLink arm_stranger(arm.endpoint(), 500, intruder);
@@ -510,13 +528,18 @@ TEST_F(RemoteTest, AnEpisodeOnAStoppedServerFailsWithTheEndpointInTheReason) {
   std::string why;
   auto observer = make_observer(remote, &why);
   auto expert = task->make_expert(scene);
-  EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
-                                 [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); }, req.seed,
-                                 episode_options(remote, "object_cover", req));
+  EpisodeOutcome o = run_episode(
+      *task, *backend, *observer, scene,
+      [&](const Observation& ob, Action* a) {
+        *a = expert->act(ob);
+        return Status::success();
+      },
+      req.seed, episode_options(remote, "object_cover", req));
   EXPECT_NE(o.failure.find("build_error"), std::string::npos) << o.failure;
   EXPECT_NE(o.failure.find(endpoint), std::string::npos) << o.failure;
   EXPECT_NE(o.failure.find("no reply within 300 ms"), std::string::npos) << o.failure;
-  EXPECT_NE(o.failure.find(kBackendUnavailable), std::string::npos) << "a lost robot must fail the cell, not score 0: " << o.failure;
+  EXPECT_NE(o.failure.find(kBackendUnavailable), std::string::npos)
+      << "a lost robot must fail the cell, not score 0: " << o.failure;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -564,7 +587,8 @@ TEST_F(RemoteTest, RecordedTeleoperatedDemonstrationsEqualGeneratedNoiselessOnes
     ASSERT_EQ(generated.size(), 2u);
     for (size_t i = 0; i < 2; ++i) {
       EXPECT_GT(recorded[i].steps, 10) << task;
-      EXPECT_EQ(recorded[i].steps, generated[i].steps) << task << " demo " << i << ": the operator ended at another step";
+      EXPECT_EQ(recorded[i].steps, generated[i].steps)
+          << task << " demo " << i << ": the operator ended at another step";
       EXPECT_EQ(recorded[i].actions, generated[i].actions) << task << " demo " << i;
       EXPECT_EQ(recorded[i].obs_points, generated[i].obs_points) << task << " demo " << i;
       EXPECT_EQ(recorded[i].obs_ee_pos, generated[i].obs_ee_pos) << task << " demo " << i;
@@ -617,8 +641,9 @@ TEST_F(RemoteTest, AnOperatorAbortKeepsTheDemonstrationsRecordedBefore) {
 // A small study of the example kNN-BC plugin and the experts on two tasks, on `backend`.
 fs::path write_study(const fs::path& dir, const std::string& name, const std::string& backend_lines) {
   const fs::path file = dir / (name + ".yaml");
-  std::ofstream(file) << "study: " << name << "\nprofile: smoke\n" << backend_lines
-                      << "methods_file: " << FIXTURE_DIR << "/methods.yaml\n"
+  std::ofstream(file) << "study: " << name << "\nprofile: smoke\n"
+                      << backend_lines << "methods_file: " << FIXTURE_DIR
+                      << "/methods.yaml\n"
                          "seeds: [0]\nepisodes: 2\ndata: {demos: 2, pretrain: 2, pretrain_backend: bullet,"
                          " tasks: {box_close: {pretrain: 4}}}\n"
                          "tasks: [object_cover, box_close]\nmethods: [knn]\nsetups: [original, rot]\n";
@@ -661,9 +686,11 @@ class RemoteStudy : public RemoteTest {
 TEST_F(RemoteStudy, AStudyOnTheReferenceRobotEqualsTheSameStudyOnBullet) {
   const fs::path sim = write_study(root_, "on_bullet", "backend: bullet\n");
   const fs::path bot = write_study(root_, "on_robot", "backend: remote\nbackend_config: {serve: bullet}\n");
-  ASSERT_EQ(run_equivbench({"run", sim.string(), "--results", (root_ / "r").string(), "--plain"}, root_ / "sim.log"), kExitOk)
+  ASSERT_EQ(run_equivbench({"run", sim.string(), "--results", (root_ / "r").string(), "--plain"}, root_ / "sim.log"),
+            kExitOk)
       << slurp(root_ / "sim.log");
-  ASSERT_EQ(run_equivbench({"run", bot.string(), "--results", (root_ / "r").string(), "--plain"}, root_ / "bot.log"), kExitOk)
+  ASSERT_EQ(run_equivbench({"run", bot.string(), "--results", (root_ / "r").string(), "--plain"}, root_ / "bot.log"),
+            kExitOk)
       << slurp(root_ / "bot.log");
   const auto a = eval_rewards(root_ / "r" / "on_bullet" / "results.sqlite");
   const auto b = eval_rewards(root_ / "r" / "on_robot" / "results.sqlite");
@@ -682,7 +709,8 @@ TEST_F(RemoteStudy, ARobotCrashFailsOnlyItsCellsAndARerunCompletesWithoutDuplica
     port = std::stoi(ep.substr(ep.rfind(':') + 1));
   }
   const std::string endpoint = "tcp://127.0.0.1:" + std::to_string(port);
-  const fs::path study = write_study(root_, "crash", "backend: remote\nbackend_config: {endpoint: '" + endpoint + "', timeout_ms: 2000}\n");
+  const fs::path study = write_study(
+      root_, "crash", "backend: remote\nbackend_config: {endpoint: '" + endpoint + "', timeout_ms: 2000}\n");
   const fs::path store = root_ / "r" / "crash" / "results.sqlite";
   {
     RobotProcess robot({EQUIVBENCH_EXE, "robot-server", "--endpoint", endpoint});
@@ -693,13 +721,17 @@ TEST_F(RemoteStudy, ARobotCrashFailsOnlyItsCellsAndARerunCompletesWithoutDuplica
       auto trained = [&] {
         std::error_code ec;
         int n = 0;
-        for (auto it = fs::directory_iterator(root_ / "r" / "cache" / "train", ec); !ec && it != fs::directory_iterator(); ++it) ++n;
+        for (auto it = fs::directory_iterator(root_ / "r" / "cache" / "train", ec);
+             !ec && it != fs::directory_iterator(); ++it)
+          ++n;
         return n;
       };
-      while (std::chrono::steady_clock::now() < give_up && trained() < 2) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      while (std::chrono::steady_clock::now() < give_up && trained() < 2)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
       robot.stop(SIGKILL);
     });
-    const int rc = run_equivbench({"run", study.string(), "--results", (root_ / "r").string(), "--plain", "-j", "1"}, root_ / "first.log");
+    const int rc = run_equivbench({"run", study.string(), "--results", (root_ / "r").string(), "--plain", "-j", "1"},
+                                  root_ / "first.log");
     killer.join();
     EXPECT_EQ(rc, kExitCellsFailed) << slurp(root_ / "first.log");
   }
@@ -716,7 +748,8 @@ TEST_F(RemoteStudy, ARobotCrashFailsOnlyItsCellsAndARerunCompletesWithoutDuplica
   EXPECT_GT(done, 0) << "nothing was kept from before the crash";
   EXPECT_GT(failed, 0) << "the crash failed no cell";
   RobotProcess robot({EQUIVBENCH_EXE, "robot-server", "--endpoint", endpoint});
-  ASSERT_EQ(run_equivbench({"run", study.string(), "--results", (root_ / "r").string(), "--plain", "--retry-failed"}, root_ / "second.log"),
+  ASSERT_EQ(run_equivbench({"run", study.string(), "--results", (root_ / "r").string(), "--plain", "--retry-failed"},
+                           root_ / "second.log"),
             kExitOk)
       << slurp(root_ / "second.log");
   ResultsStore s(store.string());
@@ -736,11 +769,12 @@ TEST_F(RemoteStudy, OperatorRunEpisodesResumeAtTheAbortedEpisode) {
   RobotProcess robot(reference_server({"--like-hardware"}));
   const fs::path console = root_ / "operator.txt";
   const fs::path study = root_ / "operator.yaml";
-  std::ofstream(study) << "study: operator\nprofile: smoke\nbackend: remote\n"
-                       << "backend_config: {endpoint: '" << robot.endpoint() << "', operator: alice, operator_console: '" << console.string()
-                       << "'}\nmethods_file: " << FIXTURE_DIR << "/methods.yaml\n"
-                       << "seeds: [0]\nepisodes: 2\noracle: false\ndata: {demos: 2, pretrain: 2, pretrain_backend: bullet}\n"
-                          "tasks: [object_cover]\nmethods: [knn]\nsetups: [original]\n";
+  std::ofstream(study)
+      << "study: operator\nprofile: smoke\nbackend: remote\n"
+      << "backend_config: {endpoint: '" << robot.endpoint() << "', operator: alice, operator_console: '"
+      << console.string() << "'}\nmethods_file: " << FIXTURE_DIR << "/methods.yaml\n"
+      << "seeds: [0]\nepisodes: 2\noracle: false\ndata: {demos: 2, pretrain: 2, pretrain_backend: bullet}\n"
+         "tasks: [object_cover]\nmethods: [knn]\nsetups: [original]\n";
   auto run = [&](const std::string& answers, std::vector<std::string> extra, const std::string& log) {
     std::ofstream(console) << answers;
     std::vector<std::string> args = {"run", study.string(), "--results", (root_ / "r").string(), "--plain"};

@@ -91,7 +91,11 @@ TEST_F(FixtureEpisode, ExpertReachesItsRewardAndEpisodesAreDeterministic) {
     auto backend = backend_d_->create_backend({});
     auto expert = task_->make_expert(scene_);
     return run_episode(*task_, *backend, *observer_, scene_,
-                       [&](const Observation& o, Action* a) { *a = expert->act(o); return Status::success(); }, 7, {});
+                       [&](const Observation& o, Action* a) {
+                         *a = expert->act(o);
+                         return Status::success();
+                       },
+                       7, {});
   };
   EpisodeOutcome a = run(), b = run();
   EXPECT_TRUE(a.failure.empty()) << a.failure;
@@ -119,7 +123,11 @@ TEST_F(FixtureEpisode, BlowUpEndsTheEpisodeWithAReasonAndZeroReward) {
   auto backend = backend_d_->create_backend({{"explode_after", "4"}});
   auto expert = task_->make_expert(scene_);
   EpisodeOutcome o = run_episode(*task_, *backend, *observer_, scene_,
-                                 [&](const Observation& ob, Action* a) { *a = expert->act(ob); return Status::success(); }, 7, {});
+                                 [&](const Observation& ob, Action* a) {
+                                   *a = expert->act(ob);
+                                   return Status::success();
+                                 },
+                                 7, {});
   EXPECT_EQ(o.steps, 5);
   EXPECT_EQ(o.reward, 0.0);
   EXPECT_NE(o.failure.find("physics_failure: fixture blow-up"), std::string::npos) << o.failure;

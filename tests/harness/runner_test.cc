@@ -93,7 +93,8 @@ class Runner : public ::testing::Test {
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
   int run(const std::string& study, const fs::path& results, const fs::path& log, std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {"run", std::string(FIXTURE_DIR) + "/studies/" + study, "--results", results.string()};
+    std::vector<std::string> args = {"run", std::string(FIXTURE_DIR) + "/studies/" + study, "--results",
+                                     results.string()};
     args.insert(args.end(), extra.begin(), extra.end());
     return wait_exit(spawn(args, log));
   }
@@ -143,13 +144,17 @@ TEST_F(Runner, FixtureStudyRunsEndToEndAndASecondRunDoesNoWork) {
 TEST_F(Runner, PlanListsEveryCellAndItsState) {
   const fs::path results = root_ / "results";
   const fs::path log = root_ / "plan.log";
-  ASSERT_EQ(wait_exit(spawn({"plan", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", results.string()}, log)), 0);
+  ASSERT_EQ(wait_exit(spawn({"plan", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", results.string()},
+                            log)),
+            0);
   const std::string before = slurp(log);
   // data x2, pretrain x2 seeds, train x4, eval x15 (one line each, plus the summary)
   EXPECT_EQ(count(before, " pending\n"), 23 + 1);
   EXPECT_NE(before.find("summary: 23 pending\n"), std::string::npos) << before;
   ASSERT_EQ(run("fixture.yaml", results, root_ / "run.log"), 0);
-  ASSERT_EQ(wait_exit(spawn({"plan", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", results.string()}, log)), 0);
+  ASSERT_EQ(wait_exit(spawn({"plan", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", results.string()},
+                            log)),
+            0);
   EXPECT_NE(slurp(log).find("summary: 23 done\n"), std::string::npos) << slurp(log);
 }
 
@@ -164,10 +169,12 @@ TEST_F(Runner, FaultyPluginsFailOnlyTheirOwnCells) {
   EXPECT_NE(by.at({"train", "segv_train"}).reason.find("crashed: killed by SIGSEGV"), std::string::npos)
       << by.at({"train", "segv_train"}).reason;
   EXPECT_NE(by.at({"eval", "segv_train"}).reason.find("input failed"), std::string::npos);
-  EXPECT_NE(by.at({"eval", "segv_act"}).reason.find("SIGSEGV"), std::string::npos) << by.at({"eval", "segv_act"}).reason;
+  EXPECT_NE(by.at({"eval", "segv_act"}).reason.find("SIGSEGV"), std::string::npos)
+      << by.at({"eval", "segv_act"}).reason;
   EXPECT_NE(by.at({"train", "hang_train"}).reason.find("time limit of 8 s exceeded"), std::string::npos)
       << by.at({"train", "hang_train"}).reason;
-  EXPECT_NE(by.at({"train", "oom_train"}).reason.find("out of memory"), std::string::npos) << by.at({"train", "oom_train"}).reason;
+  EXPECT_NE(by.at({"train", "oom_train"}).reason.find("out of memory"), std::string::npos)
+      << by.at({"train", "oom_train"}).reason;
   // a policy error is an episode outcome: the cell is done, every episode says why it scored 0
   ASSERT_EQ(by.at({"eval", "error_act"}).status, "done");
   for (const auto& e : store.episodes(by.at({"eval", "error_act"}).key))
@@ -184,8 +191,8 @@ TEST_F(Runner, SigkillMidMatrixThenResumeEqualsAnUninterruptedRun) {
 
   // slow cells down, kill -9 the whole process group after a few cells finished
   const fs::path log = root_ / "killed1.log";
-  pid_t pid = spawn({"run", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", killed.string(), "-j", "1"},
-                    log, "150");
+  pid_t pid = spawn(
+      {"run", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", killed.string(), "-j", "1"}, log, "150");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (count(slurp(log), "done   ") < 5 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -198,7 +205,8 @@ TEST_F(Runner, SigkillMidMatrixThenResumeEqualsAnUninterruptedRun) {
   // the same results; only the measured wall times may differ
   EXPECT_EQ(without_column(slurp(straight / "fixture" / "report" / "results.csv"), "wall_s"),
             without_column(slurp(killed / "fixture" / "report" / "results.csv"), "wall_s"));
-  ResultsStore a((straight / "fixture" / "results.sqlite").string()), b((killed / "fixture" / "results.sqlite").string());
+  ResultsStore a((straight / "fixture" / "results.sqlite").string()),
+      b((killed / "fixture" / "results.sqlite").string());
   EXPECT_EQ(a.count_episode_rows(), b.count_episode_rows());  // no duplicate rows
   auto ca = a.cells(), cb = b.cells();
   ASSERT_EQ(ca.size(), cb.size());
@@ -213,8 +221,9 @@ TEST_F(Runner, SigkillMidMatrixThenResumeEqualsAnUninterruptedRun) {
 TEST_F(Runner, InterruptStopsCleanlyAndTheNextRunResumes) {
   const fs::path results = root_ / "results";
   const fs::path log = root_ / "int1.log";
-  pid_t pid = spawn({"run", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", results.string(), "-j", "1"},
-                    log, "150");
+  pid_t pid =
+      spawn({"run", std::string(FIXTURE_DIR) + "/studies/fixture.yaml", "--results", results.string(), "-j", "1"}, log,
+            "150");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (count(slurp(log), "done   ") < 3 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -233,7 +242,8 @@ TEST_F(Runner, InvalidStudyRunsNothing) {
                           "    methods: [knn]\n    setups: [original]\n";
   const fs::path log = root_ / "bad.log";
   // its own status, not that of failed cells: scripts tell "fix the study file" from "some cells failed"
-  EXPECT_EQ(wait_exit(spawn({"run", study.string(), "--results", (root_ / "results").string()}, log)), kExitInvalidStudy);
+  EXPECT_EQ(wait_exit(spawn({"run", study.string(), "--results", (root_ / "results").string()}, log)),
+            kExitInvalidStudy);
   const std::string out = slurp(log);
   EXPECT_NE(out.find(fs::canonical(study).string() + ":4: 'episodes'"), std::string::npos) << out;
   EXPECT_NE(out.find("nothing was run"), std::string::npos);
@@ -269,13 +279,15 @@ TEST_F(Runner, SlurmJobArraysStageByStageThenMergeEqualAnUninterruptedRun) {
   EXPECT_GE(tasks_run, 8);
   EXPECT_FALSE(fs::exists(sharded / "fixture" / "results.sqlite")) << "shards must write their own stores";
   int shard_stores = 0;
-  for (const auto& e : fs::directory_iterator(sharded / "fixture" / "shards")) shard_stores += e.path().extension() == ".sqlite";
+  for (const auto& e : fs::directory_iterator(sharded / "fixture" / "shards"))
+    shard_stores += e.path().extension() == ".sqlite";
   EXPECT_EQ(shard_stores, tasks_run);
 
   ASSERT_EQ(wait_exit(spawn_script(jobs / "merge.sbatch", root_ / "merge.log")), 0) << slurp(root_ / "merge.log");
   EXPECT_EQ(without_column(slurp(straight / "fixture" / "report" / "results.csv"), "wall_s"),
             without_column(slurp(sharded / "fixture" / "report" / "results.csv"), "wall_s"));
-  ResultsStore a((straight / "fixture" / "results.sqlite").string()), b((sharded / "fixture" / "results.sqlite").string());
+  ResultsStore a((straight / "fixture" / "results.sqlite").string()),
+      b((sharded / "fixture" / "results.sqlite").string());
   EXPECT_EQ(a.count_episode_rows(), b.count_episode_rows());
   EXPECT_EQ(a.cells().size(), b.cells().size());
 }
@@ -285,7 +297,9 @@ TEST_F(Runner, SlurmJobArraysStageByStageThenMergeEqualAnUninterruptedRun) {
 TEST_F(Runner, ShardsRefuseBadInputAndNeverRecordCellsWhoseInputsAreMissing) {
   const fs::path results = root_ / "results";
   const std::string study = std::string(FIXTURE_DIR) + "/studies/fixture.yaml";
-  EXPECT_EQ(wait_exit(spawn({"run", study, "--results", results.string(), "--stage", "eval", "--shard", "0/2"}, root_ / "early.log")), 3)
+  EXPECT_EQ(wait_exit(spawn({"run", study, "--results", results.string(), "--stage", "eval", "--shard", "0/2"},
+                            root_ / "early.log")),
+            3)
       << slurp(root_ / "early.log");
   EXPECT_NE(slurp(root_ / "early.log").find("WAITING"), std::string::npos);
   {
@@ -304,14 +318,16 @@ TEST_F(Runner, ShardsRefuseBadInputAndNeverRecordCellsWhoseInputsAreMissing) {
 // a truncated or foreign file fails its data cell with a message naming it, and only its dependants.
 TEST_F(Runner, ImportedDemonstrationsAreCheckedAndUsed) {
   const fs::path demos = root_ / "recorded.h5";
-  ASSERT_EQ(wait_exit(spawn({"data", "--task", "fixture_reach", "--backend", "fixture_points", "--count", "3", "--out", demos.string()},
+  ASSERT_EQ(wait_exit(spawn({"data", "--task", "fixture_reach", "--backend", "fixture_points", "--count", "3", "--out",
+                             demos.string()},
                             root_ / "data.log")),
             0)
       << slurp(root_ / "data.log");
   auto study = [&](const fs::path& file) {
     const fs::path s = root_ / "imported.yaml";
     std::ofstream(s) << "study: imported\nprofile: smoke\nbackend: fixture_points\nmethods_file: " << FIXTURE_DIR
-                     << "/methods.yaml\nseeds: [0]\nepisodes: 2\noracle: false\ndata: {demos: 5, pretrain: 4, demos_files: {fixture_reach: '"
+                     << "/methods.yaml\nseeds: [0]\nepisodes: 2\noracle: false\ndata: {demos: 5, pretrain: 4, "
+                        "demos_files: {fixture_reach: '"
                      << file.string() << "'}}\ntasks: [fixture_reach]\nmethods: [knn]\nsetups: [original]\n";
     return s.string();
   };

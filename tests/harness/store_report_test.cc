@@ -41,7 +41,8 @@ struct SyntheticResults {
     reg.scan({FIXTURE_PLUGIN_DIR, MAIN_PLUGIN_DIR});
     study = load_study(std::string(FIXTURE_DIR) + "/studies/fixture.yaml", &reg);
     store = std::make_unique<ResultsStore>((dir / "results.sqlite").string());
-    json ctx = {{"git_revision", "0123abcd"}, {"harness_version", "0.1.0"}, {"host", "golden-host"}, {"cores", 2},
+    json ctx = {{"git_revision", "0123abcd"},     {"harness_version", "0.1.0"},
+                {"host", "golden-host"},          {"cores", 2},
                 {"date", "2026-01-01T00:00:00Z"}, {"command", "equivbench run fixture.yaml"}};
     const long long run = store->begin_run(ctx);
     int k = 0;
@@ -139,8 +140,8 @@ TEST(Report, MatchesGoldenFiles) {
       std::ofstream(golden / name, std::ios::binary) << got;
       continue;
     }
-    ASSERT_TRUE(fs::exists(golden / name)) << "missing golden file " << (golden / name)
-                                           << " (regenerate with EQUIVBENCH_UPDATE_GOLDEN=1)";
+    ASSERT_TRUE(fs::exists(golden / name))
+        << "missing golden file " << (golden / name) << " (regenerate with EQUIVBENCH_UPDATE_GOLDEN=1)";
     EXPECT_EQ(got, slurp(golden / name)) << name << " differs from " << (golden / name);
   }
 }

@@ -81,8 +81,9 @@ TEST_F(StudyFiles, ValidStudyLoadsWithProfileValuesResolved) {
 }
 
 TEST_F(StudyFiles, UnknownKeyNamesFileLineAndKey) {
-  auto p = problems(std::string(kHeader) + "episods: 3\n" +
-                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
+  auto p =
+      problems(std::string(kHeader) + "episods: 3\n" +
+               "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
   EXPECT_TRUE(any_contains(p, file() + ":5: 'episods': unknown key")) << all(p);
 }
 
@@ -93,15 +94,17 @@ TEST_F(StudyFiles, UnknownKeyInsideAnArtefactIsFound) {
 }
 
 TEST_F(StudyFiles, WrongTypeNamesTheExpectedType) {
-  auto p = problems(std::string(kHeader) + "seeds: zero\n" +
-                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
+  auto p =
+      problems(std::string(kHeader) + "seeds: zero\n" +
+               "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
   EXPECT_TRUE(any_contains(p, file() + ":5: 'seeds': expected a non-empty list")) << all(p);
 }
 
 TEST_F(StudyFiles, UnknownTaskMethodSetupAndBackendAreEachReported) {
-  auto p = problems("study: t\nprofile: smoke\nbackend: no_such_engine\nmethods_file: methods.yaml\n"
-                    "artefacts:\n  - name: a\n    tasks: [fixture_reach, no_such_task]\n"
-                    "    methods: [knn, no_such_method]\n    setups: [original, upside_down]\n");
+  auto p = problems(
+      "study: t\nprofile: smoke\nbackend: no_such_engine\nmethods_file: methods.yaml\n"
+      "artefacts:\n  - name: a\n    tasks: [fixture_reach, no_such_task]\n"
+      "    methods: [knn, no_such_method]\n    setups: [original, upside_down]\n");
   EXPECT_TRUE(any_contains(p, file() + ":3: 'backend': no backend plugin 'no_such_engine'")) << all(p);
   EXPECT_TRUE(any_contains(p, "'no_such_task': unknown task")) << all(p);
   EXPECT_TRUE(any_contains(p, "'no_such_method': unknown method")) << all(p);
@@ -109,8 +112,9 @@ TEST_F(StudyFiles, UnknownTaskMethodSetupAndBackendAreEachReported) {
 }
 
 TEST_F(StudyFiles, TaskTheBackendCannotRunIsRefusedWithTheMissingCapability) {
-  auto p = problems(std::string(kHeader) +
-                    "artefacts:\n  - name: a\n    tasks: [fixture_needs_cloth]\n    methods: [knn]\n    setups: [original]\n");
+  auto p = problems(
+      std::string(kHeader) +
+      "artefacts:\n  - name: a\n    tasks: [fixture_needs_cloth]\n    methods: [knn]\n    setups: [original]\n");
   EXPECT_TRUE(any_contains(p, file() + ":3: 'fixture_needs_cloth': backend 'fixture_points' cannot run task "
                                        "'fixture_needs_cloth': it lacks the 'cloth' capability"))
       << all(p);
@@ -118,22 +122,25 @@ TEST_F(StudyFiles, TaskTheBackendCannotRunIsRefusedWithTheMissingCapability) {
 
 TEST_F(StudyFiles, UnknownPluginParameterNamesTheMethodsFileAndLine) {
   std::ofstream(dir_ / "methods.yaml") << "methods:\n  knn:\n    plugin: knn_bc\n    params:\n      kk: 3\n";
-  auto p = problems(std::string(kHeader) +
-                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
+  auto p =
+      problems(std::string(kHeader) +
+               "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
   const std::string methods = fs::canonical(dir_ / "methods.yaml").string();
   EXPECT_TRUE(any_contains(p, methods + ":5: 'kk': unknown parameter of plugin knn_bc")) << all(p);
 }
 
 TEST_F(StudyFiles, WrongParameterTypeIsReported) {
-  auto p = problems(std::string(kHeader) + "method_overrides:\n  knn: {k: many}\n" +
-                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
+  auto p =
+      problems(std::string(kHeader) + "method_overrides:\n  knn: {k: many}\n" +
+               "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n");
   EXPECT_TRUE(any_contains(p, file() + ":6: 'k': expected an integer, got 'many'")) << all(p);
 }
 
 TEST_F(StudyFiles, MissingPluginOfAMethodIsReported) {
   std::ofstream(dir_ / "methods.yaml") << "methods:\n  ghost:\n    plugin: not_installed\n";
-  auto p = problems(std::string(kHeader) +
-                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [ghost]\n    setups: [original]\n");
+  auto p =
+      problems(std::string(kHeader) +
+               "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [ghost]\n    setups: [original]\n");
   EXPECT_TRUE(any_contains(p, ":3: 'plugin': method 'ghost' needs policy plugin 'not_installed'")) << all(p);
 }
 
@@ -144,8 +151,9 @@ TEST_F(StudyFiles, YamlSyntaxErrorNamesTheLine) {
 }
 
 TEST_F(StudyFiles, IncludedStudiesContributeTheirArtefacts) {
-  write(std::string(kHeader) + "artefacts:\n  - name: inner\n    tasks: [fixture_reach]\n    methods: [knn]\n"
-                               "    setups: [original]\n",
+  write(std::string(kHeader) +
+            "artefacts:\n  - name: inner\n    tasks: [fixture_reach]\n    methods: [knn]\n"
+            "    setups: [original]\n",
         "inner.yaml");
   const std::string path = write(std::string(kHeader) + "include: [inner.yaml]\n");
   Study s = load_study(path, registry_);
@@ -205,7 +213,8 @@ TEST_F(StudyFiles, VariantsChangeTheirBaseMethodAndAreChecked) {
 // data.demo_noise changes only the demonstrations' cells, and only when it differs from the default;
 // data.pretrain_backend must name a simulator.
 TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
-  const std::string art = "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n";
+  const std::string art =
+      "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n";
   auto keys = [&](const std::string& data) {
     Study s = load_study(write(std::string(kHeader) + data + art), registry_);
     std::map<std::string, std::string> k;
@@ -216,7 +225,8 @@ TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
   EXPECT_EQ(keys("data: {demo_noise: 0.02}\n"), shipped) << "the default must keep every key";
   const auto noisy = keys("data: {demo_noise: 0.06}\n");
   EXPECT_NE(noisy.at("data/demos"), shipped.at("data/demos"));
-  EXPECT_EQ(noisy.at("data/pretrain"), shipped.at("data/pretrain")) << "pre-training data does not depend on demo noise";
+  EXPECT_EQ(noisy.at("data/pretrain"), shipped.at("data/pretrain"))
+      << "pre-training data does not depend on demo noise";
   auto p = problems(std::string(kHeader) + "data: {demo_noise: 2, pretrain_backend: no_such_engine}\n" + art);
   EXPECT_TRUE(any_contains(p, "'demo_noise': expected a noise scale in [0, 0.5] m/s, got '2'")) << all(p);
   EXPECT_TRUE(any_contains(p, "'pretrain_backend': no backend plugin 'no_such_engine'")) << all(p);

@@ -21,7 +21,8 @@ TEST(Random, SplitMix64MatchesTheReferenceSequence) {
 TEST(Random, EpisodeSeedsDependOnEveryPartAndNothingElse) {
   const uint64_t a = episode_seed(0, "cloth_fold", "eval", "rot", "3");
   EXPECT_EQ(a, episode_seed(0, "cloth_fold", "eval", "rot", "3"));
-  std::set<uint64_t> seen = {a, episode_seed(1, "cloth_fold", "eval", "rot", "3"),
+  std::set<uint64_t> seen = {a,
+                             episode_seed(1, "cloth_fold", "eval", "rot", "3"),
                              episode_seed(0, "box_close", "eval", "rot", "3"),
                              episode_seed(0, "cloth_fold", "demo", "rot", "3"),
                              episode_seed(0, "cloth_fold", "eval", "scale", "3"),

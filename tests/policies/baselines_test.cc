@@ -12,7 +12,8 @@ namespace {
 class Baselines : public PolicyDatasets {};
 
 ParamMap pointnet_params() {
-  return {{"policy.points", "256"}, {"policy.steps", "300"}, {"policy.batch", "16"}, {"head.h1", "64"}, {"head.h2", "64"}};
+  return {
+      {"policy.points", "256"}, {"policy.steps", "300"}, {"policy.batch", "16"}, {"head.h1", "64"}, {"head.h2", "64"}};
 }
 
 std::string train(const char* plugin, const std::string& name, const ParamMap& params, const std::string& pretrained,
@@ -75,23 +76,31 @@ TEST_F(Baselines, PointContrastBackbonePretrainsAboveChanceAndItsHeadLearns) {
   auto policy = find_plugin(PluginKind::policy, "pointcontrast_bc")->create_policy();
   std::string log;
   TrainContext ctx = context("pointcontrast_pre",
-                             {{"twin.width", "20"}, {"encoder.blocks", "2"}, {"encoder.points", "256"}, {"proj.dim", "16"},
-                              {"nce.points", "128"}, {"pretrain.steps", "150"}, {"pretrain.batch", "4"},
-                              {"pretrain.lr", "0.002"}, {"nce.tau", "0.1"}},
+                             {{"twin.width", "20"},
+                              {"encoder.blocks", "2"},
+                              {"encoder.points", "256"},
+                              {"proj.dim", "16"},
+                              {"nce.points", "128"},
+                              {"pretrain.steps", "150"},
+                              {"pretrain.batch", "4"},
+                              {"pretrain.lr", "0.002"},
+                              {"nce.tau", "0.1"}},
                              &log);
   ctx.recipe = "twin_point";
   std::string backbone;
   Status s = policy->pretrain(ctx, &backbone);
   ASSERT_TRUE(s.ok) << s.message;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(log, m, std::regex(R"(loss ([0-9.]+) -> ([0-9.]+), held-out correspondence accuracy ([0-9.]+) \(chance ([0-9.]+)\))")))
+  ASSERT_TRUE(std::regex_search(
+      log, m,
+      std::regex(R"(loss ([0-9.]+) -> ([0-9.]+), held-out correspondence accuracy ([0-9.]+) \(chance ([0-9.]+)\))")))
       << log;
   EXPECT_LT(std::stod(m[2]), 0.8 * std::stod(m[1])) << log;
   EXPECT_GT(std::stod(m[3]), 3 * std::stod(m[4])) << log;
   std::string head_log, why;
-  const std::string ckpt = train("pointcontrast_bc", "pointcontrast_head",
-                                 {{"policy.steps", "300"}, {"policy.batch", "16"}, {"head.h1", "64"}, {"head.h2", "64"}},
-                                 backbone, &head_log);
+  const std::string ckpt = train(
+      "pointcontrast_bc", "pointcontrast_head",
+      {{"policy.steps", "300"}, {"policy.batch", "16"}, {"head.h1", "64"}, {"head.h2", "64"}}, backbone, &head_log);
   EXPECT_TRUE(loss_fell(head_log, 0.6, &why)) << why;
   auto trained = find_plugin(PluginKind::policy, "pointcontrast_bc")->create_policy();
   ASSERT_TRUE(trained->load(ckpt, {}, 1).ok);

@@ -24,8 +24,13 @@ class EquivActPlugin : public PolicyDatasets {
   static std::string pretrained(const std::string& recipe, std::string* log = nullptr) {
     auto policy = find(PluginKind::policy, "equivact")->create_policy();
     ParamMap p = sizes();
-    p.insert({{"decoder.hidden", "64"}, {"decoder.out_dim", "16"}, {"nce.points", "128"}, {"pretrain.steps", "150"},
-              {"pretrain.batch", "4"}, {"pretrain.lr", "0.002"}, {"nce.tau", "0.1"}});
+    p.insert({{"decoder.hidden", "64"},
+              {"decoder.out_dim", "16"},
+              {"nce.points", "128"},
+              {"pretrain.steps", "150"},
+              {"pretrain.batch", "4"},
+              {"pretrain.lr", "0.002"},
+              {"nce.tau", "0.1"}});
     TrainContext ctx = context("pre_" + recipe, p, log);
     ctx.recipe = recipe;
     std::string ckpt;
@@ -36,7 +41,10 @@ class EquivActPlugin : public PolicyDatasets {
   static std::string trained(const std::string& name, const std::string& encoder, ParamMap extra) {
     auto policy = find(PluginKind::policy, "equivact")->create_policy();
     ParamMap p = sizes();
-    p.insert({{"head.velocity_hidden", "32"}, {"head.gripper_hidden", "16"}, {"policy.steps", "1000"}, {"policy.batch", "16"}});
+    p.insert({{"head.velocity_hidden", "32"},
+              {"head.gripper_hidden", "16"},
+              {"policy.steps", "1000"},
+              {"policy.batch", "16"}});
     for (auto& kv : extra) p[kv.first] = kv.second;
     TrainContext ctx = context(name, p, nullptr);
     ctx.pretrained = encoder;
@@ -83,7 +91,9 @@ TEST_F(EquivActPlugin, PretrainingLowersTheLossAndRetrievesCorrespondencesAboveC
   std::string log;
   pretrained("vn_psi", &log);
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(log, m, std::regex(R"(loss ([0-9.]+) -> ([0-9.]+), held-out correspondence accuracy ([0-9.]+) \(chance ([0-9.]+)\))")))
+  ASSERT_TRUE(std::regex_search(
+      log, m,
+      std::regex(R"(loss ([0-9.]+) -> ([0-9.]+), held-out correspondence accuracy ([0-9.]+) \(chance ([0-9.]+)\))")))
       << log;
   const double first = std::stod(m[1]), last = std::stod(m[2]), accuracy = std::stod(m[3]), chance = std::stod(m[4]);
   EXPECT_LT(last, 0.8 * first) << log;
@@ -128,20 +138,23 @@ TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant)
   const auto frames = demo_frames(demos());
   const std::string local = trained("policy_local_400", encoder, {{"policy.steps", "400"}});
   const std::string eef = trained("policy_eef", encoder,
-                                  {{"policy.steps", "400"}, {"head.velocity_input", "local_eef"},
-                                   {"head.velocity_global", "true"}, {"policy.cache_draws", "2"}});
+                                  {{"policy.steps", "400"},
+                                   {"head.velocity_input", "local_eef"},
+                                   {"head.velocity_global", "true"},
+                                   {"policy.cache_draws", "2"}});
   auto a = find(PluginKind::policy, "equivact")->create_policy();
   auto b = find(PluginKind::policy, "equivact")->create_policy();
   ASSERT_TRUE(a->load(local, {}, 2).ok);
   ASSERT_TRUE(b->load(eef, {}, 2).ok);
   const double err_local = velocity_error(*a, frames), err_eef = velocity_error(*b, frames);
-  std::cout << "relative velocity error on training frames, 400 steps: local " << err_local << ", with eef and global channels "
-            << err_eef << std::endl;
+  std::cout << "relative velocity error on training frames, 400 steps: local " << err_local
+            << ", with eef and global channels " << err_eef << std::endl;
   EXPECT_LT(err_eef, err_local);
   expect_sim3_equivariant(*b, frames);
   // a scalar twin fed the same channels stays measurably non-equivariant
-  const std::string twin = trained("policy_twin_eef", pretrained("twin_psi"),
-                                   {{"policy.steps", "100"}, {"head.velocity_input", "local_eef"}, {"head.velocity_global", "true"}});
+  const std::string twin =
+      trained("policy_twin_eef", pretrained("twin_psi"),
+              {{"policy.steps", "100"}, {"head.velocity_input", "local_eef"}, {"head.velocity_global", "true"}});
   auto c = find(PluginKind::policy, "equivact")->create_policy();
   ASSERT_TRUE(c->load(twin, {}, 2).ok);
   EXPECT_GT(yaw_equivariance_error(*c, frames), 1e-2);

@@ -119,7 +119,8 @@ inline double velocity_error(Policy& p, const std::vector<Frame>& frames) {
 }
 
 // Applies p -> s R p + t to a flat xyz list.
-inline std::vector<float> transform_points(const std::vector<float>& pts, double s, const geo::Quat& q, const geo::Vec3& t) {
+inline std::vector<float> transform_points(const std::vector<float>& pts, double s, const geo::Quat& q,
+                                           const geo::Vec3& t) {
   std::vector<float> out;
   for (size_t i = 0; i < pts.size(); i += 3) {
     const geo::Vec3 w = geo::add(geo::scale(geo::rotate(q, {pts[i], pts[i + 1], pts[i + 2]}), s), t);

@@ -13,8 +13,9 @@ namespace {
 
 // A square in the plane z = h, as two triangles.
 void append_plane(double half, double h, int32_t label, TriangleSoup* soup) {
-  const float v[6][3] = {{-float(half), -float(half), float(h)}, {float(half), -float(half), float(h)}, {float(half), float(half), float(h)},
-                         {-float(half), -float(half), float(h)}, {float(half), float(half), float(h)}, {-float(half), float(half), float(h)}};
+  const float v[6][3] = {{-float(half), -float(half), float(h)}, {float(half), -float(half), float(h)},
+                         {float(half), float(half), float(h)},   {-float(half), -float(half), float(h)},
+                         {float(half), float(half), float(h)},   {-float(half), float(half), float(h)}};
   for (const auto& p : v) soup->vertices.insert(soup->vertices.end(), p, p + 3);
   soup->labels.insert(soup->labels.end(), {label, label});
 }
@@ -64,7 +65,7 @@ TEST(Rasterizer, BoxTopFaceDepthIsExactAndNearerSurfacesWin) {
   const int centre = 128 * 256 + 128;
   EXPECT_EQ(img.labels[centre], kLabelBox);
   EXPECT_NEAR(img.depth[centre], 1.8, 1e-4);  // the top face at z = 0.2
-  EXPECT_EQ(img.labels[5 * 256 + 5], 7);       // the plane around it
+  EXPECT_EQ(img.labels[5 * 256 + 5], 7);      // the plane around it
   EXPECT_NEAR(img.depth[5 * 256 + 5], 2.0, 1e-4);
 }
 
@@ -72,7 +73,7 @@ TEST(Rasterizer, SegmentationKeepsExactlyTheTaskObjects) {
   Camera c = camera_from_spherical(0.0, -75.0 * geo::kPi / 180.0, 1.0, {0, 0, 0.1});
   CameraModel cam(c);
   TriangleSoup soup;
-  append_plane(0.2, 0.0, kLabelCloth, &soup);             // kept
+  append_plane(0.2, 0.0, kLabelCloth, &soup);                    // kept
   geo::append_sphere({0, 0, 0.05}, 0.03, kLabelGripper, &soup);  // occludes, dropped
   Pose p;
   p.position = {0.3, 0, 0.05};

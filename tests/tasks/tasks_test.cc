@@ -25,7 +25,8 @@ const PluginDescriptor& plugin(PluginKind kind, const std::string& name) {
 }
 
 EpisodeScene episode(const Task& task, const std::string& setup, int i, EpisodeKind kind = EpisodeKind::eval) {
-  EpisodeRequest req = kind == EpisodeKind::demo ? EpisodeRequest::demonstration(0, "t", i) : EpisodeRequest::evaluation(0, "t", setup, i);
+  EpisodeRequest req = kind == EpisodeKind::demo ? EpisodeRequest::demonstration(0, "t", i)
+                                                 : EpisodeRequest::evaluation(0, "t", setup, i);
   EpisodeScene scene;
   Status s = task.make_episode(req, &scene);
   if (!s) throw std::runtime_error(s.message);
@@ -38,8 +39,13 @@ EpisodeOutcome run_expert(const Task& task, const EpisodeScene& scene, uint64_t 
   std::string why;
   auto observer = make_observer(plugin(PluginKind::backend, engine), &why);
   auto expert = task.make_expert(scene);
-  return run_episode(task, *backend, *observer, scene,
-                     [&](const Observation& o, Action* a) { *a = expert->act(o); return Status::success(); }, seed, opt);
+  return run_episode(
+      task, *backend, *observer, scene,
+      [&](const Observation& o, Action* a) {
+        *a = expert->act(o);
+        return Status::success();
+      },
+      seed, opt);
 }
 
 // --- the experts solve every setup on every engine (this is what shows the setups are sane) ---
@@ -56,7 +62,8 @@ TEST_P(ExpertReachesReward, AtLeast09OnAverageAnd08InEveryEpisode) {
   for (int i = 0; i < episodes; ++i) {
     const EpisodeScene scene = episode(*task, setup, i);
     EpisodeOutcome o = run_expert(*task, scene, 100 + i, {}, engine);
-    EXPECT_TRUE(o.failure.empty()) << engine << " " << task_name << " " << setup << " episode " << i << ": " << o.failure;
+    EXPECT_TRUE(o.failure.empty()) << engine << " " << task_name << " " << setup << " episode " << i << ": "
+                                   << o.failure;
     EXPECT_GE(o.reward, 0.8) << engine << " " << task_name << " " << setup << " episode " << i;
     EXPECT_EQ(o.empty_cloud_events, 0);
     total += o.reward;
@@ -69,7 +76,8 @@ INSTANTIATE_TEST_SUITE_P(AllEnginesTasksSetups, ExpertReachesReward,
                                             ::testing::Values("cloth_fold", "object_cover", "box_close"),
                                             ::testing::Values("original", "rot", "scale", "rot_scale", "pos", "large")),
                          [](const auto& info) {
-                           return std::get<0>(info.param) + "_" + std::get<1>(info.param) + "_" + std::get<2>(info.param);
+                           return std::get<0>(info.param) + "_" + std::get<1>(info.param) + "_" +
+                                  std::get<2>(info.param);
                          });
 
 TEST(Episodes, DeterministicPerSeedOnEveryEngine) {
@@ -320,7 +328,8 @@ TEST(Setups, RotViewSeesTheOriginalSceneTurnedAndRotDoesNot) {
     }
     // two point draws of the same cloud differ by about half the point spacing: the noise floor
     const double draws = chamfer(first_cloud(*task, original, 11), first_cloud(*task, original, 12));
-    const double view_gap = chamfer(turned, first_cloud(*task, view)), rot_gap = chamfer(turned, first_cloud(*task, rot));
+    const double view_gap = chamfer(turned, first_cloud(*task, view)),
+                 rot_gap = chamfer(turned, first_cloud(*task, rot));
     // measured at this seed: view 1.2-1.8x the draws (the voxel grid is world-aligned), Box Closing's rot 4.7x
     EXPECT_LT(view_gap, 2 * draws) << name;
     if (name == "box_close") {
@@ -370,8 +379,9 @@ TEST(Datasets, DemosAndPretrainSamplesHaveTheDocumentedSchema) {
     EXPECT_EQ(m0.vertices, task == "box_close" ? 784 : 441);
     EXPECT_EQ(m0.frames, m1.frames);  // members share the script, so the frame count
     EXPECT_EQ(m0.points, 1024);
-    EXPECT_NE(m0.attrs.numbers.at("scale_" + std::string(task == "box_close" ? "x" : "cloth_x")),
-              m1.attrs.numbers.at("scale_" + std::string(task == "box_close" ? "x" : "cloth_x")));  // different instances
+    EXPECT_NE(
+        m0.attrs.numbers.at("scale_" + std::string(task == "box_close" ? "x" : "cloth_x")),
+        m1.attrs.numbers.at("scale_" + std::string(task == "box_close" ? "x" : "cloth_x")));  // different instances
     if (task == "box_close") {
       EXPECT_EQ(m0.frames, 1);
       EXPECT_EQ(m0.attrs.numbers.at("q0_2"), m1.attrs.numbers.at("q0_2"));  // the same flap angles

@@ -47,11 +47,17 @@ Handle make_group(hid_t loc, const std::string& name) {
 template <typename T>
 hid_t native_type();
 template <>
-hid_t native_type<float>() { return H5T_NATIVE_FLOAT; }
+hid_t native_type<float>() {
+  return H5T_NATIVE_FLOAT;
+}
 template <>
-hid_t native_type<uint8_t>() { return H5T_NATIVE_UINT8; }
+hid_t native_type<uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
 template <>
-hid_t native_type<int32_t>() { return H5T_NATIVE_INT32; }
+hid_t native_type<int32_t>() {
+  return H5T_NATIVE_INT32;
+}
 
 template <typename T>
 bool write_array(hid_t loc, const std::string& name, const std::vector<T>& data, std::vector<hsize_t> dims) {
@@ -166,12 +172,11 @@ Status DatasetWriter::write_demo(const DemoRecord& d) {
   const hsize_t T = d.steps, N = d.points, E = d.effectors;
   std::vector<uint8_t> dones(T, 0);
   if (T > 0) dones.back() = 1;
-  bool ok = g.ok() && obs.ok() && write_array(obs.id, "points", d.obs_points, {T, N, 3}) &&
-            write_array(obs.id, "ee_pos", d.obs_ee_pos, {T, E, 3}) &&
-            write_array(obs.id, "gripper", d.obs_gripper, {T, E}) &&
-            write_array(obs.id, "attached", d.obs_attached, {T, E}) &&
-            write_array(g.id, "actions", d.actions, {T, 4 * E}) && write_array(g.id, "rewards", d.rewards, {T}) &&
-            write_array(g.id, "dones", dones, {T});
+  bool ok =
+      g.ok() && obs.ok() && write_array(obs.id, "points", d.obs_points, {T, N, 3}) &&
+      write_array(obs.id, "ee_pos", d.obs_ee_pos, {T, E, 3}) && write_array(obs.id, "gripper", d.obs_gripper, {T, E}) &&
+      write_array(obs.id, "attached", d.obs_attached, {T, E}) && write_array(g.id, "actions", d.actions, {T, 4 * E}) &&
+      write_array(g.id, "rewards", d.rewards, {T}) && write_array(g.id, "dones", dones, {T});
   Attributes attrs = d.attrs;
   attrs.numbers["num_samples"] = static_cast<double>(T);
   ok = ok && write_attrs(g.id, attrs);
@@ -230,8 +235,10 @@ DatasetReader::~DatasetReader() = default;
 
 Status DatasetReader::open(const std::string& path) {
   impl_->path = path;
-  if (FILE* f = std::fopen(path.c_str(), "rb")) std::fclose(f);
-  else return Status::error(path + ": dataset not found");
+  if (FILE* f = std::fopen(path.c_str(), "rb"))
+    std::fclose(f);
+  else
+    return Status::error(path + ": dataset not found");
   if (H5Fis_hdf5(path.c_str()) <= 0)
     return Status::error(path + ": not a readable HDF5 file (truncated or another format)");
   impl_->file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);

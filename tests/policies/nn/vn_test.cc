@@ -116,7 +116,8 @@ struct Sim3 {
   Tensor R, t;
 };
 Sim3 random_sim3(torch::Dtype dtype) {
-  return {0.5 + 1.5 * torch::rand({1}).item<double>(), random_rotation(dtype), (2.0 * torch::randn({3}, torch::kDouble)).to(dtype)};
+  return {0.5 + 1.5 * torch::rand({1}).item<double>(), random_rotation(dtype),
+          (2.0 * torch::randn({3}, torch::kDouble)).to(dtype)};
 }
 Tensor apply(const Sim3& g, const Tensor& x) { return g.s * torch::matmul(x, g.R.t()) + g.t; }
 
@@ -186,26 +187,26 @@ TEST(Encoder, PermutingPointsPermutesLocalFeaturesAndKeepsTheRest) {
 
 TEST(Decoder, FeaturesAreSim3Invariant) {
   for (bool local : {false, true})
-  for (auto dtype : {torch::kDouble, torch::kFloat}) {
-    SCOPED_TRACE(local ? "with the nearest point's local features" : "global latent only");
-    torch::manual_seed(6);
-    VNEncoder enc(small_encoder());
-    DecoderConfig dc;
-    dc.hidden = 32;
-    dc.out_dim = 16;
-    dc.local_features = local;
-    ImplicitDecoder dec(16, dc);
-    enc->to(dtype);
-    dec->to(dtype);
-    enc->eval();
-    torch::NoGradGuard no_grad;
-    const auto x = random_cloud(2, 256, dtype);
-    const auto q = random_cloud(2, 100, dtype);
-    const Sim3 g = random_sim3(dtype);
-    const auto za = enc->forward(x);
-    const auto zb = enc->forward(apply(g, x), za.idx);
-    EXPECT_LT(rel(dec->forward(zb, apply(g, q)), dec->forward(za, q)), dtype == torch::kDouble ? 1e-10 : 1e-5);
-  }
+    for (auto dtype : {torch::kDouble, torch::kFloat}) {
+      SCOPED_TRACE(local ? "with the nearest point's local features" : "global latent only");
+      torch::manual_seed(6);
+      VNEncoder enc(small_encoder());
+      DecoderConfig dc;
+      dc.hidden = 32;
+      dc.out_dim = 16;
+      dc.local_features = local;
+      ImplicitDecoder dec(16, dc);
+      enc->to(dtype);
+      dec->to(dtype);
+      enc->eval();
+      torch::NoGradGuard no_grad;
+      const auto x = random_cloud(2, 256, dtype);
+      const auto q = random_cloud(2, 100, dtype);
+      const Sim3 g = random_sim3(dtype);
+      const auto za = enc->forward(x);
+      const auto zb = enc->forward(apply(g, x), za.idx);
+      EXPECT_LT(rel(dec->forward(zb, apply(g, q)), dec->forward(za, q)), dtype == torch::kDouble ? 1e-10 : 1e-5);
+    }
 }
 
 // With local features the loss reaches the per-point features V themselves, not only their mean
@@ -253,9 +254,9 @@ TEST(Numerics, DegenerateInputsGiveFiniteValuesAndGradients) {
   // a point exactly at the centroid: a symmetric cloud (pairs x, -x) plus the origin
   const auto half = random_cloud(1, 32, torch::kFloat);
   std::vector<Tensor> clouds = {
-      torch::zeros({1, 64, 3}),                                          // every point identical
-      torch::cat({torch::zeros({1, 1, 3}), half, -half}, 1),            // one point at the centroid
-      random_cloud(1, 32, torch::kFloat).repeat({1, 2, 1}),              // duplicate points
+      torch::zeros({1, 64, 3}),                               // every point identical
+      torch::cat({torch::zeros({1, 1, 3}), half, -half}, 1),  // one point at the centroid
+      random_cloud(1, 32, torch::kFloat).repeat({1, 2, 1}),   // duplicate points
   };
   for (auto& x : clouds) {
     x = x.clone().requires_grad_(true);
@@ -305,7 +306,8 @@ TEST(PointInfoNCE, ABatchOfPairsIsTheMeanOfItsPairsAndSoIsItsGradient) {
     for (int64_t k = 0; k < 5; ++k) each.push_back(point_info_nce(z1[k], z2[k], 0.07, with_positive));
     const auto looped = torch::stack(each).mean(), batched = point_info_nce(z1, z2, 0.07, with_positive);
     EXPECT_NEAR(batched.item<double>(), looped.item<double>(), 1e-12);
-    const auto g_looped = torch::autograd::grad({looped}, {z1})[0], g_batched = torch::autograd::grad({batched}, {z1})[0];
+    const auto g_looped = torch::autograd::grad({looped}, {z1})[0],
+               g_batched = torch::autograd::grad({batched}, {z1})[0];
     EXPECT_LT((g_batched - g_looped).abs().max().item<double>(), 1e-12);
   }
 }

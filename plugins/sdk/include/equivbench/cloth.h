@@ -75,13 +75,15 @@ inline Status check_blow_up(const std::vector<double>& xyz, const std::vector<do
   for (int i = 0; i < n; ++i) {
     const Vec3 p = node(xyz, i), v = node(velocity, i);
     for (int d = 0; d < 3; ++d)
-      if (!std::isfinite(p[d]) || !std::isfinite(v[d])) return Status::error("cloth node " + std::to_string(i) + " is not finite");
+      if (!std::isfinite(p[d]) || !std::isfinite(v[d]))
+        return Status::error("cloth node " + std::to_string(i) + " is not finite");
     const double speed = geo::norm(v);
     if (speed > 20 && std::find(held.begin(), held.end(), i) == held.end())
       return Status::error("cloth node " + std::to_string(i) + " moves at " + std::to_string(speed) + " m/s");
   }
   const Bounds now = bounds_of(xyz);
-  if (now.diagonal() > 3 * rest.diagonal() + 1) return Status::error("cloth spread to " + std::to_string(now.diagonal()) + " m");
+  if (now.diagonal() > 3 * rest.diagonal() + 1)
+    return Status::error("cloth spread to " + std::to_string(now.diagonal()) + " m");
   if (geo::distance(now.centre(), rest.centre()) > 10) return Status::error("cloth left the scene");
   return Status::success();
 }

@@ -24,12 +24,12 @@ struct Attributes {
 // One demonstration (or recorded rollout): T steps, N points, E end-effectors.
 struct DemoRecord {
   int steps = 0, points = 0, effectors = 2;
-  std::vector<float> obs_points;    // [T, N, 3]
-  std::vector<float> obs_ee_pos;    // [T, E, 3]
-  std::vector<float> obs_gripper;   // [T, E]
+  std::vector<float> obs_points;      // [T, N, 3]
+  std::vector<float> obs_ee_pos;      // [T, E, 3]
+  std::vector<float> obs_gripper;     // [T, E]
   std::vector<uint8_t> obs_attached;  // [T, E]
-  std::vector<float> actions;       // [T, 4E]
-  std::vector<float> rewards;       // [T]
+  std::vector<float> actions;         // [T, 4E]
+  std::vector<float> rewards;         // [T]
   Attributes attrs;
 };
 
@@ -51,10 +51,10 @@ class DatasetWriter {
   DatasetWriter& operator=(const DatasetWriter&) = delete;
 
   Status open(const std::string& path, const Attributes& file_attrs);
-  Status write_demo(const DemoRecord& demo);                   // data/demo_<i>, i = 0, 1, ...
+  Status write_demo(const DemoRecord& demo);                                 // data/demo_<i>, i = 0, 1, ...
   Status write_member(int group, int member, const PretrainMember& sample);  // pretrain/group_g/member_m
   Status write_mesh_triangles(const std::vector<int32_t>& triangles);        // once, at the root
-  Status close();  // writes data.total and flushes
+  Status close();                                                            // writes data.total and flushes
 
  private:
   struct Impl;

@@ -46,19 +46,19 @@ struct Pose {
 enum SegmentLabel : int32_t {
   kLabelNone = 0,
   kLabelCloth = 1,
-  kLabelBox = 2,       // a rigid task object (covered box, box parts)
+  kLabelBox = 2,  // a rigid task object (covered box, box parts)
   kLabelFlap = 3,
   kLabelContents = 4,
   kLabelGripper = 5,
-  kLabelTarget = 6,    // fixture and custom tasks
+  kLabelTarget = 6,  // fixture and custom tasks
 };
 
 struct BoxBody {
   std::string name;
   int32_t label = kLabelBox;
   std::array<double, 3> half_extents{0.05, 0.05, 0.05};
-  Pose pose;                 // for a hinged body: its pose at joint angle 0
-  double mass = 0.0;         // 0 = static
+  Pose pose;                               // for a hinged body: its pose at joint angle 0
+  double mass = 0.0;                       // 0 = static
   std::array<double, 3> inertia{0, 0, 0};  // principal moments about the centre; 0 = uniform box
   double friction = 0.5;
   double restitution = 0.0;
@@ -84,14 +84,14 @@ struct ClothPatch {
   std::vector<int32_t> triangles;      // 3 per face, indices into the nodes
   double mass = 0.5;                   // total
   int32_t label = kLabelCloth;
-  ParamMap material;                   // engine settings (docs/design/physics.md), interpreted by each backend
+  ParamMap material;  // engine settings (docs/design/physics.md), interpreted by each backend
 };
 
 struct GripperBody {
   std::array<double, 3> position{0, 0, 0};
   double radius = 0.02;
-  double min_height = 0.01;   // centre height clamp
-  bool pushes_rigid = true;   // collides with dynamic rigid bodies (never with cloth)
+  double min_height = 0.01;  // centre height clamp
+  bool pushes_rigid = true;  // collides with dynamic rigid bodies (never with cloth)
 };
 
 struct SceneDesc {
@@ -138,13 +138,13 @@ struct EpisodeScene {
   SceneDesc scene;
   Camera camera;
   std::vector<int32_t> segments;  // labels kept in the observation cloud
-  int32_t n_points = 1024;         // points per observation (obs.n_points)
-  std::string sampler = "fps";     // "fps" (farthest point) or "random" (uniform without replacement)
-  bool voxel = true;               // voxel pre-filter, leaf 0.004 x camera distance
+  int32_t n_points = 1024;        // points per observation (obs.n_points)
+  std::string sampler = "fps";    // "fps" (farthest point) or "random" (uniform without replacement)
+  bool voxel = true;              // voxel pre-filter, leaf 0.004 x camera distance
   int32_t horizon = 50;           // control steps T
   double control_dt = 0.2;        // seconds per control step
   std::array<double, 3> pivot{0, 0, 0};
-  ParamMap info;                  // sampled values for the record: psi, dx, dy, scales, ...
+  ParamMap info;  // sampled values for the record: psi, dx, dy, scales, ...
 };
 
 // What a backend is told when an episode starts (Backend::begin_episode).
@@ -153,15 +153,15 @@ struct EpisodeStart {
   std::string setup = "original";
   std::string kind = "eval";  // episode_kind_name(): eval, demo, pretrain
   int64_t index = 0;
-  uint64_t seed = 0;          // the episode seed (random.h); a simulated robot draws its cloud points from it
-  std::string instructions;   // for an operator who sets the scene up by hand (hardware)
-  bool teleop = false;        // an operator drives the episode (Backend::teleop), recorded as a demonstration
+  uint64_t seed = 0;         // the episode seed (random.h); a simulated robot draws its cloud points from it
+  std::string instructions;  // for an operator who sets the scene up by hand (hardware)
+  bool teleop = false;       // an operator drives the episode (Backend::teleop), recorded as a demonstration
 };
 
 // How an episode ended, as the backend saw it (Backend::end_episode).
 struct EpisodeEnd {
-  bool scored = false;  // true: `score` replaces Task::reward of the final state
-  double score = 0.0;   // in [0, 1]
+  bool scored = false;    // true: `score` replaces Task::reward of the final state
+  double score = 0.0;     // in [0, 1]
   std::string scored_by;  // "robot", "operator:<name>"
 };
 
@@ -230,9 +230,12 @@ class Backend {
 enum class EpisodeKind : uint32_t { eval = 1, demo = 2, pretrain = 3 };
 inline const char* episode_kind_name(EpisodeKind k) {
   switch (k) {
-    case EpisodeKind::eval: return "eval";
-    case EpisodeKind::demo: return "demo";
-    case EpisodeKind::pretrain: return "pretrain";
+    case EpisodeKind::eval:
+      return "eval";
+    case EpisodeKind::demo:
+      return "demo";
+    case EpisodeKind::pretrain:
+      return "pretrain";
   }
   return "?";
 }
@@ -242,11 +245,11 @@ inline const char* episode_kind_name(EpisodeKind k) {
 struct EpisodeRequest {
   EpisodeKind kind = EpisodeKind::eval;
   std::string setup = "original";  // evaluation setup name ("original" for demos and pre-training)
-  int64_t index = 0;        // episode (or attempt, or pre-training group) index
-  int32_t member = -1;      // pre-training: member of the group
-  uint64_t seed = 0;        // episode seed (random.h)
-  uint64_t group_seed = 0;  // pre-training: seed of the draws the group's members share
-  ParamMap params;          // task configuration (validated against the task's ParamSpecs)
+  int64_t index = 0;               // episode (or attempt, or pre-training group) index
+  int32_t member = -1;             // pre-training: member of the group
+  uint64_t seed = 0;               // episode seed (random.h)
+  uint64_t group_seed = 0;         // pre-training: seed of the draws the group's members share
+  ParamMap params;                 // task configuration (validated against the task's ParamSpecs)
 
   // Evaluation episode `index` of `setup`: the same scene for every method and training seed.
   static EpisodeRequest evaluation(uint64_t study_seed, std::string_view task, const std::string& setup, int64_t index,
@@ -260,7 +263,8 @@ struct EpisodeRequest {
     return r;
   }
   // Demonstration attempt `attempt` of the canonical scene.
-  static EpisodeRequest demonstration(uint64_t study_seed, std::string_view task, int64_t attempt, ParamMap params = {}) {
+  static EpisodeRequest demonstration(uint64_t study_seed, std::string_view task, int64_t attempt,
+                                      ParamMap params = {}) {
     EpisodeRequest r;
     r.kind = EpisodeKind::demo;
     r.index = attempt;
@@ -326,7 +330,7 @@ struct TrainContext {
   std::string out_dir;                         // write the checkpoint here
   ParamMap params;                             // the method's (or recipe's) resolved parameters
   uint64_t seed = 0;
-  int threads = 1;                             // thread budget of this cell
+  int threads = 1;  // thread budget of this cell
   std::function<void(const Progress&)> progress;
   std::function<void(const std::string&)> log;
 };

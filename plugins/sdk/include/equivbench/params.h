@@ -44,10 +44,14 @@ inline bool param_text_valid(ParamType type, const std::string& text, std::strin
 
 inline const char* param_type_name(ParamType type) {
   switch (type) {
-    case ParamType::boolean: return "bool";
-    case ParamType::integer: return "int";
-    case ParamType::number: return "number";
-    case ParamType::text: return "text";
+    case ParamType::boolean:
+      return "bool";
+    case ParamType::integer:
+      return "int";
+    case ParamType::number:
+      return "number";
+    case ParamType::text:
+      return "text";
   }
   return "?";
 }
@@ -77,8 +81,10 @@ class Params {
     const std::string& t = text(key);
     std::string why;
     if (!param_text_valid(type, t, &why)) throw BadParam("parameter '" + key + "': " + why);
-    if constexpr (std::is_same_v<T, double>) return std::strtod(t.c_str(), nullptr);
-    else return std::strtoll(t.c_str(), nullptr, 10);
+    if constexpr (std::is_same_v<T, double>)
+      return std::strtod(t.c_str(), nullptr);
+    else
+      return std::strtoll(t.c_str(), nullptr, 10);
   }
   // copies: a view of temporaries would dangle, and these maps are small
   ParamMap values_;

@@ -46,7 +46,7 @@ enum class PluginKind : uint32_t { policy = 1, backend = 2, task = 3 };
 enum class ParamType : uint32_t { boolean = 1, integer = 2, number = 3, text = 4 };
 
 struct ParamSpec {
-  std::string key;            // dotted name, e.g. "encoder.hidden"
+  std::string key;  // dotted name, e.g. "encoder.hidden"
   ParamType type = ParamType::text;
   std::string default_value;  // YAML scalar text; empty = no default (required when `required`)
   std::string doc;            // one line: what it controls, unit
@@ -108,8 +108,8 @@ struct PluginDescriptor {
   std::string doc;      // one line
   // backends: what they offer; tasks: the backend capabilities they need (names in `capability`)
   std::vector<std::string> capabilities;
-  std::vector<ParamSpec> params;     // configuration keys accepted by create_*/train
-  std::vector<RecipeSpec> recipes;   // policies only: pre-training recipes
+  std::vector<ParamSpec> params;       // configuration keys accepted by create_*/train
+  std::vector<RecipeSpec> recipes;     // policies only: pre-training recipes
   std::vector<std::string> libraries;  // "name version" of the main libraries it links, for the results context
   TaskInfo task;                       // tasks only
   // factories: exactly the one matching `kind` is set
@@ -137,8 +137,8 @@ using PluginEntryFn = const PluginDescriptor* (*)();
 #define EQUIVBENCH_PLUGIN_ENTRY_SYMBOL "equivbench_plugin_entry"
 
 // Declares the plugin's entry point; `make_descriptor` is an expression yielding a PluginDescriptor.
-#define EQUIVBENCH_PLUGIN(make_descriptor)                                                 \
+#define EQUIVBENCH_PLUGIN(make_descriptor)                                                       \
   extern "C" EQUIVBENCH_EXPORT const ::equivbench::PluginDescriptor* equivbench_plugin_entry() { \
-    static const ::equivbench::PluginDescriptor descriptor = (make_descriptor);           \
-    return &descriptor;                                                                    \
+    static const ::equivbench::PluginDescriptor descriptor = (make_descriptor);                  \
+    return &descriptor;                                                                          \
   }

@@ -57,9 +57,7 @@ class Rng {
   double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   // Integer in [0, n); multiply-shift on 64 bits avoids the modulo bias of small n well enough here.
-  uint64_t below(uint64_t n) {
-    return static_cast<uint64_t>((static_cast<unsigned __int128>(engine_()) * n) >> 64);
-  }
+  uint64_t below(uint64_t n) { return static_cast<uint64_t>((static_cast<unsigned __int128>(engine_()) * n) >> 64); }
   // Standard normal by Box-Muller (one draw per call; the pair's second value is discarded so
   // that the sequence does not depend on call parity).
   double normal() {

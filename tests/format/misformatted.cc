@@ -1,0 +1,1 @@
+int   misformatted( int x ){return x;}
