@@ -12,6 +12,7 @@
 #include "pointnet.h"
 #include "train.h"
 #include "vn.h"
+#include "vn_fused.h"
 
 using namespace equivbench::nn;
 
@@ -43,6 +44,7 @@ BENCHMARK(BM_MatmulPeak)->Arg(1024)->Unit(benchmark::kMillisecond);
 // One pre-training step: batch of pairs, both views through encoder and decoder, PointInfoNCE, Adam.
 void BM_PretrainStep(benchmark::State& state) {
   torch::set_num_threads(2);
+  set_vn_kernels(state.range(3) ? VNKernels::fused : VNKernels::reference);  // 0 reference, 1 fused
   const int64_t B = state.range(0), N = state.range(1), W = state.range(2), M = 441;
   EncoderConfig ec;
   ec.hidden = ec.out_channels = W;
@@ -69,8 +71,15 @@ void BM_PretrainStep(benchmark::State& state) {
   // forward + backward ~ 3x the forward FLOPs
   state.counters["GFLOP/s"] =
       benchmark::Counter(3 * 2 * fwd, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+  set_vn_kernels(VNKernels::reference);
 }
-BENCHMARK(BM_PretrainStep)->Args({32, 512, 32})->Args({8, 256, 16})->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PretrainStep)
+    ->Args({32, 512, 32, 0})
+    ->Args({32, 512, 32, 1})
+    ->Args({8, 256, 16, 0})
+    ->Args({8, 256, 16, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 // One policy step on cached features: velocity and gripper heads, Gaussian-weighted loss, Adam.
 void BM_PolicyStep(benchmark::State& state) {
@@ -92,6 +101,35 @@ void BM_PolicyStep(benchmark::State& state) {
     trainer.step(loss);
   }
 }
+// Where a paper-size pre-training step goes: forward and backward of one view (32 clouds of 512 points,
+// H = C = 32, K = 8) through the edge layer alone (first arg 0), the whole encoder (1), and encoder and
+// decoder with 441 queries (2); second arg 0 the LibTorch reference kernels, 1 the fused ones
+// (vn_fused.h). A step runs two views plus the loss and Adam.
+void BM_PretrainParts(benchmark::State& state) {
+  torch::set_num_threads(2);
+  set_vn_kernels(state.range(1) ? VNKernels::fused : VNKernels::reference);
+  const int64_t B = 32, N = 512, M = 441;
+  EncoderConfig ec;
+  DecoderConfig dc;
+  dc.local_features = true;
+  VNEncoder enc(ec);
+  ImplicitDecoder dec(ec.out_channels, dc);
+  const auto x = torch::randn({B, N, 3}), q = torch::randn({B, M, 3});
+  const auto idx = knn(x, ec.knn);
+  for (auto _ : state) {
+    torch::Tensor out;
+    if (state.range(0) == 0)
+      out = enc->edge->forward(x, idx);
+    else if (state.range(0) == 1)
+      out = enc->forward(x, idx).V;
+    else
+      out = dec->forward(enc->forward(x, idx), q);
+    out.square().sum().backward();
+  }
+  set_vn_kernels(VNKernels::reference);
+}
+BENCHMARK(BM_PretrainParts)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->Iterations(3);
+
 // PointInfoNCE forward and backward over B pairs of P points (D = 32): a loop over pairs (arg 0) or one
 // batched product (arg 1).
 static void BM_PointInfoNCE(benchmark::State& state) {
@@ -117,6 +155,7 @@ BENCHMARK(BM_PolicyStep)->Unit(benchmark::kMillisecond);
 // act(): encoder and heads on one cloud of 1024 points, 2 threads.
 void BM_Act(benchmark::State& state) {
   torch::set_num_threads(2);
+  set_vn_kernels(state.range(0) ? VNKernels::fused : VNKernels::reference);  // 0 reference, 1 fused
   EncoderConfig ec;
   VNEncoder enc(ec);
   VNVelocityHead vel(32, 64, 0.2);
@@ -131,8 +170,9 @@ void BM_Act(benchmark::State& state) {
     benchmark::DoNotOptimize(grip->forward(ch).data_ptr());
   }
   state.counters["fwd_GMAC"] = encoder_macs(ec, 1024) / 1e9;
+  set_vn_kernels(VNKernels::reference);
 }
-BENCHMARK(BM_Act)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Act)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The baselines: a PointNet+BC step (small widths, batch 32, 1024 points) and its act.
 // range(0): 0 = small widths (quick), 1 = full widths with T-Nets (paper); range(1): points

@@ -1,5 +1,7 @@
 #include "vn.h"
 
+#include "vn_fused.h"
+
 #include <cmath>
 
 namespace equivbench::nn {
@@ -73,6 +75,9 @@ VNEdgeInputImpl::VNEdgeInputImpl(int64_t hidden, double alpha) {
 }
 
 torch::Tensor VNEdgeInputImpl::forward(const torch::Tensor& x, const torch::Tensor& idx) {
+  const auto& U = layer->act->direction;
+  if (vn_kernels() == VNKernels::fused && U.size(0) == U.size(1) && !x.requires_grad())
+    return fused_edge_layer(x, idx, layer->linear->weight.to(x.dtype()), U.to(x.dtype()), layer->act->alpha);
   const int64_t K = idx.size(2);
   const auto xj = gather_neighbours(x, idx);     // [B, N, K, 3]
   const auto xi = x.unsqueeze(2).expand_as(xj);  // [B, N, K, 3]

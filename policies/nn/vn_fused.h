@@ -1,0 +1,21 @@
+// Fused Vector-Neuron kernels: the same functions as the LibTorch layers of vn.h, computed tile by tile
+// so that no per-edge tensor is ever materialised, with hand-written backward passes that recompute
+// what they need. Selected process-wide; the reference path stays the default until a plugin version
+// adopts the fused one (its rounding differs, so cached results would not be reproduced bit for bit).
+#pragma once
+
+#include <torch/torch.h>
+
+namespace equivbench::nn {
+
+enum class VNKernels { reference, fused };
+void set_vn_kernels(VNKernels kernels);
+VNKernels vn_kernels();
+
+// VNEdgeInput's forward: mean over the K neighbours of VN-LeakyReLU(U, alpha)(W e_ij), with the edge
+// channels e_ij = (x_hat_i x x_j, x_j - x_i, x_i). x [B, N, 3], idx [B, N, K], W [H, 3], U [H, H] ->
+// [B, H, 3, N]. Differentiable in W and U (x is data: no gradient flows to it).
+torch::Tensor fused_edge_layer(const torch::Tensor& x, const torch::Tensor& idx, const torch::Tensor& W,
+                               const torch::Tensor& U, double alpha);
+
+}  // namespace equivbench::nn
