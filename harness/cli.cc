@@ -13,6 +13,13 @@ std::string joined(const std::vector<std::string>& v, const char* sep) {
   return out;
 }
 
+void check_setup(const PluginDescriptor& task, const std::string& setup) {
+  const auto& setups = task.task.setups;
+  if (std::find(setups.begin(), setups.end(), setup) == setups.end())
+    throw std::runtime_error("task '" + task.name + "' has no evaluation setup '" + setup +
+                             "' (it has: " + joined(setups) + ")");
+}
+
 TaskAndBackend find_task_backend(const PluginRegistry& reg, const std::string& task, const std::string& backend) {
   TaskAndBackend out;
   const LoadedPlugin* t = reg.find(PluginKind::task, task);

@@ -35,6 +35,9 @@ struct TaskAndBackend {
 };
 TaskAndBackend find_task_backend(const PluginRegistry& reg, const std::string& task, const std::string& backend);
 
+// Refuses a setup the task does not declare (as a study file would), listing the ones it has.
+void check_setup(const PluginDescriptor& task, const std::string& setup);
+
 // key=value pairs, checked against the declared parameters.
 ParamMap parse_params(const std::vector<std::string>& items, const std::vector<ParamSpec>& specs,
                       const std::string& owner);

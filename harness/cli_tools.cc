@@ -35,6 +35,7 @@ int cmd_expert(const ExpertArgs& a) {
   PluginRegistry reg;
   reg.scan_default();
   TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
+  check_setup(*tb.task, a.setup);
   auto task = tb.task->create_task();
   const ParamMap params = parse_params(a.params, tb.task->params, "task " + a.task);
   auto backend = tb.backend->create_backend(parse_params(a.backend_params, tb.backend->params, "backend " + a.backend));
@@ -247,6 +248,7 @@ int cmd_rollout(const RolloutArgs& a) {
   PluginRegistry reg;
   reg.scan_default();
   TaskAndBackend tb = find_task_backend(reg, a.episode.task, a.episode.backend);
+  check_setup(*tb.task, a.episode.setup);
   auto task = tb.task->create_task();
   const ParamMap params = parse_params(a.episode.params, tb.task->params, "task " + a.episode.task);
   auto backend = tb.backend->create_backend(

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "equivbench/interfaces.h"
@@ -137,13 +138,37 @@ class Checker {
   std::vector<std::string> problems_;
 };
 
+// YAML requires unique keys, but yaml-cpp keeps every duplicate and a lookup silently takes the first.
+void report_duplicate_keys(const std::string& path, const YAML::Node& node, std::vector<std::string>* problems,
+                           int depth) {
+  if (depth > 64) return;  // the checks below reject anything nested this deep
+  if (node.IsSequence()) {
+    for (const auto& item : node) report_duplicate_keys(path, item, problems, depth + 1);
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, int> first_line;
+  for (const auto& kv : node) {
+    if (kv.first.IsScalar()) {
+      const std::string key = kv.first.Scalar();
+      const int line = kv.first.Mark().line + 1;
+      if (auto [it, fresh] = first_line.emplace(key, line); !fresh)
+        problems->push_back(path + ":" + std::to_string(line) + ": '" + key + "': duplicate key (first at line " +
+                            std::to_string(it->second) + "); YAML keys must be unique");
+    }
+    report_duplicate_keys(path, kv.second, problems, depth + 1);
+  }
+}
+
 YAML::Node load_yaml(const std::string& path, std::vector<std::string>* problems) {
   if (!fs::exists(path)) {
     problems->push_back(path + ": file not found");
     return {};
   }
   try {
-    return YAML::LoadFile(path);
+    YAML::Node root = YAML::LoadFile(path);
+    report_duplicate_keys(path, root, problems, 0);
+    return root;
   } catch (const YAML::Exception& e) {
     problems->push_back(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
     return {};

@@ -111,3 +111,11 @@ add_test(NAME format.tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format/check_
 add_test(NAME format.fails_on_a_misformatted_file
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR} tests/format/misformatted.cc)
 set_tests_properties(format.fails_on_a_misformatted_file PROPERTIES PASS_REGULAR_EXPRESSION "1 of 1 files are not formatted")
+
+# The single-episode commands refuse a setup the task does not have, as a study file does.
+if(EQUIVBENCH_WITH_BULLET)  # the task runs on its default backend
+  add_test(NAME cli.expert_refuses_an_unknown_setup
+    COMMAND $<TARGET_FILE:equivbench> expert --task cloth_fold --setup upside --episodes 1)
+  set_tests_properties(cli.expert_refuses_an_unknown_setup PROPERTIES
+    PASS_REGULAR_EXPRESSION "task 'cloth_fold' has no evaluation setup 'upside' \\(it has: original, rot")
+endif()

@@ -150,6 +150,15 @@ TEST_F(StudyFiles, YamlSyntaxErrorNamesTheLine) {
   EXPECT_TRUE(any_contains(p, "YAML syntax error")) << all(p);
 }
 
+TEST_F(StudyFiles, DuplicateKeysAreErrorsNamingBothLines) {
+  auto p =
+      problems(std::string(kHeader) + "episodes: 3\nepisodes: 4\n" +
+               "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    tasks: [fixture_reach]\n"
+               "    setups: [original]\n");
+  EXPECT_TRUE(any_contains(p, file() + ":6: 'episodes': duplicate key (first at line 5)")) << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":11: 'tasks': duplicate key (first at line 9)")) << all(p);
+}
+
 TEST_F(StudyFiles, IncludedStudiesContributeTheirArtefacts) {
   write(std::string(kHeader) +
             "artefacts:\n  - name: inner\n    tasks: [fixture_reach]\n    methods: [knn]\n"
