@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -190,14 +191,27 @@ int cmd_act(const ActArgs& a) {
     throw std::runtime_error(s.message);
   Observation obs;
   if (Status s = load_cloud(a.cloud, &obs.points); !s) throw std::runtime_error(s.message);
+  const int total = obs.num_points();
+  if (const int dropped = drop_nonfinite_points(&obs.points); dropped > 0)
+    std::cerr << a.cloud << ": dropped " << dropped << " of " << total << " points with a non-finite coordinate\n";
+  if (obs.num_points() < kMinCloudPoints)
+    throw std::runtime_error(a.cloud + ": " + std::to_string(obs.num_points()) +
+                             " finite points; a policy needs at least " + std::to_string(kMinCloudPoints));
   obs.ee_pos = parse_floats(a.eef, "--eef");
   if (obs.ee_pos.empty() || obs.ee_pos.size() % 3 != 0) throw std::runtime_error("--eef: expected x,y,z[;x,y,z]");
+  for (float v : obs.ee_pos)
+    if (!std::isfinite(v)) throw std::runtime_error("--eef: a coordinate is not finite");
   obs.gripper =
       a.gripper.empty() ? std::vector<float>(obs.ee_pos.size() / 3, 0.f) : parse_floats(a.gripper, "--gripper");
   if (obs.gripper.size() != obs.ee_pos.size() / 3) throw std::runtime_error("--gripper: one value per end-effector");
   policy->reset(0);
   Action act;
   if (Status s = policy->act(obs, &act); !s) throw std::runtime_error(s.message);
+  for (float v : act.values)  // a non-finite command must never reach a robot
+    if (!std::isfinite(v)) throw std::runtime_error("the policy returned a non-finite action for " + a.cloud);
+  if (act.values.size() != 4 * obs.gripper.size())
+    throw std::runtime_error("the policy returned " + std::to_string(act.values.size()) + " action values for " +
+                             std::to_string(obs.gripper.size()) + " end effectors");
   nlohmann::json out = nlohmann::json::array();
   for (size_t e = 0; e < obs.gripper.size(); ++e)
     out.push_back({{"velocity", {act.values[4 * e], act.values[4 * e + 1], act.values[4 * e + 2]}},

@@ -79,6 +79,19 @@ Status apply_grasp(Backend& backend, const WorldState& state, const std::vector<
   return Status::success();
 }
 
+int drop_nonfinite_points(std::vector<float>* points) {
+  std::vector<float>& p = *points;
+  size_t kept = 0;
+  for (size_t i = 0; i + 2 < p.size(); i += 3) {
+    if (!std::isfinite(p[i]) || !std::isfinite(p[i + 1]) || !std::isfinite(p[i + 2])) continue;
+    for (int d = 0; d < 3; ++d) p[kept + d] = p[i + d];
+    kept += 3;
+  }
+  const int dropped = static_cast<int>((p.size() - kept) / 3);
+  p.resize(kept);
+  return dropped;
+}
+
 // A robot reports only what it measures; the task's reward needs the whole world state.
 static bool state_is_complete(const SceneDesc& scene, const WorldState& state) {
   return state.box_poses.size() == scene.boxes.size() && state.cloth_nodes.size() == scene.cloths.size() &&
@@ -125,6 +138,7 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
       return finish(out);
     }
     obs.t = t;
+    out.dropped_points += drop_nonfinite_points(&obs.points);
     backend.read_state(&state);
     if (obs.ee_pos.empty()) obs.ee_pos.assign(state.gripper_positions.begin(), state.gripper_positions.end());
     obs.gripper = gripper_state;

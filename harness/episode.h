@@ -47,6 +47,7 @@ struct EpisodeOutcome {
   std::string scored_by;  // "" (Task::reward of the final state) or who scored it (EpisodeEnd)
   int empty_cloud_events = 0;
   int nonfinite_actions = 0;
+  int dropped_points = 0;  // observed points with a non-finite coordinate, over the episode
   double noise_u = 0.0;
   DemoRecord record;
   WorldState final_state;
@@ -64,6 +65,10 @@ EpisodeOptions episode_options(const PluginDescriptor& backend, std::string_view
 // streams. Expected outcomes (a blow-up, a policy error) are values in the outcome, not exceptions.
 EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observer, const EpisodeScene& scene,
                            const Controller& controller, uint64_t episode_seed, const EpisodeOptions& options);
+
+// Clouds at the policy boundary: a depth camera reports pixels without depth as NaN, and no policy
+// should see them. Removes every point of `points` (N*3) with a non-finite coordinate; returns how many.
+int drop_nonfinite_points(std::vector<float>* points);
 
 // The grasp rule at the start of a control step: release when open, else attach the nearest free
 // node within kGraspRadius. Exposed for tests.

@@ -199,8 +199,7 @@ class RemoteBackend final : public Backend {
       return Status::error("robot observation: " + std::to_string(o.points_size()) + " point values, " +
                            std::to_string(o.ee_pos_size()) + " end-effector values for " + std::to_string(effectors_) +
                            " effectors");
-    for (float x : o.points())
-      if (!std::isfinite(x)) return Status::error("robot observation: a point is not finite");
+    // points without depth (NaN) are passed on: the episode loop drops them and counts them
     obs->points.assign(o.points().begin(), o.points().end());
     obs->ee_pos.assign(o.ee_pos().begin(), o.ee_pos().end());
     return take_state(o.has_state() ? &o.state() : nullptr, o.ee_pos());

@@ -119,6 +119,38 @@ TEST_F(FixtureEpisode, NonFiniteActionsAreZeroedAndCounted) {
   for (double v : o.final_state.gripper_positions) EXPECT_TRUE(std::isfinite(v));
 }
 
+// A depth camera's pixels without depth arrive as NaN points: the policy never sees them, the episode
+// counts them, and a cloud of nothing else counts as empty.
+TEST_F(FixtureEpisode, NonFinitePointsAreDroppedBeforeThePolicySeesThem) {
+  struct WithHoles : Observer {
+    Observer* inner;
+    int nan_points;
+    Status observe(const Backend& b, const EpisodeScene& s, Rng& rng, Observation* obs) override {
+      Status st = inner->observe(b, s, rng, obs);
+      const float nan = std::numeric_limits<float>::quiet_NaN();
+      for (int i = 0; i < nan_points; ++i) obs->points.insert(obs->points.end(), {nan, 0.f, nan});
+      return st;
+    }
+  } holes;
+  holes.inner = observer_.get();
+  holes.nan_points = 5;
+  auto backend = backend_d_->create_backend({});
+  int seen_nonfinite = 0;
+  EpisodeOutcome o = run_episode(*task_, *backend, holes, scene_,
+                                 [&](const Observation& ob, Action* a) {
+                                   for (float v : ob.points) seen_nonfinite += !std::isfinite(v);
+                                   a->values.assign(8, 0.f);
+                                   return Status::success();
+                                 },
+                                 7, {});
+  EXPECT_TRUE(o.failure.empty()) << o.failure;
+  EXPECT_EQ(seen_nonfinite, 0);
+  EXPECT_EQ(o.dropped_points, 5 * scene_.horizon);
+  std::vector<float> only_holes(3 * 20, std::numeric_limits<float>::infinity());
+  EXPECT_EQ(drop_nonfinite_points(&only_holes), 20);
+  EXPECT_TRUE(only_holes.empty());
+}
+
 TEST_F(FixtureEpisode, BlowUpEndsTheEpisodeWithAReasonAndZeroReward) {
   auto backend = backend_d_->create_backend({{"explode_after", "4"}});
   auto expert = task_->make_expert(scene_);
