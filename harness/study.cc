@@ -270,13 +270,27 @@ int Study::pretrain_for(const std::string& task) const {
   return pretrain;
 }
 
-std::string default_methods_file(const std::string& study_path) {
-  fs::path beside = fs::path(study_path).parent_path() / ".." / "policies" / "methods.yaml";
-  if (fs::exists(beside)) return fs::weakly_canonical(beside).string();
+#ifndef EQUIVBENCH_SOURCE_DIR
+#define EQUIVBENCH_SOURCE_DIR ""
+#endif
+
+std::vector<std::string> methods_file_candidates(const std::string& study_path) {
   std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  fs::path installed = exe.parent_path() / ".." / "share" / "equivbench" / "methods.yaml";
-  return fs::weakly_canonical(installed).string();
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  std::vector<fs::path> places = {
+      fs::path(study_path).parent_path() / ".." / "policies" / "methods.yaml",  // studies/ of a tree
+      exe.parent_path() / ".." / "share" / "equivbench" / "methods.yaml"};      // an install prefix
+  if (const std::string src = EQUIVBENCH_SOURCE_DIR; !src.empty())
+    places.push_back(fs::path(src) / "policies" / "methods.yaml");  // the tree this binary was built from
+  std::vector<std::string> out;
+  for (const auto& p : places) out.push_back(fs::weakly_canonical(p, ec).string());
+  return out;
+}
+
+std::string default_methods_file(const std::string& study_path) {
+  for (const auto& p : methods_file_candidates(study_path))
+    if (fs::exists(p)) return p;
+  return "";
 }
 
 namespace {
@@ -587,6 +601,14 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
       root["methods_file"]
           ? fs::weakly_canonical(fs::path(study.file).parent_path() / root["methods_file"].as<std::string>()).string()
           : default_methods_file(study.file);
+  if (study.methods_file.empty()) {
+    std::string looked;
+    for (const auto& p : methods_file_candidates(study.file)) looked += (looked.empty() ? "" : ", ") + p;
+    c.fail(root, "methods_file",
+           "no methods file given and none found where the default is looked for (" + looked +
+               "); name one with methods_file: PATH");
+    throw StudyError(c.problems());
+  }
   Checker mc(study.methods_file);
   YAML::Node methods_root = load_yaml(study.methods_file, &mc.problems());
   YAML::Node catalogue = methods_root ? methods_root["methods"] : YAML::Node();

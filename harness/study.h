@@ -89,7 +89,10 @@ struct Study {
 Study load_study(const std::string& path, const PluginRegistry* registry, const std::string& backend_override = "",
                  const std::string& profile_override = "");
 
-// The default methods file for a study: ../policies/methods.yaml beside it, else the installed copy.
+// The default methods file for a study: the first of methods_file_candidates() that exists, else "".
 std::string default_methods_file(const std::string& study_path);
+// Where the default is looked for, in order: ../policies/methods.yaml beside the study, the install
+// prefix's share/equivbench/methods.yaml, and the source tree the binary was built from.
+std::vector<std::string> methods_file_candidates(const std::string& study_path);
 
 }  // namespace equivbench

@@ -242,3 +242,19 @@ TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
 }
 
 }  // namespace
+
+namespace {
+
+// A study outside any tree that names no methods file still finds the catalogue (here: the source tree
+// this binary was built from), and the candidates say where it looked.
+TEST(DefaultMethodsFile, IsFoundForAStudyOutsideTheTree) {
+  const std::string study = "/nonexistent/elsewhere/study.yaml";
+  const std::string source = fs::weakly_canonical(fs::path(PROJECT_SOURCE_DIR) / "policies" / "methods.yaml").string();
+  EXPECT_EQ(default_methods_file(study), source);
+  const auto places = methods_file_candidates(study);
+  ASSERT_EQ(places.size(), 3u);
+  EXPECT_EQ(places[0], "/nonexistent/policies/methods.yaml");
+  EXPECT_EQ(places[2], source);
+}
+
+}  // namespace
