@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <string>
 
@@ -29,6 +30,22 @@ double encoder_macs(const EncoderConfig& c, int64_t N) {
 }
 double decoder_macs(const DecoderConfig& d, int64_t C, int64_t M) {
   return M * ((2.0 * C + 1) * d.hidden + d.blocks * 2.0 * d.hidden * d.hidden + d.hidden * d.out_dim + 3.0 * C);
+}
+
+// The machine's float32 matrix-multiply rate (2 threads, 1024 x 1024), measured once per process, so that
+// the network benchmarks can print the fraction of it they reach.
+double gemm_peak_flops() {
+  static const double peak = [] {
+    torch::set_num_threads(2);
+    const auto a = torch::randn({1024, 1024}), b = torch::randn({1024, 1024});
+    for (int i = 0; i < 3; ++i) torch::matmul(a, b);  // warm-up
+    const auto t0 = std::chrono::steady_clock::now();
+    const int reps = 20;
+    for (int i = 0; i < reps; ++i) benchmark::DoNotOptimize(torch::matmul(a, b).data_ptr());
+    return reps * 2.0 * 1024 * 1024 * 1024 /
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }();
+  return peak;
 }
 
 void BM_MatmulPeak(benchmark::State& state) {
@@ -59,6 +76,8 @@ void BM_PretrainStep(benchmark::State& state) {
   Trainer trainer(params, 1e-3, 1000);
   const auto x1 = torch::randn({B, N, 3}), x2 = torch::randn({B, N, 3}), q1 = torch::randn({B, M, 3}),
              q2 = torch::randn({B, M, 3});
+  const double peak = gemm_peak_flops();
+  const auto started = std::chrono::steady_clock::now();
   for (auto _ : state) {
     const auto z1 = dec->forward(enc->forward(x1), q1), z2 = dec->forward(enc->forward(x2), q2);
     std::vector<torch::Tensor>
@@ -71,6 +90,8 @@ void BM_PretrainStep(benchmark::State& state) {
   // forward + backward ~ 3x the forward FLOPs
   state.counters["GFLOP/s"] =
       benchmark::Counter(3 * 2 * fwd, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  state.counters["of_GEMM_peak"] = 3 * 2 * fwd * static_cast<double>(state.iterations()) / seconds / peak;
   set_vn_kernels(VNKernels::reference);
 }
 BENCHMARK(BM_PretrainStep)
