@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <set>
 
 #include "camera.h"
@@ -108,6 +109,52 @@ TEST(Sampling, FarthestPointAndRandomAreSeededAndPadWhenShort) {
   Rng s(3, "points");
   const auto few = downsample(std::vector<float>(pts.begin(), pts.begin() + 30), 20, "fps", s);
   EXPECT_EQ(few.size(), 20u * 3);  // 10 points, filled up by repeats
+}
+
+}  // namespace
+
+namespace {
+
+// Cloud files are checked before PCL reads them: garbage and a header promising more points than the
+// file holds are refused with the file named, fast; a saved cloud reads back.
+TEST(CloudFiles, GarbageAndTruncatedFilesAreRefusedAndASavedCloudReadsBack) {
+  const std::string dir = ::testing::TempDir();
+  std::vector<float> points;
+  {
+    std::ofstream(dir + "garbage.pcd", std::ios::binary) << std::string("\x13\x37\xff\x00 random bytes \x01\x02", 20);
+    const Status s = load_cloud(dir + "garbage.pcd", &points);
+    EXPECT_FALSE(s.ok);
+    EXPECT_NE(s.message.find("garbage.pcd: no DATA line in its header"), std::string::npos) << s.message;
+  }
+  {
+    std::ofstream(dir + "huge.pcd")
+        << "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000000\n"
+           "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1000000000\nDATA binary\n";
+    const Status s = load_cloud(dir + "huge.pcd", &points);
+    EXPECT_FALSE(s.ok);
+    EXPECT_NE(s.message.find("promises 1000000000 points"), std::string::npos) << s.message;
+  }
+  {
+    std::ofstream(dir + "huge.ply")
+        << "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\n"
+           "property float y\nproperty float z\nend_header\n";
+    const Status s = load_cloud(dir + "huge.ply", &points);
+    EXPECT_FALSE(s.ok);
+    EXPECT_NE(s.message.find("promises 1000000000 points"), std::string::npos) << s.message;
+  }
+  // valid ASCII files of both formats read (the checks do not refuse what PCL reads)
+  std::ofstream(dir + "two.pcd") << "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                                    "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
+  ASSERT_TRUE(load_cloud(dir + "two.pcd", &points).ok);
+  EXPECT_EQ(points, (std::vector<float>{1, 2, 3, 4, 5, 6}));
+  std::ofstream(dir + "two.ply") << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                                    "property float z\nend_header\n1 2 3\n4 5 6\n";
+  ASSERT_TRUE(load_cloud(dir + "two.ply", &points).ok);
+  EXPECT_EQ(points, (std::vector<float>{1, 2, 3, 4, 5, 6}));
+  const std::vector<float> saved = {0.1f, 0.2f, 0.3f, -1.f, 2.f, 0.5f};
+  ASSERT_TRUE(save_pcd(dir + "ok.pcd", saved).ok);
+  ASSERT_TRUE(load_cloud(dir + "ok.pcd", &points).ok);
+  EXPECT_EQ(points, saved);
 }
 
 }  // namespace
