@@ -10,8 +10,15 @@ cd "$src"
 if [ "$#" -gt 0 ]; then
   files=("$@")
 else
-  # the misformatted fixture exists to fail the check; it is never compiled
-  mapfile -t files < <(git ls-files '*.cc' '*.h' ':!tests/format/misformatted.cc')
+  # the misformatted fixture exists to fail the check; it is never compiled. Without git (a source
+  # tarball) every .cc/.h outside build trees is checked.
+  if git rev-parse --is-inside-work-tree > /dev/null 2>&1; then
+    mapfile -t files < <(git ls-files '*.cc' '*.h' ':!tests/format/misformatted.cc')
+  else
+    mapfile -t files < <(find . \( -name 'build*' -o -name '.git' -o -name results \) -prune -o \
+      \( -name '*.cc' -o -name '*.h' \) -type f ! -path './tests/format/misformatted.cc' -print | sed 's|^\./||' | sort)
+  fi
+  [ "${#files[@]}" -gt 0 ] || { echo "no C++ files found under $src"; exit 1; }
 fi
 bad=()
 for f in "${files[@]}"; do
