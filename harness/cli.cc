@@ -20,19 +20,20 @@ void check_setup(const PluginDescriptor& task, const std::string& setup) {
                              "' (it has: " + joined(setups) + ")");
 }
 
+const PluginDescriptor& find_plugin(const PluginRegistry& reg, PluginKind kind, const std::string& name) {
+  const LoadedPlugin* p = reg.find(kind, name);
+  if (!p)
+    throw std::runtime_error(std::string("no ") + kind_name(kind) + " plugin '" + name +
+                             "' (available: " + joined(reg.names(kind)) + ")");
+  return *p->descriptor;
+}
+
 TaskAndBackend find_task_backend(const PluginRegistry& reg, const std::string& task, const std::string& backend) {
   TaskAndBackend out;
-  const LoadedPlugin* t = reg.find(PluginKind::task, task);
-  const LoadedPlugin* b = reg.find(PluginKind::backend, backend);
-  if (!t)
-    throw std::runtime_error("no task plugin '" + task + "' (available: " + joined(reg.names(PluginKind::task)) + ")");
-  if (!b)
-    throw std::runtime_error("no backend plugin '" + backend +
-                             "' (available: " + joined(reg.names(PluginKind::backend)) + ")");
-  out.task = t->descriptor;
-  out.backend = b->descriptor;
-  for (const auto& cap : t->descriptor->capabilities)
-    if (!has_capability(*b->descriptor, cap))
+  out.task = &find_plugin(reg, PluginKind::task, task);
+  out.backend = &find_plugin(reg, PluginKind::backend, backend);
+  for (const auto& cap : out.task->capabilities)
+    if (!has_capability(*out.backend, cap))
       throw std::runtime_error("backend '" + backend + "' cannot run task '" + task + "': it lacks the '" + cap +
                                "' capability");
   return out;

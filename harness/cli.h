@@ -28,6 +28,9 @@ void add_robot_commands(CLI::App& app, CommandRun* chosen);
 
 std::string joined(const std::vector<std::string>& v, const char* sep = ", ");
 
+// The plugin of `kind` called `name`, or an error listing the ones of that kind that were loaded.
+const PluginDescriptor& find_plugin(const PluginRegistry& reg, PluginKind kind, const std::string& name);
+
 // Loads a task and a backend by name, or explains which is missing.
 struct TaskAndBackend {
   const PluginDescriptor* task = nullptr;

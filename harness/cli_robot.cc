@@ -69,11 +69,8 @@ void add_robot_commands(CLI::App& app, CommandRun* chosen) {
     *chosen = [o] {
       PluginRegistry reg;
       reg.scan_default();
-      const LoadedPlugin* b = reg.find(PluginKind::backend, o->rs.backend);
-      if (!b)
-        throw std::runtime_error("no backend plugin '" + o->rs.backend +
-                                 "' (available: " + joined(reg.names(PluginKind::backend)) + ")");
-      o->rs.backend_params = parse_params(o->rs_backend_params, b->descriptor->params, "backend " + o->rs.backend);
+      const PluginDescriptor& b = find_plugin(reg, PluginKind::backend, o->rs.backend);
+      o->rs.backend_params = parse_params(o->rs_backend_params, b.params, "backend " + o->rs.backend);
       return serve_robot_until_signalled(o->rs, reg);
     };
   });

@@ -182,12 +182,9 @@ std::vector<float> parse_floats(const std::string& text, const char* what) {
 int cmd_act(const ActArgs& a) {
   PluginRegistry reg;
   reg.scan_default();
-  const LoadedPlugin* p = reg.find(PluginKind::policy, a.plugin);
-  if (!p)
-    throw std::runtime_error("no policy plugin '" + a.plugin +
-                             "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
-  auto policy = p->descriptor->create_policy();
-  if (Status s = policy->load(a.checkpoint, parse_params(a.params, p->descriptor->params, a.plugin), 1); !s)
+  const PluginDescriptor& p = find_plugin(reg, PluginKind::policy, a.plugin);
+  auto policy = p.create_policy();
+  if (Status s = policy->load(a.checkpoint, parse_params(a.params, p.params, a.plugin), 1); !s)
     throw std::runtime_error(s.message);
   Observation obs;
   if (Status s = load_cloud(a.cloud, &obs.points); !s) throw std::runtime_error(s.message);
@@ -289,10 +286,9 @@ int cmd_rollout(const RolloutArgs& a) {
       return Status::success();
     };
   } else {
-    const LoadedPlugin* p = reg.find(PluginKind::policy, a.plugin);
-    if (!p) throw std::runtime_error("no policy plugin '" + a.plugin + "'");
-    policy = p->descriptor->create_policy();
-    if (Status s = policy->load(a.checkpoint, parse_params(a.policy_params, p->descriptor->params, a.plugin), 1); !s)
+    const PluginDescriptor& p = find_plugin(reg, PluginKind::policy, a.plugin);
+    policy = p.create_policy();
+    if (Status s = policy->load(a.checkpoint, parse_params(a.policy_params, p.params, a.plugin), 1); !s)
       throw std::runtime_error(s.message);
     policy->reset(stream_seed(req.seed, "policy"));
     controller = [&](const Observation& ob, Action* act) { return policy->act(ob, act); };
@@ -430,12 +426,9 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
     *chosen = [o] {
       PluginRegistry reg;
       reg.scan_default();
-      const LoadedPlugin* p = reg.find(PluginKind::policy, o->fo.plugin);
-      if (!p)
-        throw std::runtime_error("no policy plugin '" + o->fo.plugin +
-                                 "' (available: " + joined(reg.names(PluginKind::policy)) + ")");
-      o->fo.params = parse_params(o->fit_params, p->descriptor->params, o->fo.plugin);
-      return cmd_fit(*p->descriptor, o->fo, o->fit_json);
+      const PluginDescriptor& p = find_plugin(reg, PluginKind::policy, o->fo.plugin);
+      o->fo.params = parse_params(o->fit_params, p.params, o->fo.plugin);
+      return cmd_fit(p, o->fo, o->fit_json);
     };
   });
 }
