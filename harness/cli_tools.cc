@@ -121,7 +121,7 @@ struct RecordArgs {
   int episodes = 10;
   int64_t first = 0;
   uint64_t seed = 0;
-  double min_reward = 0.9;
+  double min_reward = kDemoMinReward;
   std::vector<std::string> params, backend_params;
 };
 

@@ -1,5 +1,7 @@
 #include "datagen.h"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -47,6 +49,18 @@ Attributes scene_attributes(const EpisodeRequest& req, const EpisodeScene& scene
   return a;
 }
 
+// What every dataset file says about where it came from (docs/datasets.md).
+Attributes file_attributes(const PluginDescriptor& task, const PluginDescriptor& backend, const std::string& kind,
+                           const ParamMap& task_params, uint64_t study_seed) {
+  Attributes a;
+  a.texts["task"] = task.name;
+  a.texts["kind"] = kind;
+  a.texts["backend"] = backend.name + " " + backend.version;
+  a.texts["env_args"] = json{{"task", task.name}, {"backend", backend.name}, {"params", task_params}}.dump();
+  a.numbers["study_seed"] = static_cast<double>(study_seed);
+  return a;
+}
+
 std::string fmt_episode(int64_t index, const EpisodeOutcome& o) {
   return "episode " + std::to_string(index) + ": reward " + std::to_string(o.reward) + ", " + std::to_string(o.steps) +
          " steps" + (o.failure.empty() ? "" : ", " + o.failure);
@@ -76,12 +90,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
     }
   } progress{progress_fn};
 
-  Attributes file_attrs;
-  file_attrs.texts["task"] = task_name;
-  file_attrs.texts["kind"] = kind;
-  file_attrs.texts["backend"] = backend_d.name + " " + backend_d.version;
-  file_attrs.texts["env_args"] = json{{"task", task_name}, {"backend", backend_d.name}, {"params", task_params}}.dump();
-  file_attrs.numbers["study_seed"] = static_cast<double>(study_seed);
+  Attributes file_attrs = file_attributes(task_d, backend_d, kind, task_params, study_seed);
   if (kind == "demos") file_attrs.texts["demo_length"] = r.demos_to_horizon ? "horizon" : "sketch";
   if (kind == "demos") file_attrs.texts["demo_noise"] = std::to_string(r.demo_noise);
   const std::string tmp = r.path + ".partial";
@@ -95,7 +104,8 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
     for (int k = 0; kept < count; ++k) {
       if (k >= max_attempts)
         throw DataFailure("only " + std::to_string(kept) + " of " + std::to_string(count) +
-                          " demonstrations reached reward 0.9 in " + std::to_string(max_attempts) + " attempts");
+                          " demonstrations reached reward " + fmt::format("{}", kDemoMinReward) + " in " +
+                          std::to_string(max_attempts) + " attempts");
       const EpisodeRequest req = EpisodeRequest::demonstration(study_seed, task_name, k, task_params);
       EpisodeScene scene;
       check(task->make_episode(req, &scene));
@@ -114,7 +124,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       ++attempts;
       if (o.failure.find(kBackendUnavailable) != std::string::npos)
         throw DataFailure("demonstration attempt " + std::to_string(k) + ": " + o.failure);
-      if (!o.failure.empty() || o.empty_cloud_events > 0 || o.reward < 0.9) {
+      if (!o.failure.empty() || o.empty_cloud_events > 0 || o.reward < kDemoMinReward) {
         ++discarded;
         std::cout << "demo attempt " << k << " discarded: reward " << o.reward << " " << o.failure << std::endl;
         continue;
@@ -224,30 +234,24 @@ Status record_demonstrations(const RecordRequest& r, nlohmann::json* summary) {
   }
   if (!observer) return Status::error(why);
 
-  Attributes file_attrs;
-  file_attrs.texts["task"] = task_d.name;
-  file_attrs.texts["kind"] = "demos";
+  Attributes file_attrs = file_attributes(task_d, backend_d, "demos", r.task_params, r.study_seed);
   file_attrs.texts["source"] = "teleop";
-  file_attrs.texts["backend"] = backend_d.name + " " + backend_d.version;
-  file_attrs.texts["env_args"] =
-      json{{"task", task_d.name}, {"backend", backend_d.name}, {"params", r.task_params}}.dump();
-  file_attrs.numbers["study_seed"] = static_cast<double>(r.study_seed);
   file_attrs.texts["demo_length"] = "operator";
   const std::string tmp = r.path + ".partial";
   DatasetWriter writer;
   if (Status s = writer.open(tmp, file_attrs); !s) return s;
 
   int kept = 0, discarded = 0;
-  Status stopped = Status::success();
+  Status completed = Status::success();  // else why the recording stopped early
   for (int64_t i = r.first; i < r.first + r.episodes; ++i) {
     if (r.interrupted && *r.interrupted) {
-      stopped = Status::error("interrupted");
+      completed = Status::error("interrupted");
       break;
     }
     const EpisodeRequest req = EpisodeRequest::demonstration(r.study_seed, task_d.name, i, r.task_params);
     EpisodeScene scene;
     if (Status s = task->make_episode(req, &scene); !s) {
-      stopped = s;
+      completed = s;
       break;
     }
     EpisodeOptions opt = episode_options(backend_d, task_d.name, req);
@@ -259,11 +263,11 @@ Status record_demonstrations(const RecordRequest& r, nlohmann::json* summary) {
         *task, *backend, *observer, scene,
         [&](const Observation&, Action* a) { return backend->teleop(a, &operator_done); }, req.seed, opt);
     if (r.interrupted && *r.interrupted) {
-      stopped = Status::error("interrupted during episode " + std::to_string(i) + ", which is not kept");
+      completed = Status::error("interrupted during episode " + std::to_string(i) + ", which is not kept");
       break;
     }
     if (o.failure.find(kBackendUnavailable) != std::string::npos) {
-      stopped = Status::error("episode " + std::to_string(i) + ": " + o.failure);
+      completed = Status::error("episode " + std::to_string(i) + ": " + o.failure);
       break;
     }
     if (!o.failure.empty() || !(o.reward >= r.min_reward)) {
@@ -274,7 +278,7 @@ Status record_demonstrations(const RecordRequest& r, nlohmann::json* summary) {
     o.record.attrs = scene_attributes(req, scene, o);
     if (!o.scored_by.empty()) o.record.attrs.texts["scored_by"] = o.scored_by;
     if (Status s = writer.write_demo(o.record); !s) {
-      stopped = s;
+      completed = s;
       break;
     }
     ++kept;
@@ -291,11 +295,11 @@ Status record_demonstrations(const RecordRequest& r, nlohmann::json* summary) {
   *summary = {{"kept", kept},
               {"discarded", discarded},
               {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
-  if (stopped && kept == 0)
-    stopped =
+  if (completed && kept == 0)
+    completed =
         Status::error("no episode was kept (" + std::to_string(discarded) + " failed or scored below --min-reward)");
-  if (!stopped)
-    return Status::error(stopped.message + "; " + std::to_string(kept) + " demonstrations recorded before it are " +
+  if (!completed)
+    return Status::error(completed.message + "; " + std::to_string(kept) + " demonstrations recorded before it are " +
                          (kept > 0 ? "in " + r.path : "none, so no file was written"));
   return Status::success();
 }

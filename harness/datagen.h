@@ -29,7 +29,7 @@ struct DataRequest {
 };
 
 // Demonstrations: attempts k = 0, 1, ... at the canonical scene with execution noise, kept when the
-// final reward is >= 0.9 with no failure or empty cloud; fails after max(200, 4 count) attempts.
+// final reward is >= kDemoMinReward with no failure or empty cloud; fails after max(200, 4 count) attempts.
 // Pre-training: count / G groups of G members driven to the same state (or set kinematically).
 // `summary` gets kept, attempts, discarded and the wall time.
 Status generate_dataset(const DataRequest& request, const std::function<void(double, const std::string&)>& progress,
@@ -42,8 +42,8 @@ struct RecordRequest {
   const PluginDescriptor* task = nullptr;
   const PluginDescriptor* backend = nullptr;
   int episodes = 0;
-  int64_t first = 0;        // index of the first episode (its scene and seed are those of demo attempt `first`)
-  double min_reward = 0.9;  // an episode scoring less is not kept (as generated demonstrations)
+  int64_t first = 0;  // index of the first episode (its scene and seed are those of demo attempt `first`)
+  double min_reward = kDemoMinReward;  // an episode scoring less is not kept (as generated demonstrations)
   uint64_t study_seed = 0;
   ParamMap task_params, backend_params;
   std::string path;
