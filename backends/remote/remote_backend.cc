@@ -352,9 +352,8 @@ class RemoteBackend final : public Backend {
                                        : s;
       }
     }
-    if (served_)
-      link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_,
-                                                 keys);  // the start-up probe's short timeout is over
+    // the start-up probe's short timeout is over
+    if (served_) link_ = std::make_unique<robot::RobotLink>(endpoint_, timeout_ms_, keys);
     hello_ = rep.hello();
     if (hello_.effectors() != effectors) {
       link_.reset();

@@ -208,7 +208,7 @@ Status read_cloud_header(const std::string& path, bool ply, CloudHeader* h) {
   if (!in) return Status::error(path + ": cannot open");
   std::string line;
   std::vector<uint64_t> sizes, counts;
-  bool in_vertex = false, done = false;
+  bool in_vertex = false, vertex_list = false, done = false;  // a list property: no fixed vertex size
   uint64_t width = 0, height = 1;
   for (int lines = 0; lines < 200 && !done && std::getline(in, line); ++lines) {
     h->header_bytes += line.size() + 1;
@@ -232,8 +232,8 @@ Status read_cloud_header(const std::string& path, bool ply, CloudHeader* h) {
         std::string type;
         words >> type;
         if (type == "list")
-          h->point_bytes = 0, sizes.clear(), sizes.push_back(0);
-        else if (sizes.empty() || sizes.front() != 0)
+          vertex_list = true;
+        else
           sizes.push_back(ply_type_size(type));
       } else if (key == "end_header") {
         done = true;
@@ -266,7 +266,7 @@ Status read_cloud_header(const std::string& path, bool ply, CloudHeader* h) {
     if (sizes.empty() || counts.size() != sizes.size())
       return Status::error(path + ": its SIZE and COUNT lines do not match");
     for (size_t i = 0; i < sizes.size(); ++i) h->point_bytes += sizes[i] * counts[i];
-  } else if (!sizes.empty() && sizes.front() != 0) {
+  } else if (!vertex_list) {
     for (uint64_t b : sizes) h->point_bytes += b;
   }
   return Status::success();

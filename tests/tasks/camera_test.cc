@@ -120,28 +120,22 @@ namespace {
 TEST(CloudFiles, GarbageAndTruncatedFilesAreRefusedAndASavedCloudReadsBack) {
   const std::string dir = ::testing::TempDir();
   std::vector<float> points;
-  {
-    std::ofstream(dir + "garbage.pcd", std::ios::binary) << std::string("\x13\x37\xff\x00 random bytes \x01\x02", 20);
-    const Status s = load_cloud(dir + "garbage.pcd", &points);
-    EXPECT_FALSE(s.ok);
-    EXPECT_NE(s.message.find("garbage.pcd: no DATA line in its header"), std::string::npos) << s.message;
-  }
-  {
-    std::ofstream(dir + "huge.pcd")
-        << "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000000\n"
-           "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1000000000\nDATA binary\n";
-    const Status s = load_cloud(dir + "huge.pcd", &points);
-    EXPECT_FALSE(s.ok);
-    EXPECT_NE(s.message.find("promises 1000000000 points"), std::string::npos) << s.message;
-  }
-  {
-    std::ofstream(dir + "huge.ply")
-        << "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\n"
-           "property float y\nproperty float z\nend_header\n";
-    const Status s = load_cloud(dir + "huge.ply", &points);
-    EXPECT_FALSE(s.ok);
-    EXPECT_NE(s.message.find("promises 1000000000 points"), std::string::npos) << s.message;
-  }
+  auto expect_refused = [&](const std::string& name, const std::string& bytes, const std::string& reason) {
+    std::ofstream(dir + name, std::ios::binary) << bytes;
+    const Status s = load_cloud(dir + name, &points);
+    EXPECT_FALSE(s.ok) << name;
+    EXPECT_NE(s.message.find(reason), std::string::npos) << s.message;
+  };
+  expect_refused("garbage.pcd", std::string("\x13\x37\xff\x00 random bytes \x01\x02", 20),
+                 "garbage.pcd: no DATA line in its header");
+  expect_refused("huge.pcd",
+                 "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000000\n"
+                 "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1000000000\nDATA binary\n",
+                 "promises 1000000000 points");
+  expect_refused("huge.ply",
+                 "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\n"
+                 "property float y\nproperty float z\nend_header\n",
+                 "promises 1000000000 points");
   // valid ASCII files of both formats read (the checks do not refuse what PCL reads)
   std::ofstream(dir + "two.pcd") << "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
                                     "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
