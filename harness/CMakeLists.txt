@@ -15,6 +15,7 @@ add_library(equivbench_core STATIC
   run_context.cc
   runner.cc
   shell.cc
+  stats.cc
   store.cc
   study.cc)
 target_include_directories(equivbench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -31,6 +31,7 @@ set(core_tests
   plugins/random_test.cc
   harness/study_test.cc
   harness/store_report_test.cc
+  harness/stats_test.cc
   harness/episode_test.cc
   harness/runner_test.cc
   backends/backend_kit_test.cc)
