@@ -12,6 +12,7 @@
 #include "equivbench/params.h"
 #include "train.h"
 #include "vn.h"
+#include "vn_fused.h"
 
 namespace {
 
@@ -31,7 +32,21 @@ std::vector<ParamSpec> encoder_specs() {
       {"encoder.knn", ParamType::integer, "8", "neighbours K of the edge input layer"},
       {"encoder.points", ParamType::integer, "1024", "points N drawn from the observation for the encoder"},
       {"twin.width", ParamType::integer, "40", "scalar twin width H_s = C_s (1.29 H)"},
+      {"nn.kernels", ParamType::text, "reference",
+       "VN edge-layer kernels: reference (LibTorch ops) or fused (one hand-written pass, 2-3x faster; rounding "
+       "differs)"},
   };
+}
+
+// Selects the process-wide VN kernels; an unknown name is an error, not a silent fallback.
+Status use_kernels(const std::string& name) {
+  if (name == "reference")
+    set_vn_kernels(VNKernels::reference);
+  else if (name == "fused")
+    set_vn_kernels(VNKernels::fused);
+  else
+    return Status::error("equivact: nn.kernels must be reference or fused, not '" + name + "'");
+  return Status::success();
 }
 
 std::vector<ParamSpec> policy_specs() {
@@ -306,6 +321,7 @@ class EquivAct final : public Policy {
     const auto& specs = recipe_spec_list();
     Params p(ctx.params, specs);
     set_threads(ctx.threads);
+    if (Status s = use_kernels(p.text("nn.kernels")); !s) return s;
     torch::manual_seed(ctx.seed);
     json enc = encoder_config(p);
     if (ctx.recipe == "vn_psi")
@@ -420,6 +436,7 @@ class EquivAct final : public Policy {
   Status train(const TrainContext& ctx, std::string* checkpoint) override try {
     Params p(ctx.params, policy_specs());
     set_threads(ctx.threads);
+    if (Status s = use_kernels(p.text("nn.kernels")); !s) return s;
     torch::manual_seed(ctx.seed);
     const bool end_to_end = p.boolean("policy.train_encoder");
     json enc = encoder_config(p);
@@ -565,7 +582,8 @@ class EquivAct final : public Policy {
     return Status::error(std::string("equivact training: ") + e.what());
   }
 
-  Status load(const std::string& checkpoint, const ParamMap&, int threads) override {
+  Status load(const std::string& checkpoint, const ParamMap& params, int threads) override {
+    if (Status s = use_kernels(Params(params, policy_specs()).text("nn.kernels")); !s) return s;
     json cfg;
     if (Status s = read_checkpoint_of_kind(checkpoint, "equivact_policy", &cfg); !s) return s;
     try {
