@@ -5,12 +5,15 @@ add_library(equivbench_core STATIC
   cell_exec.cc
   cell_process.cc
   cluster.cc
+  compare.cc
   datagen.cc
   episode.cc
   fit.cc
   picture.cc
   plan.cc
   report.cc
+  report_claims.cc
+  report_parts.cc
   results_layout.cc
   run_context.cc
   runner.cc

@@ -242,6 +242,8 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
                 {"wall_s", o.wall_s},
                 {"failure", o.failure},
                 {"info", {{"empty_cloud_events", o.empty_cloud_events}, {"nonfinite_actions", o.nonfinite_actions}}}};
+    row["info"]["episode_seed"] = req.seed;
+    row["info"]["scene"] = scene.info;  // the sampled pose, scales and offsets, for the per-episode export
     if (!o.scored_by.empty()) row["info"]["scored_by"] = o.scored_by;  // a robot or an operator scored it
     if (o.dropped_points > 0) row["info"]["dropped_points"] = o.dropped_points;
     for (size_t j = 0; j < o.final_state.joint_angles.size(); ++j)

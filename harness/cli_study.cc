@@ -1,14 +1,16 @@
-// The study commands: plugins, plan, run, report, merge, submit.
+// The study commands: plugins, plan, run, report, compare, merge, submit.
 #include <unistd.h>
 
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 
 #include "cli.h"
 #include "cluster.h"
+#include "compare.h"
 #include "equivbench/params.h"
 #include "exit_status.h"
 #include "plan.h"
@@ -21,6 +23,26 @@ namespace fs = std::filesystem;
 
 namespace equivbench {
 namespace {
+
+// diff's convention, so that CI can tell a behavioural change from a broken input
+int cmd_compare(const std::string& a, const std::string& b, double alpha, double tolerance,
+                const std::string& json_out) try {
+  if (!(alpha > 0 && alpha < 1)) throw std::runtime_error("--alpha must lie in (0, 1)");
+  if (!(tolerance >= 0 && tolerance < 1)) throw std::runtime_error("--tolerance must lie in [0, 1)");
+  const std::string pa = find_results_store(a), pb = find_results_store(b);
+  const ResultsStore sa(pa), sb(pb);
+  const Comparison c = compare_stores(sa, sb, alpha, tolerance);
+  std::cout << comparison_text(c);
+  if (!json_out.empty()) {
+    std::ofstream out(json_out);
+    if (!(out << comparison_json(c).dump(1) << "\n")) throw std::runtime_error(json_out + ": cannot write");
+  }
+  if (c.cells.empty()) throw std::runtime_error("the two stores share no evaluation cell with scored episodes");
+  return c.significant() ? kCompareDiffers : kCompareSame;
+} catch (const std::exception& e) {
+  std::cerr << "error: " << e.what() << "\n";
+  return kCompareTrouble;
+}
 
 int cmd_plugins(bool verbose) {
   PluginRegistry reg;
@@ -235,6 +257,24 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
       app.add_subcommand("report", "write report.md, report.html, SVG figures, results.json and results.csv");
   add_study(report);
   report->add_option("--out", out_dir, "output directory (default: <results>/<study>/report)");
+
+  struct CompareArgs {
+    std::string a, b, json;
+    double alpha = 0.05, tolerance = 0.01;
+  };
+  auto ca = std::make_shared<CompareArgs>();
+  auto* compare = app.add_subcommand(
+      "compare",
+      "which evaluation cells of two results stores differ beyond noise (paired bootstrap, Holm); exit 0 none, "
+      "1 some, 2 trouble");
+  compare->add_option("a", ca->a, "results folder of a study (or its results.sqlite): the baseline")->required();
+  compare->add_option("b", ca->b, "the run compared with it")->required();
+  compare->add_option("--alpha", ca->alpha, "family-wise error rate (default 0.05)");
+  compare->add_option("--tolerance", ca->tolerance,
+                      "reward differences up to this size are not counted, however certain (default 0.01)");
+  compare->add_option("--json", ca->json, "also write the comparison as JSON to this file");
+  compare->callback(
+      [ca, chosen] { *chosen = [ca] { return cmd_compare(ca->a, ca->b, ca->alpha, ca->tolerance, ca->json); }; });
 
   auto* merge =
       app.add_subcommand("merge", "fold the shard stores of a sharded run into the study's store, then report");

@@ -12,6 +12,13 @@ enum ExitStatus : int {
   kExitInterrupted = 130,  // Ctrl-C or SIGTERM; nothing finished was lost, the same command resumes
 };
 
+// `equivbench compare` follows diff(1) instead, so that a CI gate can tell a change from a broken input.
+enum CompareStatus : int {
+  kCompareSame = 0,     // no shared cell differs beyond noise
+  kCompareDiffers = 1,  // some do (listed, marked *)
+  kCompareTrouble = 2,  // a store is missing or unreadable, or the two share no cell
+};
+
 // One line per status, for --help and the README.
 inline const char* exit_status_help() {
   return "Exit status: 0 done; 1 error (the message says why); 2 the run finished and some cells failed (recorded);\n"

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include "atomic_file.h"
 #include "plan.h"
+#include "report_parts.h"
 #include "store.h"
 
 namespace fs = std::filesystem;
@@ -36,6 +38,8 @@ std::string csv_field(const std::string& text) {
 
 namespace {
 
+using namespace report;
+
 void mean_std(const std::vector<double>& v, double* mean, double* sd) {
   *mean = 0;
   *sd = 0;
@@ -46,65 +50,6 @@ void mean_std(const std::vector<double>& v, double* mean, double* sd) {
   double ss = 0;
   for (double x : v) ss += (x - *mean) * (x - *mean);
   *sd = std::sqrt(ss / (v.size() - 1));
-}
-
-std::string num(double v, int digits = 3) {
-  const double unit = std::pow(10.0, -digits);
-  if (std::abs(v) < 0.5 * unit) v = 0.0;  // never print "-0.000"
-  return fmt::format("{:.{}f}", v, digits);
-}
-
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-// Methods of an artefact as its rows: the study's order, then the oracle.
-std::vector<std::string> rows_of(const Study& study, const Artefact& a) {
-  std::vector<std::string> rows = a.methods;
-  if (study.oracle && std::find(rows.begin(), rows.end(), "oracle") == rows.end()) rows.push_back("oracle");
-  return rows;
-}
-
-const MethodDef* method_def(const Study& study, const std::string& name) {
-  auto it = study.methods.find(name);
-  return it == study.methods.end() ? nullptr : &it->second;
-}
-
-std::string label_of(const Study& study, const std::string& name) {
-  const MethodDef* m = method_def(study, name);
-  return m ? m->label : name;
-}
-
-std::string color_of(const Study& study, const std::string& name) {
-  const MethodDef* m = method_def(study, name);
-  return m ? m->color : "#333333";
-}
-
-const std::map<std::string, std::string> kSetupLabels = {{"original", "Original"}, {"rot", "Rot"},
-                                                         {"scale", "Scale"},       {"rot_scale", "Rot+Scale"},
-                                                         {"pos", "Pos"},           {"large", "Large"}};
-std::string setup_label(const std::string& s) {
-  auto it = kSetupLabels.find(s);
-  return it == kSetupLabels.end() ? s : it->second;
 }
 
 // The best mean per (task, setup) column, oracle excluded.
@@ -122,213 +67,63 @@ std::optional<double> best_in_column(const std::map<std::string, std::map<std::s
   return best;
 }
 
-std::string svg_chart(const Study& study, const Artefact& a, const std::string& task,
-                      const std::map<std::string, std::map<std::string, CellStats>>& by_method) {
-  const auto rows = rows_of(study, a);
-  const int groups = static_cast<int>(a.setups.size());
-  const int bars = static_cast<int>(rows.size());
-  const double bar_w = 14, gap = 18, left = 48, top = 30, plot_h = 180;
-  const double group_w = bars * bar_w + gap;
-  const double width = left + groups * group_w + 10;
-  const double legend_y = top + plot_h + 40;
-  const double height = legend_y + 18 * ((bars + 2) / 3) + 10;
-  std::ostringstream o;
-  o << fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" viewBox=\"0 0 {:.0f} {:.0f}\" "
-      "font-family=\"Helvetica, Arial, sans-serif\" font-size=\"11\">\n",
-      std::max(width, 420.0), height, std::max(width, 420.0), height);
-  o << fmt::format("<text x=\"{:.0f}\" y=\"16\" font-size=\"13\" font-weight=\"bold\">{}</text>\n", left,
-                   html_escape(a.title.empty() ? a.name : a.title) + " — " + html_escape(task));
-  // axes and grid: reward in [0, 1]
-  for (int k = 0; k <= 5; ++k) {
-    double y = top + plot_h - plot_h * k / 5.0;
-    o << fmt::format("<line x1=\"{:.0f}\" y1=\"{:.1f}\" x2=\"{:.0f}\" y2=\"{:.1f}\" stroke=\"#dddddd\"/>\n", left, y,
-                     left + groups * group_w, y);
-    o << fmt::format("<text x=\"{:.0f}\" y=\"{:.1f}\" text-anchor=\"end\">{:.1f}</text>\n", left - 4, y + 4, k / 5.0);
-  }
-  o << fmt::format("<text transform=\"translate(12,{:.0f}) rotate(-90)\" text-anchor=\"middle\">reward</text>\n",
-                   top + plot_h / 2);
-  for (int g = 0; g < groups; ++g) {
-    const double x0 = left + g * group_w + gap / 2;
-    for (int b = 0; b < bars; ++b) {
-      auto m = by_method.find(rows[b]);
-      if (m == by_method.end()) continue;
-      auto s = m->second.find(a.setups[g]);
-      if (s == m->second.end() || s->second.n == 0) continue;
-      const CellStats& st = s->second;
-      const double x = x0 + b * bar_w;
-      const double h = plot_h * std::clamp(st.mean, 0.0, 1.0);
-      o << fmt::format(
-          "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\"><title>{} {}: {:.3f} ± "
-          "{:.3f}</title></rect>\n",
-          x, top + plot_h - h, bar_w - 2, h, color_of(study, rows[b]), html_escape(label_of(study, rows[b])),
-          setup_label(a.setups[g]), st.mean, st.ci95);
-      if (st.ci95 > 0) {
-        const double lo = top + plot_h - plot_h * std::clamp(st.mean - st.ci95, 0.0, 1.0);
-        const double hi = top + plot_h - plot_h * std::clamp(st.mean + st.ci95, 0.0, 1.0);
-        const double cx = x + (bar_w - 2) / 2;
-        o << fmt::format(
-            "<path d=\"M{0:.1f} {1:.1f}V{2:.1f}M{3:.1f} {1:.1f}H{4:.1f}M{3:.1f} {2:.1f}H{4:.1f}\" stroke=\"#222\" "
-            "fill=\"none\"/>\n",
-            cx, lo, hi, cx - 3, cx + 3);
-      }
-    }
-    o << fmt::format("<text x=\"{:.1f}\" y=\"{:.0f}\" text-anchor=\"middle\">{}</text>\n", x0 + bars * bar_w / 2,
-                     top + plot_h + 16, setup_label(a.setups[g]));
-  }
-  for (int b = 0; b < bars; ++b) {
-    const double x = left + (b % 3) * 170, y = legend_y + 18 * (b / 3);
-    o << fmt::format("<rect x=\"{:.0f}\" y=\"{:.0f}\" width=\"12\" height=\"12\" fill=\"{}\"/>", x, y - 10,
-                     color_of(study, rows[b]));
-    o << fmt::format("<text x=\"{:.0f}\" y=\"{:.0f}\">{}</text>\n", x + 16, y, html_escape(label_of(study, rows[b])));
-  }
-  o << "</svg>\n";
-  return o.str();
-}
-
-std::string cell_text(const CellStats& s, bool bold, bool html) {
-  if (s.n == 0) return s.expected > 0 ? fmt::format("— ({} failed)", s.failed) : "—";
-  std::string v = num(s.mean) + " ± " + num(s.std);
-  if (bold) v = html ? "<b>" + v + "</b>" : "**" + v + "**";
-  std::string extra = fmt::format("n={} [{}, {}]", s.n, num(s.mean - s.ci95), num(s.mean + s.ci95));
+Entry cell_text(const CellStats& s, bool bold) {
+  if (s.n == 0) return Entry(s.expected > 0 ? fmt::format("— ({} failed)", s.failed) : "—");
+  const std::string v = num(s.mean) + " ± " + num(s.std);
+  std::string extra = fmt::format("n={} {}", s.n, interval(s.ci_lo, s.ci_hi));
   if (s.failed > 0) extra += fmt::format(", {} failed", s.failed);
-  return html ? v + "<br><small>" + extra + "</small>" : v + " <sub>" + extra + "</sub>";
+  return Entry((bold ? "**" + v + "**" : v) + " <sub>" + extra + "</sub>",
+               (bold ? "<b>" + v + "</b>" : v) + "<br><small>" + extra + "</small>");
 }
 
-// Mean over tasks of one (artefact, method, setup), and the mean of the per-task 95% half-widths.
-struct Summary {
-  double mean = 0, ci = 0;
-  int tasks = 0;
-};
-Summary summarise(const ReportData& d, const std::string& artefact, const std::string& method,
-                  const std::string& setup) {
-  Summary s;
-  auto a = d.stats.find(artefact);
-  if (a == d.stats.end()) return s;
-  for (const auto& [task, by_method] : a->second) {
-    auto m = by_method.find(method);
-    if (m == by_method.end()) continue;
-    auto st = m->second.find(setup);
-    if (st == m->second.end() || st->second.n == 0) continue;
-    s.mean += st->second.mean;
-    s.ci += st->second.ci95;
-    ++s.tasks;
-  }
-  if (s.tasks) {
-    s.mean /= s.tasks;
-    s.ci /= s.tasks;
-  }
-  return s;
+// The runs of a cell for the aggregates: per-seed means with several seeds, else the episodes.
+stats::Group runs_of(const CellStats& s) {
+  if (s.unit == "seeds") return s.seed_means;
+  stats::Group g;
+  for (const auto& [seed, by_episode] : s.rewards)
+    for (const auto& [episode, reward] : by_episode) g.push_back(reward);
+  return g;
 }
 
-std::string show(const Summary& s) { return s.tasks ? num(s.mean) + " ± " + num(s.ci) : "—"; }
-
-// The paper's five claims (section V), each checked against this run with the numbers behind it.
-// The thresholds are stated in each sentence.
-std::vector<std::string> claims(const Study& study, const ReportData& d) {
-  std::vector<std::string> out;
-  auto has = [&](const char* artefact) { return d.stats.count(artefact) > 0; };
-  auto verdict = [](bool ok) { return ok ? std::string("**supported**") : std::string("**not supported**"); };
-  const std::vector<std::string> shifted = {"rot", "scale", "rot_scale"};
-  if (has("fig5")) {
-    const std::vector<std::string> methods = {"equivact", "pointnet_bc", "pointnet_bc_aug", "pointcontrast_bc",
-                                              "pointcontrast_aug_bc"};
-    bool ok = true;
-    std::string nums;
-    for (const auto& m : methods) {
-      const Summary o = summarise(d, "fig5", m, "original");
-      ok &= o.tasks > 0 && o.mean >= 0.6;
-      nums += label_of(study, m) + " " + show(o) + "; ";
-    }
-    out.push_back("(a) All methods do well in Original (mean over tasks >= 0.6 for each): " + verdict(ok) + ". " +
-                  nums);
-    bool drops = true, aug_low = true;
-    nums.clear();
-    const Summary pn_o = summarise(d, "fig5", "pointnet_bc", "original");
-    for (const auto& s : shifted) {
-      const Summary pn = summarise(d, "fig5", "pointnet_bc", s), aug = summarise(d, "fig5", "pointnet_bc_aug", s);
-      const Summary eq = summarise(d, "fig5", "equivact", s);
-      drops &= pn.tasks && pn.mean < pn_o.mean - 0.2;
-      aug_low &= aug.tasks && eq.tasks && aug.mean < eq.mean - 0.1;
-      nums += setup_label(s) + ": PointNet+BC " + show(pn) + ", _aug " + show(aug) + ", EquivAct " + show(eq) + "; ";
-    }
-    out.push_back(
-        "(b) PointNet+BC drops sharply under Rot, Scale and Rot+Scale (each more than 0.2 below its Original " +
-        show(pn_o) + ") and augmentation does not recover it (PointNet+BC_aug more than 0.1 below EquivAct): " +
-        verdict(drops && aug_low) + (drops && !aug_low ? " (the drop is, the second part is not)" : "") + ". " + nums);
-    const Summary pc_o = summarise(d, "fig5", "pointcontrast_bc", "original");
-    const Summary pc_r = summarise(d, "fig5", "pointcontrast_bc", "rot");
-    const Summary pc_s = summarise(d, "fig5", "pointcontrast_bc", "scale");
-    const bool holds_rot = pc_r.tasks && pc_r.mean >= pc_o.mean - 0.1;
-    const bool drops_scale = pc_s.tasks && pc_s.mean < pc_o.mean - 0.2;
-    out.push_back(
-        "(c) PointContrast+BC holds under Rot (within 0.1 of Original) but not under Scale (more than 0.2 below): " +
-        verdict(holds_rot && drops_scale) + ". Original " + show(pc_o) + ", Rot " + show(pc_r) + ", Scale " +
-        show(pc_s) + ".");
-    const Summary eq_o = summarise(d, "fig5", "equivact", "original");
-    bool holds = eq_o.tasks > 0;
-    nums = "Original " + show(eq_o);
-    for (const auto& s : shifted) {
-      const Summary e = summarise(d, "fig5", "equivact", s);
-      holds &= e.tasks && e.mean >= eq_o.mean - 0.1;
-      nums += ", " + setup_label(s) + " " + show(e);
-    }
-    out.push_back("(d) EquivAct holds in all setups (each within 0.1 of its Original): " + verdict(holds) + ". " +
-                  nums + ".");
-  }
-  if (has("fig6")) {
-    const std::vector<std::string> all = {"original", "rot", "scale", "rot_scale"};
-    auto overall = [&](const std::string& m) {
-      double sum = 0;
-      int n = 0;
-      for (const auto& s : all) {
-        const Summary x = summarise(d, "fig6", m, s);
-        if (x.tasks) {
-          sum += x.mean;
-          ++n;
-        }
-      }
-      return n ? sum / n : -1.0;
+void aggregate(const Study& study, ReportData* d) {
+  for (const auto& a : study.artefacts) {
+    const auto& by_task = d->stats.at(a.name);
+    auto strata_of = [&](const std::string& m) {
+      std::vector<stats::Group> strata;
+      for (const auto& task : a.tasks)
+        for (const auto& setup : a.setups) strata.push_back(runs_of(by_task.at(task).at(m).at(setup)));
+      return strata;
     };
-    const double eq = overall("equivact");
-    bool hurts = eq >= 0;
-    std::string nums = "EquivAct " + num(eq);
-    for (const std::string m : {"equivact_no_pretrain", "equivact_no_equiv", "equivact_no_equiv_aug"}) {
-      const double v = overall(m);
-      hurts &= v >= 0 && v < eq;
-      nums += ", " + label_of(study, m) + " " + num(v);
-    }
-    bool rot_worst = true;
-    std::string rot_nums;
-    for (const std::string task : {"object_cover", "box_close"}) {
-      const auto& by_task = d.stats.at("fig6");
-      auto a = by_task.find(task);
-      if (a == by_task.end()) {
-        rot_worst = false;
-        continue;
-      }
-      std::string worst;
-      double worst_drop = -1e9;
-      for (const auto& s : all) {
-        const auto& e = a->second.at("equivact").at(s);
-        const auto& n = a->second.at("equivact_no_equiv").at(s);
-        if (!e.n || !n.n) continue;
-        if (e.mean - n.mean > worst_drop) {
-          worst_drop = e.mean - n.mean;
-          worst = s;
+    const bool has_equivact = std::count(a.methods.begin(), a.methods.end(), "equivact") > 0;
+    for (const auto& m : rows_of(study, a)) {
+      const auto strata = strata_of(m);
+      Aggregate g;
+      for (const auto& s : strata) g.strata += !s.empty();
+      if (!g.strata) continue;
+      const stats::Distribution iqm = stats::bootstrap_iqm(strata);
+      g.iqm = iqm.estimate;
+      const stats::Interval ci = iqm.percentile();
+      g.iqm_lo = ci.lo;
+      g.iqm_hi = ci.hi;
+      if (has_equivact && m != "equivact" && m != "oracle") {
+        const stats::Distribution poi = stats::bootstrap_probability_of_improvement(strata, strata_of("equivact"));
+        if (!poi.draws.empty()) {
+          const stats::Interval pci = poi.percentile();
+          g.improvement = poi.estimate;
+          g.improvement_lo = pci.lo;
+          g.improvement_hi = pci.hi;
         }
       }
-      rot_worst &= worst == "rot" || worst == "rot_scale";
-      rot_nums += " " + task + ": the largest drop of w/o equivariance is under " +
-                  (worst.empty() ? "—" : setup_label(worst)) + " (" + num(worst_drop) + ");";
+      d->aggregates[a.name][m] = g;
     }
-    out.push_back(
-        "(e) Removing pre-training or equivariance hurts (mean over tasks and setups below EquivAct's), most under "
-        "rotation for covering and closing: " +
-        verdict(hurts && rot_worst) + (hurts && !rot_worst ? " (it hurts, but not most under rotation)" : "") +
-        ". Means: " + nums + ";" + rot_nums);
   }
-  return out;
+}
+
+// Numbers stored as text become JSON numbers; anything else stays a string.
+json scene_value(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  return !text.empty() && end && *end == '\0' && std::isfinite(v) ? json(v) : json(text);
 }
 
 }  // namespace
@@ -349,14 +144,18 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
     const auto methods = rows_of(study, a);
     for (const auto& task : a.tasks)
       for (const auto& m : methods) {
-        const MethodDef* def = method_def(study, m);
-        const std::vector<int> seeds = def && def->oracle ? std::vector<int>{0} : study.seeds;
+        const auto def = study.methods.find(m);
+        const bool oracle = def != study.methods.end() && def->second.oracle;
+        const std::vector<int> seeds = oracle ? std::vector<int>{0} : study.seeds;
         for (const auto& setup : a.setups) {
           CellStats st;
-          std::vector<double> pooled;  // all scored episodes (used when there is one seed)
+          std::vector<double> pooled;  // all scored episodes (the sample when there is one seed)
           double wall_sum = 0;
           int wall_n = 0;
           for (int seed : seeds) {
+            const Key key{a.backend, task, m, setup, seed};
+            const bool first_time = !row_done[key];
+            row_done[key] = true;
             SeedRow row;
             row.backend = a.backend;
             row.task = task;
@@ -364,23 +163,46 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
             row.setup = setup;
             row.seed = seed;
             st.expected += study.episodes;
-            auto it = evals.find({a.backend, task, m, setup, seed});
+            auto it = evals.find(key);
             std::vector<double> rewards;
             if (it != evals.end()) {
               row.cell_key = it->second.key;
               row.status = it->second.status;
               double seed_wall = 0;
-              for (const auto& e : store.episodes(it->second.key)) {
+              const auto episodes = store.episodes(it->second.key);
+              for (const auto& e : episodes) {
                 if (!e.failure.empty() || !e.reward) ++row.failed;
-                if (e.reward) rewards.push_back(*e.reward);  // physics failures are scored 0, and counted
+                if (e.reward) {  // physics failures are scored 0, and counted
+                  rewards.push_back(*e.reward);
+                  st.rewards[seed][e.episode] = *e.reward;
+                  st.successes += *e.reward >= study.report.success_threshold;
+                }
                 if (e.reward && e.wall_s) {
                   seed_wall += *e.wall_s;
                   wall_sum += *e.wall_s;
                   ++wall_n;
                 }
+                if (!first_time) continue;
+                EpisodeExport x;
+                x.backend = a.backend;
+                x.task = task;
+                x.method = m;
+                x.setup = setup;
+                x.seed = seed;
+                x.episode = e.episode;
+                x.episode_seed = EpisodeRequest::evaluation(study.seed, task, setup, e.episode).seed;
+                x.reward = e.reward;
+                x.steps = e.steps;
+                x.wall_s = e.wall_s;
+                x.failure = e.failure;
+                x.cell_key = it->second.key;
+                if (e.info.contains("scene") && e.info["scene"].is_object())
+                  for (const auto& [k, v] : e.info["scene"].items())
+                    x.scene[k] = v.is_string() ? v.get<std::string>() : v.dump();
+                data.episodes.push_back(std::move(x));
               }
               if (!rewards.empty()) row.wall_s = seed_wall / rewards.size();
-              row.failed += std::max(0, study.episodes - static_cast<int>(store.episodes(it->second.key).size()));
+              row.failed += std::max(0, study.episodes - static_cast<int>(episodes.size()));
             } else {
               row.status = "missing";
               row.failed = study.episodes;
@@ -396,10 +218,7 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
             }
             st.failed += row.failed;
             st.episodes += row.episodes;
-            if (!row_done[{a.backend, task, m, setup, seed}]) {
-              data.rows.push_back(row);
-              row_done[{a.backend, task, m, setup, seed}] = true;
-            }
+            if (first_time) data.rows.push_back(row);
           }
           st.wall_s = wall_n ? wall_sum / wall_n : 0.0;
           // over seeds when there are several; over episodes when one seed is all there is
@@ -408,10 +227,19 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
           st.n = static_cast<int>(sample.size());
           mean_std(sample, &st.mean, &st.std);
           st.ci95 = st.n > 1 ? t95(st.n - 1) * st.std / std::sqrt(static_cast<double>(st.n)) : 0.0;
+          const stats::Distribution boot = stats::bootstrap_mean({groups_of(st)});
+          const stats::Interval ci = boot.percentile();
+          st.ci_lo = st.n ? ci.lo : 0.0;
+          st.ci_hi = st.n ? ci.hi : 0.0;
+          const stats::Interval w = stats::wilson(st.successes, st.episodes);
+          st.success_lo = w.lo;
+          st.success_hi = w.hi;
           data.stats[a.name][task][m][setup] = st;
         }
       }
   }
+  aggregate(study, &data);
+  data.claims = check_claims(study, data);
   return data;
 }
 
@@ -426,15 +254,23 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
   const json& ctx = data.context;
   std::ostringstream md, html;
   const std::string title = study.title.empty() ? "EquivBench study " + study.name : study.title;
-  md << "# " << title << "\n\n";
-  md << fmt::format("Study `{}`, profile `{}`, backend `{}`, seeds {}, {} episodes per cell.\n\n", study.name,
-                    profile_name(study.profile), study.backend, json(study.seeds).dump(), study.episodes);
-  md << fmt::format("Revision `{}`, harness {}, host `{}` ({} cores), first run {}.\n\n",
-                    ctx.value("git_revision", "?"), ctx.value("harness_version", "?"), ctx.value("host", "?"),
-                    ctx.value("cores", 0), ctx.value("date", "?"));
-  md << "Each cell: mean ± std of the final reward, with n and the 95% t interval; over seeds when the study has "
-        "several, else over episodes. Best per column in bold (oracle excluded). Failed or missing episodes are "
-        "counted; physics failures score 0.\n\n";
+  const std::string provenance = fmt::format(
+      "Study `{}`, profile `{}`, backend `{}`, seeds {}, {} episodes per cell. Revision `{}`, harness {}, host `{}` "
+      "({} cores), first run {}.",
+      study.name, profile_name(study.profile), study.backend, json(study.seeds).dump(), study.episodes,
+      ctx.value("git_revision", "?"), ctx.value("harness_version", "?"), ctx.value("host", "?"), ctx.value("cores", 0),
+      ctx.value("date", "?"));
+  const std::string reading = fmt::format(
+      "Each cell: mean ± std of the final reward, with n and the 95% bootstrap interval of the mean (over seeds, then "
+      "episodes within a seed, when the study has several; else over episodes). Best per column in bold (oracle "
+      "excluded). Failed or missing episodes are counted; physics failures score 0. An episode succeeds at a reward "
+      "of at least {}. The statistics are defined in docs/results.md.",
+      num(study.report.success_threshold, 2));
+  md << "# " << title << "\n\n" << provenance << "\n\n" << reading << "\n\n";
+  auto plain = [](std::string s) {  // the Markdown backticks are not wanted in the HTML
+    s.erase(std::remove(s.begin(), s.end(), '`'), s.end());
+    return s;
+  };
   html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html_escape(title)
        << "</title>\n<style>body{font-family:Helvetica,Arial,sans-serif;max-width:1200px;margin:2em auto;padding:0 "
           "1em;color:#222}"
@@ -443,52 +279,50 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
           "th{background:#f3f3f3}td.m{text-align:left;white-space:nowrap}small{color:#666}.swatch{display:inline-block;"
           "width:10px;"
           "height:10px;margin-right:6px}</style></head><body>\n";
-  html << "<h1>" << html_escape(title) << "</h1>\n<p>"
-       << html_escape(fmt::format("Study {}, profile {}, backend {}, seeds {}, {} episodes per cell. Revision {}, "
-                                  "harness {}, host {} ({} cores), first run {}.",
-                                  study.name, profile_name(study.profile), study.backend, json(study.seeds).dump(),
-                                  study.episodes, ctx.value("git_revision", "?"), ctx.value("harness_version", "?"),
-                                  ctx.value("host", "?"), ctx.value("cores", 0), ctx.value("date", "?")))
-       << "</p>\n<p>Each cell: mean ± std of the final reward with n and the 95% t interval (over seeds when there are "
-          "several, "
-          "else over episodes); best per column in bold (oracle excluded); failed or missing episodes are "
-          "counted.</p>\n";
+  html << "<h1>" << html_escape(title) << "</h1>\n<p>" << html_escape(plain(provenance)) << "</p>\n<p>"
+       << html_escape(reading) << "</p>\n";
+  auto emit = [&](const Table& t) {
+    md << to_markdown(t);
+    html << to_html(t);
+  };
 
   json tables = json::array();
+  json aggregates = json::array();
   for (const auto& a : study.artefacts) {
     const auto rows = rows_of(study, a);
     const auto& by_task = data.stats.at(a.name);
-    md << "## " << (a.title.empty() ? a.name : a.title) << "\n\n";
-    if (a.backend != study.backend) md << "Backend: `" << a.backend << "`.\n\n";
-    html << "<h2>" << html_escape(a.title.empty() ? a.name : a.title)
-         << "</h2>\n<table>\n<tr><th rowspan=\"2\">method</th>";
-    // header: column groups tasks, sub-columns setups
-    md << "| method |";
-    for (const auto& task : a.tasks) {
-      html << fmt::format("<th colspan=\"{}\">{}</th>", a.setups.size(), html_escape(task));
-      for (const auto& s : a.setups) md << " " << task << " " << setup_label(s) << " |";
+    const std::string heading = a.title.empty() ? a.name : a.title;
+    md << "## " << heading << "\n\n";
+    html << "<h2>" << html_escape(heading) << "</h2>\n";
+    if (a.backend != study.backend) {
+      md << "Backend: `" << a.backend << "`.\n\n";
+      html << "<p>Backend: " << html_escape(a.backend) << ".</p>\n";
     }
-    md << "\n|---|";
-    html << "</tr>\n<tr>";
-    for (size_t t = 0; t < a.tasks.size(); ++t)
-      for (const auto& s : a.setups) {
-        md << "---|";
-        html << "<th>" << setup_label(s) << "</th>";
-      }
-    md << "\n";
-    html << "</tr>\n";
+    // the results: column groups tasks, sub-columns setups
+    Table results, success;
+    results.head = success.head = {"method"};
+    for (const auto& task : a.tasks) {
+      results.groups.push_back({task, static_cast<int>(a.setups.size())});
+      for (const auto& s : a.setups) results.head.push_back(setup_label(s));
+    }
+    success.groups = results.groups;
+    success.head = results.head;
+    success.caption = fmt::format(
+        "Success rate (final reward at least {}): successes / scored episodes and the Wilson 95% interval, "
+        "episodes of every seed pooled.",
+        num(study.report.success_threshold, 2));
     for (const auto& m : rows) {
-      md << "| " << label_of(study, m) << " |";
-      html << "<tr><td class=\"m\"><span class=\"swatch\" style=\"background:" << color_of(study, m) << "\"></span>"
-           << html_escape(label_of(study, m)) << "</td>";
+      std::vector<Entry> row{Entry(label_of(study, m))}, srow{Entry(label_of(study, m))};
       for (const auto& task : a.tasks) {
         const auto& by_method = by_task.at(task);
         for (const auto& s : a.setups) {
           const CellStats& st = by_method.at(m).at(s);
           auto best = best_in_column(by_method, rows, s);
           const bool bold = m != "oracle" && st.n > 0 && best && st.mean == *best;
-          md << " " << cell_text(st, bold, false) << " |";
-          html << "<td>" << cell_text(st, bold, true) << "</td>";
+          row.push_back(cell_text(st, bold));
+          srow.push_back(st.episodes ? Entry(fmt::format("{}/{} {}", st.successes, st.episodes,
+                                                         interval(st.success_lo, st.success_hi)))
+                                     : Entry("—"));
           tables.push_back({{"artefact", a.name},
                             {"backend", a.backend},
                             {"task", task},
@@ -499,6 +333,12 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
                             {"mean", st.n ? json(st.mean) : json(nullptr)},
                             {"std", st.std},
                             {"ci95", st.ci95},
+                            {"ci", st.n ? json::array({st.ci_lo, st.ci_hi}) : json(nullptr)},
+                            {"success",
+                             {{"threshold", study.report.success_threshold},
+                              {"successes", st.successes},
+                              {"episodes", st.episodes},
+                              {"ci", json::array({st.success_lo, st.success_hi})}}},
                             {"episodes", st.episodes},
                             {"failed", st.failed},
                             {"expected", st.expected},
@@ -506,24 +346,51 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
                             {"wall_s", st.wall_s}});
         }
       }
-      md << "\n";
-      html << "</tr>\n";
+      results.rows.push_back(row);
+      results.row_colors.push_back(color_of(study, m));
+      success.rows.push_back(srow);
     }
-    html << "</table>\n";
+    emit(results);
+    emit(success);
+    // across tasks and setups: IQM and the probability of improvement over EquivAct
+    if (data.aggregates.count(a.name)) {
+      const auto& agg = data.aggregates.at(a.name);
+      Table t;
+      t.caption = fmt::format(
+          "Across the {} tasks and {} setups: the interquartile mean of the runs (per-seed means, or episodes with "
+          "one seed) with a stratified bootstrap 95% interval, and the probability that the method beats EquivAct "
+          "on a run of the same task and setup.",
+          a.tasks.size(), a.setups.size());
+      t.head = {"method", "IQM", "P(method > EquivAct)"};
+      for (const auto& m : rows) {
+        auto it = agg.find(m);
+        if (it == agg.end()) continue;
+        const Aggregate& g = it->second;
+        t.rows.push_back(
+            {Entry(label_of(study, m)), Entry(num(g.iqm) + " " + interval(g.iqm_lo, g.iqm_hi)),
+             Entry(g.improvement ? num(*g.improvement, 2) + " " + interval(*g.improvement_lo, *g.improvement_hi)
+                                 : "—")});
+        t.row_colors.push_back(color_of(study, m));
+        json j = {{"artefact", a.name},
+                  {"method", m},
+                  {"strata", g.strata},
+                  {"iqm", g.iqm},
+                  {"iqm_ci", {g.iqm_lo, g.iqm_hi}}};
+        if (g.improvement) {
+          j["improvement_over_equivact"] = *g.improvement;
+          j["improvement_ci"] = {*g.improvement_lo, *g.improvement_hi};
+        }
+        aggregates.push_back(j);
+      }
+      emit(t);
+    }
     // cost: mean wall time per episode, method x task (over setups and seeds)
-    md << "\nWall time per episode (s, policy and simulation):\n\n| method |";
-    html << "<p>Wall time per episode (s, policy and simulation):</p><table><tr><th>method</th>";
-    for (const auto& task : a.tasks) {
-      md << " " << task << " |";
-      html << "<th>" << html_escape(task) << "</th>";
-    }
-    md << "\n|---|";
-    for (size_t t = 0; t < a.tasks.size(); ++t) md << "---|";
-    md << "\n";
-    html << "</tr>\n";
+    Table cost;
+    cost.caption = "Wall time per episode (s, policy and simulation):";
+    cost.head = {"method"};
+    for (const auto& task : a.tasks) cost.head.push_back(task);
     for (const auto& m : rows) {
-      md << "| " << label_of(study, m) << " |";
-      html << "<tr><td class=\"m\">" << html_escape(label_of(study, m)) << "</td>";
+      std::vector<Entry> row{Entry(label_of(study, m))};
       for (const auto& task : a.tasks) {
         double sum = 0;
         int n = 0;
@@ -532,19 +399,16 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
             sum += st.wall_s;
             ++n;
           }
-        const std::string v = n ? num(sum / n, 2) : "—";
-        md << " " << v << " |";
-        html << "<td>" << v << "</td>";
+        row.push_back(Entry(n ? num(sum / n, 2) : "—"));
       }
-      md << "\n";
-      html << "</tr>\n";
+      cost.rows.push_back(row);
     }
-    html << "</table>\n";
+    emit(cost);
     // the paper's numbers beside ours
     if (a.paper.is_object() && !a.paper.empty()) {
-      md << "\nThe paper's values:\n\n| method | task | setup | paper | ours |\n|---|---|---|---|---|\n";
-      html << "<p>The paper's values beside "
-              "ours:</p><table><tr><th>method</th><th>task</th><th>setup</th><th>paper</th><th>ours</th></tr>\n";
+      Table paper;
+      paper.caption = "The paper's values beside ours (mean and 95% interval):";
+      paper.head = {"method", "task", "setup", "paper", "ours"};
       for (auto m = a.paper.begin(); m != a.paper.end(); ++m)
         for (auto t = m.value().begin(); t != m.value().end(); ++t)
           for (auto s = t.value().begin(); s != t.value().end(); ++s) {
@@ -552,17 +416,13 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
             if (by_task.count(t.key()) && by_task.at(t.key()).count(m.key()) &&
                 by_task.at(t.key()).at(m.key()).count(s.key())) {
               const CellStats& st = by_task.at(t.key()).at(m.key()).at(s.key());
-              if (st.n) ours = num(st.mean) + " ± " + num(st.ci95);
+              if (st.n) ours = num(st.mean) + " " + interval(st.ci_lo, st.ci_hi);
             }
-            md << fmt::format("| {} | {} | {} | {} | {} |\n", label_of(study, m.key()), t.key(), setup_label(s.key()),
-                              num(s.value().get<double>(), 2), ours);
-            html << fmt::format("<tr><td class=\"m\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                                html_escape(label_of(study, m.key())), t.key(), setup_label(s.key()),
-                                num(s.value().get<double>(), 2), ours);
+            paper.rows.push_back({Entry(label_of(study, m.key())), Entry(t.key()), Entry(setup_label(s.key())),
+                                  Entry(num(s.value().get<double>(), 2)), Entry(ours)});
           }
-      html << "</table>\n";
+      emit(paper);
     }
-    md << "\n";
     for (const auto& task : a.tasks) {
       const std::string svg = svg_chart(study, a, task, by_task.at(task));
       const std::string name = fmt::format("{}-{}.svg", a.name, task);
@@ -572,19 +432,40 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
     }
   }
   // the paper's claims, one by one, against this run
-  const auto checked = claims(study, data);
-  if (!checked.empty()) {
-    md << "## The paper's claims against this run\n\n";
-    html << "<h2>The paper's claims against this run</h2>\n<ul>\n";
-    for (const auto& c : checked) {
-      md << "- " << c << "\n";
-      std::string h = html_escape(c);
+  json claims = json::array();
+  if (!data.claims.empty()) {
+    const std::string intro =
+        "Each threshold a claim states is tested one-sided by bootstrap (paired where the methods saw the same "
+        "scenes); the p-values are Holm-corrected over every test below, and a claim is supported when each of its "
+        "tests is, at 0.05.";
+    md << "## The paper's claims against this run\n\n" << intro << "\n\n";
+    html << "<h2>The paper's claims against this run</h2>\n<p>" << html_escape(intro) << "</p>\n<ul>\n";
+    for (const auto& c : data.claims) {
+      const std::string text = claim_text(c);
+      md << "- " << text << "\n";
+      std::string h = html_escape(text);
       for (bool open = true;; open = !open) {  // **x** -> <b>x</b>
         const size_t p = h.find("**");
         if (p == std::string::npos) break;
         h.replace(p, 2, open ? "<b>" : "</b>");
       }
       html << "<li>" << h << "</li>\n";
+      json tests = json::array();
+      for (const auto& t : c.tests)
+        tests.push_back({{"what", t.what},
+                         {"side", t.side},
+                         {"threshold", t.threshold},
+                         {"measured", t.measured},
+                         {"effect", t.effect},
+                         {"ci", {t.lo, t.hi}},
+                         {"paired", t.paired},
+                         {"p", t.p},
+                         {"p_holm", t.p_holm}});
+      claims.push_back({{"claim", c.id},
+                        {"statement", c.statement},
+                        {"supported", c.supported},
+                        {"tests", tests},
+                        {"note", c.note}});
     }
     md << "\n";
     html << "</ul>\n";
@@ -608,16 +489,42 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
                     {"wall_s", r.wall_s},
                     {"cell", r.cell_key},
                     {"status", r.status}});
-  json out = {{"schema_version", 1},
+  json episodes = json::array();
+  std::set<std::string> scene_keys;
+  for (const auto& e : data.episodes) {
+    json scene = json::object();
+    for (const auto& [k, v] : e.scene) {
+      scene[k] = scene_value(v);
+      scene_keys.insert(k);
+    }
+    episodes.push_back({{"backend", e.backend},
+                        {"task", e.task},
+                        {"method", e.method},
+                        {"setup", e.setup},
+                        {"seed", e.seed},
+                        {"episode", e.episode},
+                        {"episode_seed", e.episode_seed},
+                        {"reward", e.reward ? json(*e.reward) : json(nullptr)},
+                        {"steps", e.steps ? json(*e.steps) : json(nullptr)},
+                        {"wall_s", e.wall_s ? json(*e.wall_s) : json(nullptr)},
+                        {"failure", e.failure},
+                        {"cell", e.cell_key},
+                        {"scene", scene}});
+  }
+  json out = {{"schema_version", 2},
               {"context", ctx},
               {"study",
                {{"name", study.name},
                 {"profile", profile_name(study.profile)},
                 {"backend", study.backend},
                 {"seeds", study.seeds},
-                {"episodes", study.episodes}}},
+                {"episodes", study.episodes},
+                {"success_threshold", study.report.success_threshold}}},
               {"rows", rows},
-              {"tables", tables}};
+              {"tables", tables},
+              {"aggregates", aggregates},
+              {"claims", claims},
+              {"episodes", episodes}};
   put("results.json", out.dump(1) + "\n");
 
   // results.csv (RFC 4180: CRLF line ends, quoted fields where needed), one row per cell and seed
@@ -628,6 +535,24 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
                        r.mean ? fmt::format("{:.17g}", *r.mean) : "", fmt::format("{:.17g}", r.std),
                        fmt::format("{:.6g}", r.wall_s), csv_field(r.status), r.cell_key);
   put("results.csv", csv);
+
+  // episodes.csv: one row per stored episode; a column per sampled scene value (empty where a task
+  // has no such value)
+  std::string ecsv = "backend,task,method,setup,seed,episode,episode_seed,reward,steps,wall_s,failure,cell";
+  for (const auto& k : scene_keys) ecsv += "," + csv_field("scene_" + k);
+  ecsv += "\r\n";
+  for (const auto& e : data.episodes) {
+    ecsv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", csv_field(e.backend), csv_field(e.task),
+                        csv_field(e.method), csv_field(e.setup), e.seed, e.episode, e.episode_seed,
+                        e.reward ? fmt::format("{:.17g}", *e.reward) : "", e.steps ? std::to_string(*e.steps) : "",
+                        e.wall_s ? fmt::format("{:.6g}", *e.wall_s) : "", csv_field(e.failure), e.cell_key);
+    for (const auto& k : scene_keys) {
+      auto it = e.scene.find(k);
+      ecsv += "," + (it == e.scene.end() ? std::string() : csv_field(it->second));
+    }
+    ecsv += "\r\n";
+  }
+  put("episodes.csv", ecsv);
   return written;
 }
 

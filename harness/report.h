@@ -1,5 +1,6 @@
 // Reports from a results store: report.md, a self-contained report.html, one SVG bar chart per
-// artefact and task (the style of the paper's Fig. 5 and 6), results.json and results.csv.
+// artefact and task (the style of the paper's Fig. 5 and 6), results.json, results.csv (per seed) and
+// episodes.csv (per episode).
 #pragma once
 
 #include <map>
@@ -15,16 +16,21 @@ namespace equivbench {
 
 class ResultsStore;
 
-// Statistics of one (task, method, setup) over seeds.
+// Statistics of one (task, method, setup) over seeds (docs/results.md, "Statistics").
 struct CellStats {
-  int n = 0;                           // seeds with at least one scored episode (or episodes, when one seed)
-  std::string unit;                    // "seeds" or "episodes"
-  double mean = 0, std = 0, ci95 = 0;  // ci95: half-width of the 95% t interval
-  int episodes = 0;                    // scored episodes
-  int failed = 0;                      // failed (physics, policy) or missing episodes
+  int n = 0;                              // seeds with at least one scored episode (or episodes, when one seed)
+  std::string unit;                       // "seeds" or "episodes"
+  double mean = 0, std = 0;               // of the per-seed means (or of the episodes, when one seed)
+  double ci_lo = 0, ci_hi = 0;            // 95% bootstrap interval of the mean: seeds, then episodes within a seed
+  double ci95 = 0;                        // half-width of the 95% Student-t interval (results.json schema 1)
+  int successes = 0;                      // scored episodes with reward >= the study's success threshold
+  double success_lo = 0, success_hi = 1;  // Wilson 95% interval of successes / episodes
+  int episodes = 0;                       // scored episodes
+  int failed = 0;                         // failed (physics, policy) or missing episodes
   int expected = 0;
-  std::vector<double> seed_means;  // per seed, in seed order
-  double wall_s = 0;               // mean wall time per scored episode
+  std::vector<double> seed_means;                // per seed, in seed order
+  std::map<int, std::map<int, double>> rewards;  // seed -> episode index -> reward, scored episodes only
+  double wall_s = 0;                             // mean wall time per scored episode
 };
 
 // One row per (task, method, setup, seed): what results.csv holds.
@@ -38,11 +44,52 @@ struct SeedRow {
   std::string cell_key, status;
 };
 
+// One row per stored evaluation episode: what episodes.csv holds.
+struct EpisodeExport {
+  std::string backend, task, method, setup;
+  int seed = 0, episode = 0;
+  uint64_t episode_seed = 0;  // the same scene for every method and training seed
+  std::optional<double> reward;
+  std::optional<int> steps;
+  std::optional<double> wall_s;
+  std::string failure, cell_key;
+  std::map<std::string, std::string> scene;  // sampled values (psi, dx, dy, scale_*); empty for older cells
+};
+
+// One of the paper's claims, checked by one-sided bootstrap tests of its thresholds (Holm-adjusted
+// over every test of the report).
+struct ClaimTest {
+  std::string what;                   // "EquivAct, Rot minus Original, mean over tasks"
+  std::string side;                   // "above" or "below"
+  double threshold = 0;               // the claim: the effect is on `side` of this
+  double effect = 0, lo = 0, hi = 0;  // estimate and 95% bootstrap interval
+  bool paired = false;                // the per-episode differences of the same scenes
+  bool measured = false;              // false when the cells it needs have no scored episode
+  double p = 1, p_holm = 1;
+};
+struct Claim {
+  std::string id, statement;  // "(a)", "All methods do well in Original ..."
+  std::vector<ClaimTest> tests;
+  bool supported = false;  // every test rejects at 0.05 after Holm's correction
+  bool leaning = false;    // not supported, but every estimate lies on the claimed side
+  std::string note;        // a descriptive addendum (e.g. where the largest drop is)
+};
+
+// Across the tasks and setups of an artefact, per method (Agarwal et al. 2021).
+struct Aggregate {
+  double iqm = 0, iqm_lo = 0, iqm_hi = 0;
+  std::optional<double> improvement, improvement_lo, improvement_hi;  // P(method > EquivAct)
+  int strata = 0;
+};
+
 struct ReportData {
   nlohmann::json context;
   std::vector<SeedRow> rows;
+  std::vector<EpisodeExport> episodes;
   // artefact -> task -> method -> setup -> stats
   std::map<std::string, std::map<std::string, std::map<std::string, std::map<std::string, CellStats>>>> stats;
+  std::map<std::string, std::map<std::string, Aggregate>> aggregates;  // artefact -> method
+  std::vector<Claim> claims;
 };
 
 ReportData collect_report(const Study& study, const ResultsStore& store);

@@ -91,7 +91,9 @@ Interval Distribution::percentile(double level) const {
 
 double Distribution::p_above(double threshold) const { return share_at_or_below(draws, threshold); }
 double Distribution::p_below(double threshold) const { return share_at_or_above(draws, threshold); }
-double Distribution::p_nonzero() const { return std::min(1.0, 2 * std::min(p_above(0.0), p_below(0.0))); }
+double Distribution::p_beyond(double tolerance) const {
+  return std::min(1.0, 2 * std::min(p_above(tolerance), p_below(-tolerance)));
+}
 
 double nested_mean(const Sample& raw) {
   const Sample s = trimmed(raw);

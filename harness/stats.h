@@ -32,7 +32,10 @@ struct Distribution {
   double p_above(double threshold) const;
   double p_below(double threshold) const;
   // Two-sided p of "the statistic is not 0": twice the smaller tail, at most 1.
-  double p_nonzero() const;
+  double p_nonzero() const { return p_beyond(0.0); }
+  // Two-sided p of "the statistic is outside [-tolerance, tolerance]" (an effect too small to matter
+  // is not a difference, however sure the bootstrap is of it).
+  double p_beyond(double tolerance) const;
 };
 
 constexpr int kResamples = 4000;

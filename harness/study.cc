@@ -298,7 +298,7 @@ namespace {
 const std::set<std::string> kStudyKeys = {
     "study",    "title",  "include",      "profile", "backend",      "seed",           "seeds",
     "episodes", "oracle", "methods_file", "data",    "tasks_config", "backend_config", "method_overrides",
-    "variants", "limits", "artefacts",    "tasks",   "methods",      "setups"};
+    "variants", "limits", "artefacts",    "tasks",   "methods",      "setups",         "report"};
 const std::set<std::string> kArtefactKeys = {"name", "title", "backend", "tasks", "methods", "setups", "paper"};
 const std::set<std::string> kMethodKeys = {"label", "plugin", "color", "recipe", "recipe_params", "params", "doc"};
 // A study's own method variants: a catalogue method with some of its parameters changed.
@@ -496,6 +496,14 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
         }
       }
       if (l["cell_memory_mb"]) c.as(l["cell_memory_mb"], "cell_memory_mb", &study.limits.cell_memory_mb, "megabytes");
+    }
+  }
+
+  if (const auto r = root["report"]) {
+    if (c.expect_map(r, "report", {"success_threshold"}) && r["success_threshold"]) {
+      double& t = study.report.success_threshold;
+      if (c.as(r["success_threshold"], "success_threshold", &t, "a reward in (0, 1]") && !(t > 0 && t <= 1))
+        c.fail(r["success_threshold"], "success_threshold", "expected a reward in (0, 1], got " + std::to_string(t));
     }
   }
 

@@ -54,6 +54,11 @@ struct Limits {
   double cell_memory_mb = 10240;
 };
 
+// How the report reads the rewards (docs/results.md).
+struct ReportOptions {
+  double success_threshold = kDemoMinReward;  // an episode succeeds at this final reward, as a demonstration does
+};
+
 struct Study {
   std::string file;  // absolute path
   std::string name;
@@ -75,6 +80,7 @@ struct Study {
   std::map<std::string, std::map<std::string, int>> data_per_task;  // task -> {demos|pretrain -> n}
   std::map<std::string, ParamMap> task_params;                      // task -> configuration
   Limits limits;
+  ReportOptions report;
   std::vector<Artefact> artefacts;
   std::map<std::string, MethodDef> methods;  // every method named by an artefact, resolved
   std::string methods_file;

@@ -107,6 +107,13 @@ add_test(NAME cluster.slurm_single_node
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(cluster.slurm_single_node PROPERTIES TIMEOUT 600)
 
+# The per-episode export reads back in Python to the store, and `compare` passes on two identical runs
+# and flags the cells a changed task parameter moved (the fixture plugins: no engine needed).
+add_test(NAME report.export_and_compare
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/compare_and_export.sh $<TARGET_FILE:equivbench>
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
+set_tests_properties(report.export_and_compare PROPERTIES TIMEOUT 300)
+
 # Formatting: every tracked C++ file follows .clang-format, and the check fails on a misformatted file.
 add_test(NAME format.tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME format.fails_on_a_misformatted_file

@@ -2,6 +2,7 @@
 // parse back to the stored numbers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "plugin_loader.h"
 #include "report.h"
+#include "report_parts.h"
 #include "store.h"
 #include "study.h"
 
@@ -151,7 +153,7 @@ TEST(Report, JsonAndCsvParseBackToTheStoredNumbers) {
   const fs::path out = r.dir / "report";
   write_report(r.study, collect_report(r.study, *r.store), out.string());
   json j = json::parse(slurp(out / "results.json"));
-  EXPECT_EQ(j.at("schema_version"), 1);
+  EXPECT_EQ(j.at("schema_version"), 2);
   EXPECT_EQ(j.at("context").at("git_revision"), "0123abcd");
   int checked = 0;
   for (const auto& row : j.at("rows")) {
@@ -226,4 +228,109 @@ TEST(Report, StatisticsUseSeedsWhenThereAreSeveral) {
   EXPECT_DOUBLE_EQ(t95(1000), 1.96);
 }
 
+TEST(Report, IntervalsStayInsideTheRewardRangeAndSuccessesAreCounted) {
+  SyntheticResults r;
+  ReportData d = collect_report(r.study, *r.store);
+  int cells = 0;
+  for (const auto& [task, by_method] : d.stats.at("fig_fixture"))
+    for (const auto& [method, by_setup] : by_method)
+      for (const auto& [setup, st] : by_setup) {
+        if (!st.n) continue;
+        ++cells;
+        EXPECT_LE(0.0, st.ci_lo) << method << " " << setup;
+        EXPECT_LE(st.ci_lo, st.mean) << method << " " << setup;
+        EXPECT_LE(st.mean, st.ci_hi) << method << " " << setup;
+        EXPECT_LE(st.ci_hi, 1.0) << method << " " << setup;
+        int successes = 0, scored = 0;
+        for (const auto& [seed, by_episode] : st.rewards)
+          for (const auto& [episode, reward] : by_episode) {
+            successes += reward >= r.study.report.success_threshold;
+            ++scored;
+          }
+        EXPECT_EQ(st.successes, successes);
+        EXPECT_EQ(st.episodes, scored);
+        EXPECT_LE(st.success_lo, static_cast<double>(successes) / scored);
+        EXPECT_GE(st.success_hi, static_cast<double>(successes) / scored);
+      }
+  EXPECT_EQ(cells, 9);
+  // one exported row per stored episode of the study's cells, failed ones included with no reward
+  size_t stored = 0;
+  for (const auto& c : r.store->cells())
+    if (c.stage == "eval") stored += r.store->episodes(c.key).size();
+  EXPECT_EQ(d.episodes.size(), stored);
+  EXPECT_TRUE(std::any_of(d.episodes.begin(), d.episodes.end(), [](const EpisodeExport& e) { return !e.reward; }));
+  // the same episode index is the same scene for every method and seed
+  for (const auto& a : d.episodes)
+    for (const auto& b : d.episodes)
+      if (a.setup == b.setup && a.episode == b.episode) EXPECT_EQ(a.episode_seed, b.episode_seed);
+}
+
 }  // namespace
+
+namespace {
+
+// A cell of 10 episodes of one seed around `level`, the same small scene effect in every cell.
+CellStats cell_around(double level) {
+  CellStats s;
+  s.unit = "episodes";
+  for (int i = 0; i < 10; ++i) s.rewards[0][i] = std::clamp(level + 0.02 * ((i % 5) - 2), 0.0, 1.0);
+  s.n = s.episodes = 10;
+  double sum = 0;
+  for (const auto& [i, r] : s.rewards[0]) sum += r;
+  s.mean = sum / 10;
+  return s;
+}
+
+// Fig. 5 as the paper reports it: everyone good in Original; PointNet falls under every shift, with
+// or without augmentation; PointContrast holds under Rot only; EquivAct holds everywhere.
+ReportData paper_like_fig5() {
+  ReportData d;
+  for (const std::string task : {"cloth_fold", "object_cover", "box_close"})
+    for (const std::string setup : {"original", "rot", "scale", "rot_scale"}) {
+      const bool shifted = setup != "original";
+      auto& t = d.stats["fig5"][task];
+      t["equivact"][setup] = cell_around(0.9);
+      t["pointnet_bc"][setup] = cell_around(shifted ? 0.3 : 0.9);
+      t["pointnet_bc_aug"][setup] = cell_around(shifted ? 0.5 : 0.9);
+      t["pointcontrast_bc"][setup] = cell_around(setup == "original" || setup == "rot" ? 0.9 : 0.4);
+      t["pointcontrast_aug_bc"][setup] = cell_around(0.85);
+    }
+  return d;
+}
+
+}  // namespace
+
+TEST(Report, ClaimsArePairedHolmCorrectedTestsOfTheirStatedThresholds) {
+  Study study;
+  ReportData d = paper_like_fig5();
+  std::vector<Claim> claims = report::check_claims(study, d);
+  ASSERT_EQ(claims.size(), 4u);  // (a)-(d): there is no fig6 here
+  for (const auto& c : claims) {
+    EXPECT_TRUE(c.supported) << report::claim_text(c);
+    for (const auto& t : c.tests) {
+      EXPECT_TRUE(t.measured) << t.what;
+      EXPECT_GE(t.p_holm, t.p) << t.what;
+      EXPECT_LE(t.lo, t.effect) << t.what;
+      EXPECT_GE(t.hi, t.effect) << t.what;
+    }
+  }
+  // the comparison with EquivAct in the same setup is paired: same scenes, so the scene effect cancels
+  const ClaimTest& aug = claims[1].tests[3];
+  EXPECT_TRUE(aug.paired);
+  EXPECT_NEAR(aug.effect, -0.4, 1e-9);
+  EXPECT_NEAR(aug.lo, -0.4, 1e-9);  // every per-episode difference is exactly -0.4
+  EXPECT_NEAR(aug.hi, -0.4, 1e-9);
+  // EquivAct losing 0.3 under Rot in one task: the mean over tasks drops 0.1, the claim is no longer shown
+  d.stats["fig5"]["box_close"]["equivact"]["rot"] = cell_around(0.6);
+  claims = report::check_claims(study, d);
+  EXPECT_FALSE(claims[3].supported) << report::claim_text(claims[3]);
+  EXPECT_NE(report::claim_text(claims[3]).find("**not supported**"), std::string::npos);
+  EXPECT_TRUE(claims[0].supported);
+  // no data is never support
+  d.stats["fig5"]["cloth_fold"].erase("pointcontrast_bc");
+  d.stats["fig5"]["object_cover"].erase("pointcontrast_bc");
+  d.stats["fig5"]["box_close"].erase("pointcontrast_bc");
+  claims = report::check_claims(study, d);
+  EXPECT_FALSE(claims[2].supported);
+  EXPECT_FALSE(claims[2].tests[0].measured);
+}

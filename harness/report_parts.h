@@ -1,0 +1,53 @@
+// The pieces report.cc assembles: method and setup names, the table model both report.md and
+// report.html are rendered from, the bar chart and the claim checks. Internal to the harness.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "report.h"
+#include "stats.h"
+
+namespace equivbench::report {
+
+std::string num(double v, int digits = 3);
+std::string html_escape(const std::string& s);
+std::string interval(double lo, double hi, int digits = 2);  // "[0.41, 0.66]"
+
+// Methods of an artefact as its rows: the study's order, then the oracle.
+std::vector<std::string> rows_of(const Study& study, const Artefact& a);
+std::string label_of(const Study& study, const std::string& method);
+std::string color_of(const Study& study, const std::string& method);
+std::string setup_label(const std::string& setup);
+
+// A table with an optional row of column groups above its header; each cell has a Markdown and an
+// HTML form, so the two reports cannot disagree on a number.
+struct Entry {
+  std::string md, html;
+  Entry(std::string text = "") : md(text), html(html_escape(text)) {}
+  Entry(std::string m, std::string h) : md(std::move(m)), html(std::move(h)) {}
+};
+struct Table {
+  std::string caption;                              // a sentence above the table
+  std::vector<std::pair<std::string, int>> groups;  // (label, columns) after the first column; may be empty
+  std::vector<std::string> head;
+  std::vector<std::vector<Entry>> rows;
+  std::vector<std::string> row_colors;  // a swatch before the first cell of each row ("" for none)
+};
+std::string to_markdown(const Table& t);
+std::string to_html(const Table& t);
+
+// The nested sample of one cell: one group per seed, the scored episode rewards in episode order.
+stats::Stratum groups_of(const CellStats& s);
+// Per seed present in both, the differences a - b over the episodes both scored (the same scenes).
+stats::Stratum paired_differences(const CellStats& a, const CellStats& b);
+
+std::string svg_chart(const Study& study, const Artefact& a, const std::string& task,
+                      const std::map<std::string, std::map<std::string, CellStats>>& by_method);
+
+// The paper's claims (section V) checked against the artefacts fig5 and fig6, when the study has them.
+std::vector<Claim> check_claims(const Study& study, const ReportData& d);
+// A claim as one line of Markdown (**supported** / **not supported**, then each test).
+std::string claim_text(const Claim& c);
+
+}  // namespace equivbench::report
