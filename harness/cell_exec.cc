@@ -140,7 +140,26 @@ json run_data(const json& spec, const fs::path& work, ProgressPipe& progress) {
   return summary;
 }
 
-TrainContext train_context(const json& spec, const fs::path& work, ProgressPipe& progress) {
+// The learning curve of a training cell: every loss its Progress reports, and the metrics the plugin
+// wrote to kMetricsFile; stored with the cell's outputs ({"loss": [[fraction, value], ...], ...}).
+struct Curve {
+  json points = json::object();
+  void add(const std::string& name, double fraction, double value) {
+    if (std::isfinite(fraction) && std::isfinite(value)) points[name].push_back({fraction, value});
+  }
+  json finish(const fs::path& work) {
+    if (std::ifstream in(work / kMetricsFile); in)
+      for (std::string line; std::getline(in, line);) {
+        const json m = json::parse(line, nullptr, false);
+        if (m.is_object() && m.value("name", json()).is_string() && m.value("fraction", json()).is_number() &&
+            m.value("value", json()).is_number())
+          add(m["name"], m["fraction"], m["value"]);
+      }
+    return points;
+  }
+};
+
+TrainContext train_context(const json& spec, const fs::path& work, ProgressPipe& progress, Curve& curve) {
   TrainContext ctx;
   ctx.task = spec.value("task", "");
   ctx.method = spec.value("method", "");
@@ -152,7 +171,10 @@ TrainContext train_context(const json& spec, const fs::path& work, ProgressPipe&
   if (auto d = input_output(spec, "data", "demos", "dataset"); !d.empty()) ctx.demo_datasets = {d};
   if (auto d = input_output(spec, "data", "pretrain", "dataset"); !d.empty()) ctx.pretrain_datasets = {d};
   ctx.pretrained = input_output(spec, "pretrain", "", "checkpoint");
-  ctx.progress = [&progress](const Progress& p) { progress.send(p); };
+  ctx.progress = [&progress, &curve](const Progress& p) {
+    progress.send(p);
+    if (p.loss >= 0) curve.add("loss", p.fraction, p.loss);
+  };
   ctx.log = [](const std::string& line) { std::cout << line << std::endl; };
   return ctx;
 }
@@ -161,17 +183,19 @@ json run_pretrain(const json& spec, const fs::path& work, ProgressPipe& progress
   const PluginDescriptor& d = load_one(spec, "policy", PluginKind::policy);
   auto policy = d.create_policy();
   std::string ckpt;
-  check(policy->pretrain(train_context(spec, work, progress), &ckpt));
-  return {{"checkpoint", fs::relative(ckpt, work).string()}};
+  Curve curve;
+  check(policy->pretrain(train_context(spec, work, progress, curve), &ckpt));
+  return {{"checkpoint", fs::relative(ckpt, work).string()}, {"curve", curve.finish(work)}};
 }
 
 json run_train(const json& spec, const fs::path& work, ProgressPipe& progress) {
   const PluginDescriptor& d = load_one(spec, "policy", PluginKind::policy);
   auto policy = d.create_policy();
   std::string ckpt;
-  check(policy->train(train_context(spec, work, progress), &ckpt));
+  Curve curve;
+  check(policy->train(train_context(spec, work, progress, curve), &ckpt));
   if (!fs::exists(ckpt)) throw CellFailure("the policy reported checkpoint " + ckpt + " but did not write it");
-  return {{"checkpoint", fs::relative(ckpt, work).string()}};
+  return {{"checkpoint", fs::relative(ckpt, work).string()}, {"curve", curve.finish(work)}};
 }
 
 json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {

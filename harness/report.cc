@@ -126,6 +126,47 @@ json scene_value(const std::string& text) {
   return !text.empty() && end && *end == '\0' && std::isfinite(v) ? json(v) : json(text);
 }
 
+// The curve a training cell stored with its outputs (none for cells run before the harness kept them).
+std::optional<LearningCurve> curve_of(const CellRow& c) {
+  if (c.status != "done" || !c.outputs.is_object() || !c.outputs.contains("curve")) return std::nullopt;
+  LearningCurve curve;
+  curve.stage = c.stage;
+  curve.seed = c.seed;
+  curve.cell_key = c.key;
+  for (const auto& [name, points] : c.outputs["curve"].items()) {
+    if (!points.is_array()) continue;
+    for (const auto& pt : points)
+      if (pt.is_array() && pt.size() == 2 && pt[0].is_number() && pt[1].is_number())
+        curve.series[name].push_back({pt[0].get<double>(), pt[1].get<double>()});
+  }
+  if (curve.series.empty()) return std::nullopt;
+  return curve;
+}
+
+// Per task and method: its training cells' curves, and those of the pre-training cells of its recipe
+// (matched by plugin, recipe and recipe parameters, as the plan keys them).
+void collect_curves(const Study& study, const std::vector<CellRow>& cells, ReportData* d) {
+  const std::set<int> seeds(study.seeds.begin(), study.seeds.end());
+  for (const auto& a : study.artefacts)
+    for (const auto& task : a.tasks)
+      for (const auto& m : a.methods) {
+        auto def = study.methods.find(m);
+        if (def == study.methods.end() || def->second.oracle || d->curves[task].count(m)) continue;
+        auto& out = d->curves[task][m];
+        const MethodDef& md = def->second;
+        for (const auto& c : cells) {
+          if (c.task != task || !seeds.count(c.seed)) continue;
+          const bool train = c.stage == "train" && c.method == m;
+          const bool pretrain = c.stage == "pretrain" && !md.recipe.empty() &&
+                                c.spec.value("recipe", "") == md.recipe &&
+                                c.spec.value("params", json::object()) == json(md.recipe_params) &&
+                                c.spec.contains("policy") && c.spec["policy"].value("name", "") == md.plugin;
+          if (train || pretrain)
+            if (auto curve = curve_of(c)) out.push_back(std::move(*curve));
+        }
+      }
+}
+
 }  // namespace
 
 ReportData collect_report(const Study& study, const ResultsStore& store) {
@@ -134,7 +175,8 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
   // index eval cells by (backend, task, method, setup, seed)
   using Key = std::tuple<std::string, std::string, std::string, std::string, int>;
   std::map<Key, CellRow> evals;
-  for (const auto& c : store.cells()) {
+  const std::vector<CellRow> cells = store.cells();
+  for (const auto& c : cells) {
     if (c.stage != "eval") continue;
     const std::string backend = c.spec.contains("backend") ? c.spec["backend"].value("name", "") : "";
     evals[{backend, c.task, c.method, c.setup, c.seed}] = c;
@@ -240,6 +282,7 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
   }
   aggregate(study, &data);
   data.claims = check_claims(study, data);
+  collect_curves(study, cells, &data);
   return data;
 }
 
@@ -431,6 +474,42 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
       html << "<figure>" << svg << "</figure>\n";  // inline: the HTML stands alone
     }
   }
+  // learning curves, one figure per task
+  json curves = json::array();
+  bool curves_heading = false;
+  for (const auto& [task, by_method] : data.curves) {
+    for (const auto& [m, list] : by_method)
+      for (const auto& c : list) {
+        json series = json::object();
+        for (const auto& [name, pts] : c.series) {
+          json p = json::array();
+          for (const auto& [x, y] : pts) p.push_back({x, y});
+          series[name] = p;
+        }
+        curves.push_back({{"task", task},
+                          {"method", m},
+                          {"stage", c.stage},
+                          {"seed", c.seed},
+                          {"cell", c.cell_key},
+                          {"series", series}});
+      }
+    const std::string svg = svg_curves(study, task, by_method);
+    if (svg.empty()) continue;
+    if (!curves_heading) {
+      const std::string intro =
+          "Losses as the training cells reported them, and the pre-training's correspondence "
+          "accuracy on held-out pairs (measured every 10% of its steps); one line per training cell, coloured by "
+          "method. A pre-training "
+          "cell shared by several methods is drawn once for each.";
+      md << "## Learning curves\n\n" << intro << "\n\n";
+      html << "<h2>Learning curves</h2>\n<p>" << html_escape(intro) << "</p>\n";
+      curves_heading = true;
+    }
+    const std::string name = fmt::format("curves-{}.svg", task);
+    put(name, svg);
+    md << fmt::format("![learning curves {}]({})\n\n", task, name);
+    html << "<figure>" << svg << "</figure>\n";
+  }
   // the paper's claims, one by one, against this run
   json claims = json::array();
   if (!data.claims.empty()) {
@@ -524,6 +603,7 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
               {"tables", tables},
               {"aggregates", aggregates},
               {"claims", claims},
+              {"curves", curves},
               {"episodes", episodes}};
   put("results.json", out.dump(1) + "\n");
 

@@ -82,6 +82,15 @@ struct Aggregate {
   int strata = 0;
 };
 
+// The learning curve of one training cell: series name ("loss", "held_out_accuracy", ...) -> points
+// (fraction of the cell's work, value).
+struct LearningCurve {
+  std::string stage;  // "pretrain" or "train"
+  int seed = 0;
+  std::string cell_key;
+  std::map<std::string, std::vector<std::pair<double, double>>> series;
+};
+
 struct ReportData {
   nlohmann::json context;
   std::vector<SeedRow> rows;
@@ -90,6 +99,7 @@ struct ReportData {
   std::map<std::string, std::map<std::string, std::map<std::string, std::map<std::string, CellStats>>>> stats;
   std::map<std::string, std::map<std::string, Aggregate>> aggregates;  // artefact -> method
   std::vector<Claim> claims;
+  std::map<std::string, std::map<std::string, std::vector<LearningCurve>>> curves;  // task -> method -> curves
 };
 
 ReportData collect_report(const Study& study, const ResultsStore& store);

@@ -222,4 +222,113 @@ std::string svg_chart(const Study& study, const Artefact& a, const std::string& 
   return o.str();
 }
 
+// --- learning curves ---------------------------------------------------------------------------
+
+std::string svg_curves(const Study& study, const std::string& task,
+                       const std::map<std::string, std::vector<LearningCurve>>& by_method) {
+  struct Panel {
+    std::string title, stage, series;
+    bool log_y;
+  };
+  const std::vector<Panel> all = {{"pre-training loss", "pretrain", "loss", true},
+                                  {"held-out correspondence accuracy", "pretrain", "held_out_accuracy", false},
+                                  {"policy training loss", "train", "loss", true}};
+  std::vector<Panel> panels;
+  for (const auto& p : all) {
+    bool any = false;
+    for (const auto& [m, curves] : by_method)
+      for (const auto& c : curves)
+        any |= c.stage == p.stage && c.series.count(p.series) && !c.series.at(p.series).empty();
+    if (any) panels.push_back(p);
+  }
+  if (panels.empty()) return "";
+  const double pw = 250, ph = 150, left = 56, top = 46, gap = 70;
+  std::vector<std::string> methods;
+  for (const auto& [m, curves] : by_method)
+    if (!curves.empty()) methods.push_back(m);
+  size_t longest = 0;
+  for (const auto& m : methods) longest = std::max(longest, label_of(study, m).size());
+  const double legend_col = 16 + 6.6 * longest + 14;
+  const int legend_cols = std::max(1, std::min(static_cast<int>(methods.size()), 3));
+  const double width = std::max(left + panels.size() * (pw + gap), left + legend_cols * legend_col);
+  const double legend_y = top + ph + 44;
+  const double height = legend_y + 18 * ((methods.size() + legend_cols - 1) / legend_cols) + 8;
+  std::ostringstream o;
+  o << fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0:.0f}\" height=\"{1:.0f}\" viewBox=\"0 0 {0:.0f} {1:.0f}\" "
+      "font-family=\"Helvetica, Arial, sans-serif\" font-size=\"11\">\n",
+      width, height);
+  o << fmt::format("<text x=\"{:.0f}\" y=\"14\" font-size=\"13\" font-weight=\"bold\">Learning curves — {}</text>\n",
+                   left, html_escape(task));
+  for (size_t k = 0; k < panels.size(); ++k) {
+    const Panel& p = panels[k];
+    const double x0 = left + k * (pw + gap);
+    // the value range over every line of the panel
+    double lo = 1e300, hi = -1e300;
+    for (const auto& [m, curves] : by_method)
+      for (const auto& c : curves) {
+        if (c.stage != p.stage || !c.series.count(p.series)) continue;
+        for (const auto& [x, y] : c.series.at(p.series))
+          if (!p.log_y || y > 0) {
+            lo = std::min(lo, y);
+            hi = std::max(hi, y);
+          }
+      }
+    if (!(lo <= hi)) continue;
+    if (p.log_y) {
+      lo = std::pow(10.0, std::floor(std::log10(lo)));
+      hi = std::pow(10.0, std::ceil(std::log10(hi)));
+    } else {
+      lo = 0.0;
+      hi = std::max(hi, 1e-9) <= 1.0 ? 1.0 : hi;
+    }
+    auto y_of = [&](double v) {
+      const double t =
+          p.log_y ? (std::log10(v) - std::log10(lo)) / (std::log10(hi) - std::log10(lo)) : (v - lo) / (hi - lo);
+      return top + ph - ph * std::clamp(t, 0.0, 1.0);
+    };
+    o << fmt::format("<text x=\"{:.0f}\" y=\"{:.0f}\" font-weight=\"bold\">{}</text>\n", x0, top - 8, p.title);
+    o << fmt::format(
+        "<rect x=\"{:.0f}\" y=\"{:.0f}\" width=\"{:.0f}\" height=\"{:.0f}\" fill=\"none\" stroke=\"#ccc\"/>\n", x0, top,
+        pw, ph);
+    std::vector<double> ticks;
+    if (p.log_y)
+      for (double t = lo; t <= hi * 1.0001; t *= 10) ticks.push_back(t);
+    else
+      for (int i = 0; i <= 4; ++i) ticks.push_back(lo + (hi - lo) * i / 4);
+    for (double t : ticks)
+      o << fmt::format("<text x=\"{:.0f}\" y=\"{:.1f}\" text-anchor=\"end\">{}</text>\n", x0 - 4, y_of(t) + 4,
+                       p.log_y ? fmt::format("{:g}", t) : num(t, 2));
+    for (int i = 0; i <= 2; ++i)
+      o << fmt::format("<text x=\"{:.0f}\" y=\"{:.0f}\" text-anchor=\"middle\">{}</text>\n", x0 + pw * i / 2.0,
+                       top + ph + 14, num(i / 2.0, 1));
+    o << fmt::format(
+        "<text x=\"{:.0f}\" y=\"{:.0f}\" text-anchor=\"middle\" fill=\"#666\">share of the cell's steps</text>\n",
+        x0 + pw / 2, top + ph + 28);
+    for (const auto& [m, curves] : by_method)
+      for (const auto& c : curves) {
+        if (c.stage != p.stage || !c.series.count(p.series)) continue;
+        std::string path;
+        for (const auto& [x, y] : c.series.at(p.series)) {
+          if (p.log_y && y <= 0) continue;
+          path += fmt::format("{}{:.1f} {:.1f}", path.empty() ? "M" : "L", x0 + pw * std::clamp(x, 0.0, 1.0), y_of(y));
+        }
+        if (path.empty()) continue;
+        o << fmt::format(
+            "<path d=\"{}\" stroke=\"{}\" stroke-width=\"1.3\" fill=\"none\" opacity=\"0.85\"><title>{} seed "
+            "{}</title></path>\n",
+            path, color_of(study, m), html_escape(label_of(study, m)), c.seed);
+      }
+  }
+  for (size_t b = 0; b < methods.size(); ++b) {
+    const double x = left + (b % legend_cols) * legend_col, y = legend_y + 18 * (b / legend_cols);
+    o << fmt::format("<rect x=\"{:.0f}\" y=\"{:.0f}\" width=\"12\" height=\"12\" fill=\"{}\"/>", x, y - 10,
+                     color_of(study, methods[b]));
+    o << fmt::format("<text x=\"{:.0f}\" y=\"{:.0f}\">{}</text>\n", x + 16, y,
+                     html_escape(label_of(study, methods[b])));
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
 }  // namespace equivbench::report

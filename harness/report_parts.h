@@ -45,6 +45,11 @@ stats::Stratum paired_differences(const CellStats& a, const CellStats& b);
 std::string svg_chart(const Study& study, const Artefact& a, const std::string& task,
                       const std::map<std::string, std::map<std::string, CellStats>>& by_method);
 
+// Pre-training loss, held-out correspondence accuracy and policy loss of every method on one task,
+// one line per training cell; "" when no cell of the task recorded a curve.
+std::string svg_curves(const Study& study, const std::string& task,
+                       const std::map<std::string, std::vector<LearningCurve>>& by_method);
+
 // The paper's claims (section V) checked against the artefacts fig5 and fig6, when the study has them.
 std::vector<Claim> check_claims(const Study& study, const ReportData& d);
 // A claim as one line of Markdown (**supported** / **not supported**, then each test).

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "equivbench/interfaces.h"
 #include "equivbench/params.h"
@@ -388,6 +389,23 @@ class EquivAct final : public Policy {
       for (int64_t k = 0; k < z1.size(0); ++k) losses.push_back(point_info_nce(z1[k], z2[k], tau, with_positive));
       return torch::stack(losses).mean();
     };
+    // correspondence accuracy on one fixed batch of held-out pairs (its own random stream, so measuring
+    // it does not change the training draws)
+    auto held_out_accuracy = [&] {
+      torch::NoGradGuard no_grad;
+      net.eval();
+      Rng eval_rng(ctx.seed, "pretrain_eval");
+      torch::Tensor x1, x2, m1, m2;
+      make_batch(holdout.empty() ? train : holdout, eval_rng, &x1, &x2, &m1, &m2);
+      const auto z1 = net.features(x1, m1), z2 = net.features(x2, m2);
+      double accuracy = 0;
+      for (int64_t k = 0; k < z1.size(0); ++k) accuracy += correspondence_accuracy(z1[k], z2[k]) / z1.size(0);
+      net.train();
+      return accuracy;
+    };
+    std::ofstream metrics(fs::path(ctx.out_dir) / kMetricsFile);
+    const int64_t measure_every = std::max<int64_t>(1, steps / 10);
+    double accuracy = 0;
     for (int64_t step = 0; step < steps; ++step) {
       torch::Tensor x1, x2, m1, m2;
       make_batch(train, rng, &x1, &x2, &m1, &m2);
@@ -398,18 +416,16 @@ class EquivAct final : public Policy {
       if (first_loss < 0) first_loss = value;
       last_loss = value;
       report_progress(ctx, step, steps, value, "pre-training " + ctx.recipe);
+      if ((step + 1) % measure_every == 0 || step + 1 == steps) {
+        accuracy = held_out_accuracy();
+        metrics << json{{"name", "held_out_accuracy"},
+                        {"fraction", static_cast<double>(step + 1) / steps},
+                        {"value", accuracy}}
+                       .dump()
+                << std::endl;
+      }
     }
-    // correspondence accuracy on held-out pairs
     net.eval();
-    double accuracy = 0;
-    {
-      torch::NoGradGuard no_grad;
-      Rng eval_rng(ctx.seed, "pretrain_eval");
-      torch::Tensor x1, x2, m1, m2;
-      make_batch(holdout.empty() ? train : holdout, eval_rng, &x1, &x2, &m1, &m2);
-      const auto z1 = net.features(x1, m1), z2 = net.features(x2, m2);
-      for (int64_t k = 0; k < z1.size(0); ++k) accuracy += correspondence_accuracy(z1[k], z2[k]) / z1.size(0);
-    }
     if (ctx.log)
       ctx.log("pre-training " + ctx.recipe + ": loss " + std::to_string(first_loss) + " -> " +
               std::to_string(last_loss) + ", held-out correspondence accuracy " + std::to_string(accuracy) +

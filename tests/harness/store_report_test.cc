@@ -262,7 +262,9 @@ TEST(Report, IntervalsStayInsideTheRewardRangeAndSuccessesAreCounted) {
   // the same episode index is the same scene for every method and seed
   for (const auto& a : d.episodes)
     for (const auto& b : d.episodes)
-      if (a.setup == b.setup && a.episode == b.episode) EXPECT_EQ(a.episode_seed, b.episode_seed);
+      if (a.setup == b.setup && a.episode == b.episode) {
+        EXPECT_EQ(a.episode_seed, b.episode_seed);
+      }
 }
 
 }  // namespace

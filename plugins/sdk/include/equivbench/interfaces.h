@@ -320,6 +320,12 @@ struct Progress {
   std::string message;
 };
 
+// Metrics beyond the loss: a training plugin may append lines to out_dir/kMetricsFile, one JSON object
+// each, e.g. {"name": "held_out_accuracy", "fraction": 0.5, "value": 0.21} (fraction: of the cell's
+// work, as in Progress). The harness stores them beside the loss curve it records from Progress and
+// plots both in the report; a line it cannot read is skipped.
+inline constexpr const char* kMetricsFile = "metrics.jsonl";
+
 struct TrainContext {
   std::string task;
   std::string method;
