@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Two real runs of the fixture study and one with a shorter task horizon:
-#  - episodes.csv and the episodes of results.json read back in Python to the rewards in the store;
+#  - episodes.csv and the episodes of results.json read back in Python to the rewards in the store, and
+#    the learning curves to what the fixture policy reported (its losses and its metrics.jsonl);
 #  - `compare` passes (exit 0) on the two identical runs and flags (exit 1) a cell the change moved,
 #    and only cells it moved; a missing store is trouble (exit 2) with the path named.
 # Usage: compare_and_export.sh EQUIVBENCH_EXE FIXTURE_DIR FIXTURE_PLUGIN_DIR
@@ -48,6 +49,12 @@ for t in j["tables"]:  # schema 1's fields are still there
         lo, hi = t["ci"]
         assert 0 <= lo <= t["mean"] <= hi <= 1, t
 print(f"{len(rows)} episodes read back to the store's rewards")
+# learning curves: the losses the fixture policy reported (1/i at i/4) and the metric it wrote
+curves = [c for c in j["curves"] if c["method"] == "faulty_ok" and c["stage"] == "train"]
+assert len(curves) == 2, curves  # seeds 0 and 1
+for c in curves:
+    assert c["series"]["loss"] == [[i / 4, 1 / i] for i in range(1, 5)], c
+    assert c["series"]["fixture_metric"] == [[1.0, 0.5]], c  # the torn second line is skipped
 PY
 
 set +e
