@@ -15,6 +15,7 @@ option(EQUIVBENCH_WITH_BULLET "Build the Bullet backend" ON)
 option(EQUIVBENCH_WITH_ODE "Build the ODE backend" ON)
 option(EQUIVBENCH_WITH_SIMBODY "Build the Simbody backend" ON)
 option(EQUIVBENCH_WITH_TORCH "Build the LibTorch policy plugins" ON)
+option(EQUIVBENCH_WITH_VIDEO "Rollout videos in reports and `rollout --video` (FFmpeg's libraries)" ON)
 option(EQUIVBENCH_WITH_REMOTE "Build the remote (robot) backend and robot-server (ZeroMQ, protobuf)" ON)
 option(EQUIVBENCH_BUILD_TESTS "Build the test suite" ON)
 

@@ -29,6 +29,13 @@ target_compile_definitions(equivbench_core PRIVATE
   EQUIVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EQUIVBENCH_VERSION="${PROJECT_VERSION}")
 
+if(EQUIVBENCH_WITH_VIDEO)  # rollout videos: VP9 in WebM
+  pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+  target_sources(equivbench_core PRIVATE video.cc)
+  target_link_libraries(equivbench_core PUBLIC PkgConfig::FFMPEG)
+  target_compile_definitions(equivbench_core PUBLIC EQUIVBENCH_WITH_VIDEO=1)
+endif()
+
 if(EQUIVBENCH_WITH_REMOTE)  # `equivbench robot-server`
   target_sources(equivbench_core PRIVATE robot_server.cc)
   target_link_libraries(equivbench_core PUBLIC equivbench_robot_protocol)

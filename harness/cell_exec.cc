@@ -11,7 +11,9 @@
 #include <iostream>
 #include <map>
 #include <new>
+#include <optional>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
@@ -20,7 +22,11 @@
 #include "equivbench/dataset.h"
 #include "equivbench/interfaces.h"
 #include "equivbench/random.h"
+#include "picture.h"
 #include "plugin_loader.h"
+#ifdef EQUIVBENCH_WITH_VIDEO
+#include "video.h"
+#endif
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -198,6 +204,63 @@ json run_train(const json& spec, const fs::path& work, ProgressPipe& progress) {
   return {{"checkpoint", fs::relative(ckpt, work).string()}, {"curve", curve.finish(work)}};
 }
 
+// The first and the worst episode of an evaluation cell, filmed (docs/results.md, "Rollout videos"): the
+// frames of the running episode are kept until it ends; the first is kept, and the worst so far.
+class Films {
+ public:
+  Films(bool wanted, fs::path work) : work_(std::move(work)) {
+#ifdef EQUIVBENCH_WITH_VIDEO
+    on_ = wanted;
+#else
+    if (wanted)
+      std::cout << "this build has no video support (EQUIVBENCH_WITH_VIDEO=OFF): no rollout videos" << std::endl;
+#endif
+  }
+  bool on() const { return on_; }
+  void start(int) { current_.clear(); }
+  void frame(const EpisodeScene& scene, const DepthImage* picture, const Observation& obs, double reward) {
+    current_.push_back(
+        rollout_frame(scene.camera, picture, obs, static_cast<int>(current_.size()) + 1, scene.horizon, reward));
+  }
+  void finish(int episode, double reward) {
+    if (!on_ || current_.empty()) return;
+    if (!first_) {
+      first_ = Film{episode, reward, std::move(current_)};
+    } else if (!worst_ ? reward < first_->reward : reward < worst_->reward) {
+      worst_ = Film{episode, reward, std::move(current_)};
+    }
+    current_.clear();
+  }
+  // Encodes the films; a video that cannot be written is reported in the log, never fails the cell.
+  json write() {
+    json out = json::array();
+#ifdef EQUIVBENCH_WITH_VIDEO
+    for (auto [film, role] : {std::pair{&first_, "first"}, std::pair{&worst_, "worst"}}) {
+      if (!*film) continue;
+      const std::string name = fmt::format("episode-{}.webm", (*film)->episode);
+      if (Status s = write_webm((work_ / name).string(), (*film)->frames, kFramesPerSecond); !s) {
+        std::cout << "warning: no video of episode " << (*film)->episode << ": " << s.message << std::endl;
+        continue;
+      }
+      out.push_back({{"episode", (*film)->episode}, {"reward", (*film)->reward}, {"role", role}, {"file", name}});
+    }
+#endif
+    return out;
+  }
+
+ private:
+  static constexpr int kFramesPerSecond = 5;  // the control rate of the tasks (0.2 s a step): real time
+  struct Film {
+    int episode;
+    double reward;
+    std::vector<RgbImage> frames;
+  };
+  fs::path work_;
+  bool on_ = false;
+  std::vector<RgbImage> current_;
+  std::optional<Film> first_, worst_;
+};
+
 json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
   const PluginDescriptor& task_d = load_one(spec, "task", PluginKind::task);
   const PluginDescriptor& backend_d = load_one(spec, "backend", PluginKind::backend);
@@ -235,6 +298,7 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
   std::FILE* keep = std::fopen(kept_file.c_str(), "a");
   if (!keep) throw CellFailure("cannot append to " + kept_file.string());
   json rows = json::array();
+  Films films(spec.value("videos", false), work);
   for (int i = 0; i < episodes; ++i) {
     if (kept.count(i)) {
       rows.push_back(kept[i]);
@@ -255,8 +319,15 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
       policy->reset(stream_seed(req.seed, "policy"));
       controller = [&](const Observation& ob, Action* a) { return policy->act(ob, a); };
     }
-    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene, controller, req.seed,
-                                   episode_options(backend_d, task_d.name, req));
+    EpisodeOptions options = episode_options(backend_d, task_d.name, req);
+    films.start(i);
+    if (films.on())
+      options.on_step = [&](const Observation& ob, const Action&, const WorldState& st) {
+        films.frame(scene, observer->last_image(), ob,
+                    state_is_complete(scene.scene, st) ? task->reward(scene, st) : std::nan(""));
+      };
+    EpisodeOutcome o = run_episode(*task, *backend, *observer, scene, controller, req.seed, options);
+    films.finish(i, o.reward);
     if (o.failure.find(kBackendUnavailable) != std::string::npos)
       throw CellFailure("episode " + std::to_string(i) + " aborted: " + o.failure + " (" + std::to_string(rows.size()) +
                         " finished episodes are kept; --retry-failed resumes at this one)");
@@ -283,7 +354,9 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
   }
   std::fclose(keep);
   write_file_atomic((work / "episodes.json").string(), rows.dump(1));
-  return {{"episodes", "episodes.json"}};
+  json outputs = {{"episodes", "episodes.json"}};
+  if (films.on()) outputs["videos"] = films.write();
+  return outputs;
 }
 
 }  // namespace

@@ -122,7 +122,7 @@ int cmd_report(const StudyArgs& a, const std::string& out_dir, std::vector<std::
   RunPaths paths = run_paths(study, a.results);
   if (!fs::exists(paths.store)) throw std::runtime_error(paths.store + ": no results store (run the study first)");
   ResultsStore store(paths.store);
-  *written = write_report(study, collect_report(study, store), out_dir.empty() ? paths.report : out_dir);
+  *written = write_report(study, collect_report(study, store, &paths), out_dir.empty() ? paths.report : out_dir);
   return 0;
 }
 
@@ -160,7 +160,7 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   if (sharded) {
     std::cout << "shard store: " << store_path << "\nfold the shards with: equivbench merge " << a.file << "\n";
   } else {
-    write_report(study, collect_report(study, store), paths.report);
+    write_report(study, collect_report(study, store, &paths), paths.report);
     print_report_paths(paths);
   }
   if (s.waiting) {
@@ -184,7 +184,7 @@ int cmd_merge(const StudyArgs& a, const std::string& command_line) {
                            paths.store);
   if (m.kept_done) std::cout << fmt::format(" ({} failed rows not taken: the store has them done)", m.kept_done);
   std::cout << "\n";
-  write_report(study, collect_report(study, store), paths.report);
+  write_report(study, collect_report(study, store, &paths), paths.report);
   print_report_paths(paths);
   return 0;
 }

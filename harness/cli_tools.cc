@@ -18,6 +18,9 @@
 #include "equivbench/random.h"
 #include "fit.h"
 #include "picture.h"
+#ifdef EQUIVBENCH_WITH_VIDEO
+#include "video.h"
+#endif
 
 namespace fs = std::filesystem;
 
@@ -227,7 +230,7 @@ int cmd_act(const ActArgs& a) {
 
 struct RolloutArgs {
   ExpertArgs episode;  // task, setup, backend, seed, params; `first` is the episode index
-  std::string out, plugin, checkpoint;
+  std::string out, plugin, checkpoint, video;
   std::vector<std::string> policy_params;
   bool images = true;
 };
@@ -246,6 +249,7 @@ class RecordingObserver final : public Observer {
       if (Status w = write_label_png((dir_ / (stem + ".png")).string(), camera_.last_image()); !w) return w;
     return Status::success();
   }
+  const DepthImage* last_image() const override { return own_ ? own_->last_image() : &camera_.last_image(); }
 
  private:
   std::unique_ptr<Observer> own_;  // a backend's own observations; else the camera
@@ -301,8 +305,13 @@ int cmd_rollout(const RolloutArgs& a) {
   for (size_t h = 0; h < scene.scene.hinges.size(); ++h) csv << ",q" << h;
   csv << "\r\n";
   EpisodeOptions opt = episode_options(*tb.backend, a.episode.task, req);
+  std::vector<RgbImage> frames;
   opt.on_step = [&](const Observation& ob, const Action& act, const WorldState& st) {
-    csv << ob.t << "," << task->reward(scene, st);
+    const double reward = state_is_complete(scene.scene, st) ? task->reward(scene, st) : std::nan("");
+    if (!a.video.empty())
+      frames.push_back(rollout_frame(scene.camera, observer.last_image(), ob, static_cast<int>(frames.size()) + 1,
+                                     scene.horizon, reward));
+    csv << ob.t << "," << reward;
     for (size_t e = 0; e < scene.scene.grippers.size(); ++e) {
       for (int d = 0; d < 3; ++d) csv << "," << st.gripper_positions[3 * e + d];
       for (int d = 0; d < 4; ++d) csv << "," << act.values[4 * e + d];
@@ -315,6 +324,14 @@ int cmd_rollout(const RolloutArgs& a) {
                             {"reward", o.reward},     {"steps", o.steps},   {"failure", o.failure},
                             {"wall_s", o.wall_s},     {"scene", scene.info}};
   std::ofstream(fs::path(a.out) / "summary.json") << summary.dump(1) << "\n";
+  if (!a.video.empty()) {
+#ifdef EQUIVBENCH_WITH_VIDEO
+    if (Status s = write_webm(a.video, frames, 5); !s) throw std::runtime_error(s.message);
+    std::cout << "video: " << a.video << "\n";
+#else
+    throw std::runtime_error("--video: this build has no video support (EQUIVBENCH_WITH_VIDEO=OFF)");
+#endif
+  }
   std::cout << fmt::format("{} {} episode {}: reward {:.4f}, {} steps{}; clouds, pictures and steps.csv in {}\n",
                            a.episode.task, setup, i, o.reward, o.steps, o.failure.empty() ? "" : " (" + o.failure + ")",
                            a.out);
@@ -404,6 +421,7 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   auto* rollout =
       app.add_subcommand("rollout", "run one episode, writing its point clouds (PCD) and a picture (PNG) per step");
   rollout->add_option("--task", ra.episode.task, "task plugin")->required();
+  rollout->add_option("--video", ra.video, "also film the episode into this WebM file (VP9, 5 frames a second)");
   rollout->add_option("--setup", ra.episode.setup, "evaluation setup (default original)");
   rollout->add_option("--episode", ra.episode.first, "episode index (default 0)");
   rollout->add_option("--backend", ra.episode.backend, "backend plugin (default bullet)");

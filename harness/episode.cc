@@ -23,6 +23,7 @@ class CameraObserver final : public Observer {
   Status observe(const Backend& backend, const EpisodeScene& scene, Rng& rng, Observation* obs) override {
     return pipeline_.observe(backend, scene, rng, obs);
   }
+  const DepthImage* last_image() const override { return &pipeline_.last_image(); }
 
  private:
   CameraPipeline pipeline_;
@@ -93,7 +94,7 @@ int drop_nonfinite_points(std::vector<float>* points) {
 }
 
 // A robot reports only what it measures; the task's reward needs the whole world state.
-static bool state_is_complete(const SceneDesc& scene, const WorldState& state) {
+bool state_is_complete(const SceneDesc& scene, const WorldState& state) {
   return state.box_poses.size() == scene.boxes.size() && state.cloth_nodes.size() == scene.cloths.size() &&
          state.joint_angles.size() == scene.hinges.size();
 }

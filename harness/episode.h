@@ -12,16 +12,23 @@
 
 namespace equivbench {
 
+struct DepthImage;  // tasks/common/camera.h
+
 // Where observations come from: the backend itself (hardware, or a backend with the "observation"
 // capability) or the shared camera pipeline over the backend's triangles (tasks/common).
 class Observer {
  public:
   virtual ~Observer() = default;
   virtual Status observe(const Backend& backend, const EpisodeScene& scene, Rng& points_rng, Observation* obs) = 0;
+  // The camera picture of the last observation (rollout videos); nullptr for a backend's own observations.
+  virtual const DepthImage* last_image() const { return nullptr; }
 };
 
 // Builds the observer a backend needs: its own ("observation" capability) or the shared camera.
 std::unique_ptr<Observer> make_observer(const PluginDescriptor& backend, std::string* why);
+
+// The backend reported everything the task's reward reads (a robot may measure no world state).
+bool state_is_complete(const SceneDesc& scene, const WorldState& state);
 
 using Controller = std::function<Status(const Observation& obs, Action* action)>;
 

@@ -11,6 +11,7 @@
 #include "atomic_file.h"
 #include "plan.h"
 #include "report_parts.h"
+#include "results_layout.h"
 #include "store.h"
 
 namespace fs = std::filesystem;
@@ -169,7 +170,7 @@ void collect_curves(const Study& study, const std::vector<CellRow>& cells, Repor
 
 }  // namespace
 
-ReportData collect_report(const Study& study, const ResultsStore& store) {
+ReportData collect_report(const Study& study, const ResultsStore& store, const RunPaths* paths) {
   ReportData data;
   data.context = store.first_context();
   // index eval cells by (backend, task, method, setup, seed)
@@ -210,6 +211,15 @@ ReportData collect_report(const Study& study, const ResultsStore& store) {
             if (it != evals.end()) {
               row.cell_key = it->second.key;
               row.status = it->second.status;
+              const json& films =
+                  it->second.outputs.is_object() ? it->second.outputs.value("videos", json::array()) : json::array();
+              if (paths && first_time && films.is_array())
+                for (const auto& f : films) {
+                  RolloutVideo v{
+                      task, m, setup, f.value("role", ""), seed, f.value("episode", 0), f.value("reward", 0.0), ""};
+                  v.source = (cell_dir(*paths, "eval", it->second.key) / f.value("file", "")).string();
+                  data.videos.push_back(std::move(v));
+                }
               double seed_wall = 0;
               const auto episodes = store.episodes(it->second.key);
               for (const auto& e : episodes) {
@@ -321,7 +331,8 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
           "8px;text-align:center}"
           "th{background:#f3f3f3}td.m{text-align:left;white-space:nowrap}small{color:#666}.swatch{display:inline-block;"
           "width:10px;"
-          "height:10px;margin-right:6px}</style></head><body>\n";
+          "height:10px;margin-right:6px}.gallery{display:flex;flex-wrap:wrap;gap:8px}figure{margin:4px}"
+          "figcaption{font-size:11px;color:#444;max-width:256px}</style></head><body>\n";
   html << "<h1>" << html_escape(title) << "</h1>\n<p>" << html_escape(plain(provenance)) << "</p>\n<p>"
        << html_escape(reading) << "</p>\n";
   auto emit = [&](const Table& t) {
@@ -510,6 +521,55 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
     md << fmt::format("![learning curves {}]({})\n\n", task, name);
     html << "<figure>" << svg << "</figure>\n";
   }
+  // rollout videos: the first and the worst episode of each evaluation cell, by task and setup
+  json videos = json::array();
+  if (!data.videos.empty()) {
+    const fs::path vdir = fs::path(dir) / "videos";
+    fs::create_directories(vdir);
+    std::map<std::pair<std::string, std::string>, std::vector<std::pair<RolloutVideo, std::string>>> gallery;
+    for (const auto& v : data.videos) {
+      const std::string name = fmt::format("{}-{}-{}-seed{}-episode{}-{}-reward{:.2f}.webm", v.task, v.setup, v.method,
+                                           v.seed, v.episode, v.role, v.reward);
+      std::error_code ec;
+      fs::copy_file(v.source, vdir / name, fs::copy_options::overwrite_existing, ec);
+      if (ec) continue;  // a cell whose folder is gone (another results root): no video, no broken link
+      written.push_back((vdir / name).string());
+      gallery[{v.task, v.setup}].push_back({v, "videos/" + name});
+      videos.push_back({{"task", v.task},
+                        {"method", v.method},
+                        {"setup", v.setup},
+                        {"seed", v.seed},
+                        {"episode", v.episode},
+                        {"role", v.role},
+                        {"reward", v.reward},
+                        {"file", "videos/" + name}});
+    }
+    if (!gallery.empty()) {
+      const std::string intro =
+          "The first and the worst episode of every evaluation cell, as the camera saw them: the observed points, "
+          "each end effector as a ring (filled while it grips), the step and the reward in the corner; 5 frames a "
+          "second, real time.";
+      md << "## Rollout videos\n\n" << intro << "\n\n";
+      html << "<h2>Rollout videos</h2>\n<p>" << html_escape(intro) << "</p>\n";
+      for (const auto& [where, clips] : gallery) {
+        md << "- " << where.first << " " << setup_label(where.second) << ":";
+        html << "<h3>" << html_escape(where.first + " " + setup_label(where.second))
+             << "</h3>\n<div class=\"gallery\">";
+        for (const auto& [v, file] : clips) {
+          const std::string caption = fmt::format("{} seed {}, episode {} ({}): reward {:.2f}",
+                                                  label_of(study, v.method), v.seed, v.episode, v.role, v.reward);
+          md << fmt::format(" [{}]({})", caption, file);
+          html << fmt::format(
+              "<figure><video src=\"{}\" controls muted loop preload=\"metadata\" width=\"256\"></video>"
+              "<figcaption>{}</figcaption></figure>",
+              html_escape(file), html_escape(caption));
+        }
+        md << "\n";
+        html << "</div>\n";
+      }
+      md << "\n";
+    }
+  }
   // the paper's claims, one by one, against this run
   json claims = json::array();
   if (!data.claims.empty()) {
@@ -604,6 +664,7 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
               {"aggregates", aggregates},
               {"claims", claims},
               {"curves", curves},
+              {"videos", videos},
               {"episodes", episodes}};
   put("results.json", out.dump(1) + "\n");
 

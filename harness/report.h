@@ -91,6 +91,14 @@ struct LearningCurve {
   std::map<std::string, std::vector<std::pair<double, double>>> series;
 };
 
+// A filmed evaluation episode (the first of its cell, or the worst): the video in the cache.
+struct RolloutVideo {
+  std::string task, method, setup, role;  // role: "first" or "worst"
+  int seed = 0, episode = 0;
+  double reward = 0;
+  std::string source;  // path of the WebM file in the cell's folder
+};
+
 struct ReportData {
   nlohmann::json context;
   std::vector<SeedRow> rows;
@@ -100,9 +108,12 @@ struct ReportData {
   std::map<std::string, std::map<std::string, Aggregate>> aggregates;  // artefact -> method
   std::vector<Claim> claims;
   std::map<std::string, std::map<std::string, std::vector<LearningCurve>>> curves;  // task -> method -> curves
+  std::vector<RolloutVideo> videos;
 };
 
-ReportData collect_report(const Study& study, const ResultsStore& store);
+struct RunPaths;
+// `paths` locates the cells' folders (for their videos); without it the report has no videos.
+ReportData collect_report(const Study& study, const ResultsStore& store, const RunPaths* paths = nullptr);
 // Writes every report file into `dir` (atomically each); returns the paths written.
 std::vector<std::string> write_report(const Study& study, const ReportData& data, const std::string& dir);
 

@@ -42,7 +42,10 @@ std::string shard_store_path(const RunPaths& paths, const std::string& stage, co
       .string();
 }
 
-fs::path cell_dir(const RunPaths& paths, const Cell& c) { return fs::path(paths.cache) / stage_name(c.stage) / c.key; }
+fs::path cell_dir(const RunPaths& paths, const std::string& stage, const std::string& key) {
+  return fs::path(paths.cache) / stage / key;
+}
+fs::path cell_dir(const RunPaths& paths, const Cell& c) { return cell_dir(paths, stage_name(c.stage), c.key); }
 
 std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths) {
   auto row = store.cell(cell.key);

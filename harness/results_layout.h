@@ -33,6 +33,7 @@ std::string shard_store_path(const RunPaths& paths, const std::string& stage, co
 
 // A cell's folder in the cache: <cache>/<stage>/<key>; written as <folder>.partial, renamed when complete.
 std::filesystem::path cell_dir(const RunPaths& paths, const Cell& cell);
+std::filesystem::path cell_dir(const RunPaths& paths, const std::string& stage, const std::string& key);
 
 // Cell status as the planner sees it: done (row committed), cached (outputs exist, no row yet),
 // failed (row says failed), pending.

@@ -284,6 +284,8 @@ class Scheduler {
     spec["plugin_files"] = plugin_files(c);
     spec["threads"] = threads_per_cell_;
     spec["method"] = c.method;
+    // not part of the key: a film of the episodes, not a result
+    if (c.stage == Stage::eval) spec["videos"] = study_.report.videos;
     const std::string spec_path = (work / "cell.json").string();
     write_file_atomic(spec_path, spec.dump(1));
     CellLaunch launch;

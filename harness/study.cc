@@ -500,10 +500,12 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   }
 
   if (const auto r = root["report"]) {
-    if (c.expect_map(r, "report", {"success_threshold"}) && r["success_threshold"]) {
+    if (c.expect_map(r, "report", {"success_threshold", "videos"})) {
       double& t = study.report.success_threshold;
-      if (c.as(r["success_threshold"], "success_threshold", &t, "a reward in (0, 1]") && !(t > 0 && t <= 1))
+      if (r["success_threshold"] && c.as(r["success_threshold"], "success_threshold", &t, "a reward in (0, 1]") &&
+          !(t > 0 && t <= 1))
         c.fail(r["success_threshold"], "success_threshold", "expected a reward in (0, 1], got " + std::to_string(t));
+      if (r["videos"]) c.as(r["videos"], "videos", &study.report.videos, "true or false");
     }
   }
 

@@ -57,6 +57,7 @@ struct Limits {
 // How the report reads the rewards (docs/results.md).
 struct ReportOptions {
   double success_threshold = kDemoMinReward;  // an episode succeeds at this final reward, as a demonstration does
+  bool videos = true;                         // evaluation cells film their first and worst episode
 };
 
 struct Study {
