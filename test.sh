@@ -2,6 +2,6 @@
 # Install what is missing, build, and run the test suite (ctest). Arguments pass through to ctest.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-"$root/scripts/setup.sh" "$root/build"
+"$root/scripts/setup.sh" "$root/build" --browser-test
 cd "$root/build"
 exec ctest --output-on-failure -j "$(nproc)" "$@"

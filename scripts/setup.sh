@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Shared set-up of run.sh and test.sh: install missing Debian packages, configure, build.
-# Usage: scripts/setup.sh [build-dir]
+# Usage: scripts/setup.sh [build-dir] [--browser-test]
+#   --browser-test: also install the browser test's npm package (test.sh; run.sh does not need it)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$root/build}"
+browser_test="${2:-}"
 
 mapfile -t wanted < <(grep -v '^\s*#' "$root/scripts/packages.txt" | sed 's/\s*$//' | grep -v '^$')
 missing=()
@@ -26,3 +28,10 @@ if [[ ! -f "$build/CMakeCache.txt" ]]; then
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
 fi
 cmake --build "$build" -j "$jobs"
+
+# playwright-core, pinned by tests/browser/package-lock.json; it drives Debian's Chromium, never a
+# browser of its own
+if [[ "$browser_test" == "--browser-test" && ! -d "$root/tests/browser/node_modules/playwright-core" ]]; then
+  echo "[setup] installing the browser test's npm package (playwright-core)"
+  npm ci --prefix "$root/tests/browser" --no-audit --no-fund --loglevel=error
+fi

@@ -89,8 +89,13 @@ endif()
 # The smoke profile of every shipped study, end to end (issue: the paper's comparisons)
 if(EQUIVBENCH_WITH_TORCH AND EQUIVBENCH_WITH_BULLET)
   add_test(NAME studies.smoke_end_to_end
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/smoke_study.sh $<TARGET_FILE:equivbench> ${PROJECT_SOURCE_DIR}/studies)
-  set_tests_properties(studies.smoke_end_to_end PROPERTIES TIMEOUT 1200)
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/smoke_study.sh $<TARGET_FILE:equivbench> ${PROJECT_SOURCE_DIR}/studies
+            ${CMAKE_BINARY_DIR}/test-artefacts/smoke-report)
+  set_tests_properties(studies.smoke_end_to_end PROPERTIES TIMEOUT 1200 FIXTURES_SETUP smoke_report)
+  # the smoke report as a user sees it, in Debian's Chromium; the screenshot stays in test-artefacts/
+  add_test(NAME report.html_in_chromium
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_report.sh ${CMAKE_BINARY_DIR}/test-artefacts/smoke-report)
+  set_tests_properties(report.html_in_chromium PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED smoke_report)
   if(EQUIVBENCH_WITH_REMOTE)  # Table I through the robot protocol equals Table I on Bullet
     add_test(NAME studies.hardware_smoke
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/hardware_study.sh $<TARGET_FILE:equivbench> ${PROJECT_SOURCE_DIR}/studies)

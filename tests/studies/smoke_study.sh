@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
 # The smoke profile of every shipped study, end to end (all methods, tasks and setups at toy sizes):
 # every table cell is filled or counted as failed, and a second run does no work and writes the
-# identical report. Usage: smoke_study.sh EQUIVBENCH STUDIES_DIR
+# identical report. Usage: smoke_study.sh EQUIVBENCH STUDIES_DIR [KEEP_REPORT_DIR]
+# KEEP_REPORT_DIR: where to leave a copy of the report (the browser test renders it).
 set -euo pipefail
 exe="$1"
 studies="$2"
+keep="${3:-}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 "$exe" run "$studies/smoke.yaml" --results "$work" --plain > "$work/run1.log" 2>&1 || { tail -40 "$work/run1.log"; exit 1; }
 report="$work/smoke/report"
-for f in report.md report.html results.json results.csv; do test -s "$report/$f"; done
+for f in report.md report.html results.json results.csv episodes.csv; do test -s "$report/$f"; done
+if [ -n "$keep" ]; then rm -rf "$keep"; mkdir -p "$keep"; cp -r "$report/." "$keep/"; fi
 # every artefact, task, method and setup has a cell: filled, or its failures counted
 python3 - "$report/results.json" "$studies" <<'PY'
 import json, sys
