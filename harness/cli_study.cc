@@ -26,12 +26,19 @@ namespace {
 
 // diff's convention, so that CI can tell a behavioural change from a broken input
 int cmd_compare(const std::string& a, const std::string& b, double alpha, double tolerance,
-                const std::string& json_out) try {
+                const std::vector<std::string>& matches, const std::string& json_out) try {
   if (!(alpha > 0 && alpha < 1)) throw std::runtime_error("--alpha must lie in (0, 1)");
   if (!(tolerance >= 0 && tolerance < 1)) throw std::runtime_error("--tolerance must lie in [0, 1)");
   const std::string pa = find_results_store(a), pb = find_results_store(b);
   const ResultsStore sa(pa), sb(pb);
-  const Comparison c = compare_stores(sa, sb, alpha, tolerance);
+  std::map<std::string, std::string> same_method;
+  for (const auto& m : matches) {
+    const auto eq = m.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == m.size())
+      throw std::runtime_error("--match " + m + ": expected METHOD_IN_A=METHOD_IN_B");
+    same_method[m.substr(0, eq)] = m.substr(eq + 1);
+  }
+  const Comparison c = compare_stores(sa, sb, alpha, tolerance, same_method);
   std::cout << comparison_text(c);
   if (!json_out.empty()) {
     std::ofstream out(json_out);
@@ -260,6 +267,7 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
 
   struct CompareArgs {
     std::string a, b, json;
+    std::vector<std::string> matches;
     double alpha = 0.05, tolerance = 0.01;
   };
   auto ca = std::make_shared<CompareArgs>();
@@ -272,9 +280,12 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
   compare->add_option("--alpha", ca->alpha, "family-wise error rate (default 0.05)");
   compare->add_option("--tolerance", ca->tolerance,
                       "reward differences up to this size are not counted, however certain (default 0.01)");
+  compare->add_option("--match", ca->matches,
+                      "A_METHOD=B_METHOD: compare B's method as A's (two variants in two studies); repeatable");
   compare->add_option("--json", ca->json, "also write the comparison as JSON to this file");
-  compare->callback(
-      [ca, chosen] { *chosen = [ca] { return cmd_compare(ca->a, ca->b, ca->alpha, ca->tolerance, ca->json); }; });
+  compare->callback([ca, chosen] {
+    *chosen = [ca] { return cmd_compare(ca->a, ca->b, ca->alpha, ca->tolerance, ca->matches, ca->json); };
+  });
 
   auto* merge =
       app.add_subcommand("merge", "fold the shard stores of a sharded run into the study's store, then report");

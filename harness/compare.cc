@@ -30,16 +30,20 @@ using CellId = std::tuple<std::string, std::string, std::string>;  // task, meth
 // (task, method, setup) -> backend -> seed -> cell
 using Holdings = std::map<CellId, std::map<std::string, std::map<int, EvalCell>>>;
 
-Holdings holdings_of(const ResultsStore& store) {
+Holdings holdings_of(const ResultsStore& store, const std::map<std::string, std::string>& rename = {}) {
+  std::set<std::string> replaced;  // a store's own cells of a name another method is compared as
+  for (const auto& kv : rename) replaced.insert(kv.second);
   Holdings out;
   for (const auto& c : store.cells()) {
     if (c.stage != "eval") continue;
+    if (replaced.count(c.method) && !rename.count(c.method)) continue;
     EvalCell e;
     e.backend = c.spec.contains("backend") ? c.spec["backend"].value("name", "") : "";
     e.study_seed = c.spec.value("study_seed", json());
     for (const auto& ep : store.episodes(c.key))
       if (ep.reward) e.rewards[ep.episode] = *ep.reward;
-    out[{c.task, c.method, c.setup}][e.backend][c.seed] = std::move(e);
+    auto renamed = rename.find(c.method);
+    out[{c.task, renamed == rename.end() ? c.method : renamed->second, c.setup}][e.backend][c.seed] = std::move(e);
   }
   return out;
 }
@@ -72,13 +76,16 @@ std::string find_results_store(const std::string& path) {
                            "holding one)");
 }
 
-Comparison compare_stores(const ResultsStore& store_a, const ResultsStore& store_b, double alpha, double tolerance) {
+Comparison compare_stores(const ResultsStore& store_a, const ResultsStore& store_b, double alpha, double tolerance,
+                          const std::map<std::string, std::string>& same_method) {
   Comparison out;
   out.path_a = store_a.path();
   out.path_b = store_b.path();
   out.alpha = alpha;
   out.tolerance = tolerance;
-  const Holdings a = holdings_of(store_a), b = holdings_of(store_b);
+  std::map<std::string, std::string> b_as_a;  // B's name -> A's
+  for (const auto& [name_a, name_b] : same_method) b_as_a[name_b] = name_a;
+  const Holdings a = holdings_of(store_a), b = holdings_of(store_b, b_as_a);
   const auto ba = backends_of(a), bb = backends_of(b);
   // two engines: each store ran one backend, and the cells are matched across them
   out.match_backends = ba == bb || ba.size() != 1 || bb.size() != 1;

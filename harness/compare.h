@@ -4,6 +4,7 @@
 // behavioural regression gate between two revisions, engines or library versions.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,10 @@ struct Comparison {
 // The results store of a results directory (`results/<study>`) or the file itself; throws with the
 // path when there is none (a store is never created by looking for one).
 std::string find_results_store(const std::string& path);
-Comparison compare_stores(const ResultsStore& a, const ResultsStore& b, double alpha = 0.05, double tolerance = 0.01);
+// `same_method` pairs methods of different names: B's method (value) is compared as A's (key), e.g. two
+// variants of one method in two investigation studies.
+Comparison compare_stores(const ResultsStore& a, const ResultsStore& b, double alpha = 0.05, double tolerance = 0.01,
+                          const std::map<std::string, std::string>& same_method = {});
 std::string comparison_text(const Comparison& c);
 nlohmann::json comparison_json(const Comparison& c);
 

@@ -61,6 +61,8 @@ set +e
 "$exe" compare "$work/a/fixture" "$work/b/fixture" > same.txt; same=$?
 "$exe" compare "$work/a/fixture" "$work/c/fixture_short" --json changed.json > changed.txt; changed=$?
 "$exe" compare "$work/a/fixture" "$work/nowhere" > /dev/null 2> missing.txt; missing=$?
+# two methods of different names: B's kNN compared as A's do-nothing policy must differ where kNN reaches
+"$exe" compare "$work/a/fixture" "$work/b/fixture" --match faulty_ok=knn --json matched.json > matched.txt; matched=$?
 set -e
 cat same.txt changed.txt
 [ "$same" -eq 0 ] || { echo "identical runs: exit $same, expected 0" >&2; exit 1; }
@@ -68,6 +70,14 @@ grep -q 'no cell differs beyond noise (9 compared)' same.txt
 [ "$changed" -eq 1 ] || { echo "changed horizon: exit $changed, expected 1" >&2; exit 1; }
 [ "$missing" -eq 2 ] || { echo "missing store: exit $missing, expected 2" >&2; exit 1; }
 grep -q "$work/nowhere: no results store" missing.txt
+[ "$matched" -eq 1 ] || { cat matched.txt; echo "--match faulty_ok=knn: exit $matched, expected 1" >&2; exit 1; }
+python3 - matched.json <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+pairs = {(x["method"], x["setup"]): x for x in c["cells"]}
+assert ("faulty_ok", "original") in pairs and not any(m == "knn" for m, _ in pairs), sorted(pairs)
+assert pairs[("faulty_ok", "original")]["significant"], pairs[("faulty_ok", "original")]
+PY
 python3 - changed.json <<'PY'
 import json, sys
 c = json.load(open(sys.argv[1]))
