@@ -1,8 +1,14 @@
 #include "results_layout.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 namespace fs = std::filesystem;
@@ -54,6 +60,32 @@ std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPat
   if (row && row->status == "failed") return "failed";
   if (outputs) return "cached";
   return "pending";
+}
+
+CellLock::CellLock(const RunPaths& paths, const Cell& cell) {
+  const fs::path path = cell_dir(paths, cell).string() + ".lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(path.string() + ": cannot open the cell's lock file: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    if (err != EWOULDBLOCK) throw std::runtime_error(path.string() + ": cannot lock the cell: " + std::strerror(err));
+    return;  // another run holds it
+  }
+  fd_ = fd;
+}
+
+CellLock& CellLock::operator=(CellLock&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = other.fd_;
+    other.fd_ = -1;
+  }
+  return *this;
+}
+
+CellLock::~CellLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
 }
 
 }  // namespace equivbench

@@ -35,6 +35,27 @@ std::string shard_store_path(const RunPaths& paths, const std::string& stage, co
 std::filesystem::path cell_dir(const RunPaths& paths, const Cell& cell);
 std::filesystem::path cell_dir(const RunPaths& paths, const std::string& stage, const std::string& key);
 
+// An exclusive claim on a cell of the cache, held while one run computes it: two runs on one results
+// root (two studies sharing cells, two terminals, two Slurm jobs on a shared file system) never write
+// the same cell folder at once. flock(2) on <cache>/<stage>/<key>.lock, released when the object dies
+// or the process does (also by SIGKILL), so a crash never leaves a stale claim. On NFS, Linux maps
+// flock to byte-range locks, which the server arbitrates between nodes.
+class CellLock {
+ public:
+  CellLock() = default;
+  // Tries once, without waiting; held() says whether the claim is ours.
+  CellLock(const RunPaths& paths, const Cell& cell);
+  CellLock(CellLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+  CellLock& operator=(CellLock&& other) noexcept;
+  CellLock(const CellLock&) = delete;
+  CellLock& operator=(const CellLock&) = delete;
+  ~CellLock();
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
 // Cell status as the planner sees it: done (row committed), cached (outputs exist, no row yet),
 // failed (row says failed), pending.
 std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths);

@@ -15,11 +15,13 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <set>
 #include <thread>
 
 #include "atomic_file.h"
 #include "cell_process.h"
 #include "plugin_loader.h"
+#include "results_layout.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -46,6 +48,7 @@ namespace {
 enum class State { pending, running, done, failed, elsewhere, waiting };
 
 struct Running {
+  CellLock lock;  // held until the cell's row is committed
   std::unique_ptr<CellProcess> process;
   Clock::time_point last_plain_print;
 };
@@ -125,8 +128,8 @@ class Scheduler {
         break;
       }
       launch_ready();
-      if (running_.empty()) break;
-      wait_some();
+      if (running_.empty() && held_elsewhere_.empty()) break;
+      wait_some();  // with nothing of ours running, a pause before asking for the held cells again
       display();
     }
     if (opt_.progress_tty) std::cout << std::endl;
@@ -272,6 +275,19 @@ class Scheduler {
 
   void launch(size_t i) {
     const Cell& c = plan_.cells[i];
+    CellLock lock(paths_, c);
+    if (!lock.held()) {  // another run on this results root computes it: use its outputs when they are there
+      if (held_elsewhere_.insert(i).second)
+        print_line(
+            fmt::format("BUSY   {}: another run on this results root is computing it; waiting for it", c.label()));
+      return;
+    }
+    held_elsewhere_.erase(i);
+    if (fs::exists(cell_dir(paths_, c) / "done.json")) {  // it finished while we waited
+      import_cached(i);
+      if (state_[i] == State::done) print_line(fmt::format("import {} (computed by another run)", c.label()));
+      return;
+    }
     const fs::path final_dir = cell_dir(paths_, c);
     const fs::path work = final_dir.string() + ".partial";
     std::error_code ec;
@@ -296,6 +312,7 @@ class Scheduler {
     launch.memory_mb = study_.limits.cell_memory_mb;
     launch.threads = threads_per_cell_;
     Running r;
+    r.lock = std::move(lock);
     try {
       r.process = std::make_unique<CellProcess>(launch);
     } catch (const std::exception& e) {
@@ -418,6 +435,7 @@ class Scheduler {
   std::vector<State> state_;
   std::vector<bool> ours_;  // cells this invocation runs (stage filter and shard)
   std::map<size_t, Running> running_;
+  std::set<size_t> held_elsewhere_;  // ready cells another run holds the lock of
   std::map<Stage, std::pair<double, int>> stage_time_;
   RunSummary summary_;
   int total_ = 0;

@@ -120,6 +120,12 @@ add_test(NAME report.export_and_compare
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
 set_tests_properties(report.export_and_compare PROPERTIES TIMEOUT 300)
 
+# Two runs at once on one results root share the work through the cells' locks and fail nothing.
+add_test(NAME runner.two_runs_at_once_on_one_results_root
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/concurrent_runs.sh $<TARGET_FILE:equivbench>
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
+set_tests_properties(runner.two_runs_at_once_on_one_results_root PROPERTIES TIMEOUT 300)
+
 # Formatting: every tracked C++ file follows .clang-format, and the check fails on a misformatted file.
 add_test(NAME format.tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME format.fails_on_a_misformatted_file

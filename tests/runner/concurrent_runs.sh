@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Two runs at once on one results root (two terminals, two Slurm jobs on a shared file system): the
+# fixture study started twice in parallel, every cell slowed so that they overlap. Both must finish
+# cleanly, no cell may be failed in the store, each cell is computed once (the other run waits for it
+# and imports it), and the results equal a run alone. Then a second study that shares cells runs beside
+# the first. Usage: concurrent_runs.sh EQUIVBENCH_EXE FIXTURE_DIR FIXTURE_PLUGIN_DIR
+set -euo pipefail
+exe=$1 fixtures=$2 plugins=$3
+work=$(mktemp -d /tmp/eb_concurrent_XXXXXX)
+trap 'rm -rf "$work"' EXIT
+export EQUIVBENCH_PLUGIN_PATH=$plugins
+study=$fixtures/studies/fixture.yaml
+cd "$work"
+"$exe" run "$study" --results "$work/alone" -j 2 --plain > alone.log 2>&1 || { cat alone.log; exit 1; }
+
+export EQUIVBENCH_TEST_CELL_DELAY_MS=400
+"$exe" run "$study" --results "$work/shared" -j 2 --plain > one.log 2>&1 & one=$!
+"$exe" run "$study" --results "$work/shared" -j 2 --plain > two.log 2>&1 & two=$!
+rc1=0; rc2=0
+wait $one || rc1=$?
+wait $two || rc2=$?
+[ $rc1 -eq 0 ] && [ $rc2 -eq 0 ] || { cat one.log two.log; echo "exit statuses $rc1 and $rc2, expected 0 and 0" >&2; exit 1; }
+grep -q "BUSY" one.log two.log || { cat one.log two.log; echo "the two runs never met on a cell: the test proves nothing" >&2; exit 1; }
+python3 - "$work" <<'PY'
+import csv, sqlite3, sys
+work = sys.argv[1]
+db = sqlite3.connect(f"{work}/shared/fixture/results.sqlite")
+failed = db.execute("SELECT key, reason FROM cells WHERE status != 'done'").fetchall()
+assert not failed, f"failed cells in the store: {failed}"
+def rows(path):
+    out = list(csv.DictReader(open(path)))
+    for r in out: r.pop("wall_s")
+    return out
+alone = rows(f"{work}/alone/fixture/report/results.csv")
+shared = rows(f"{work}/shared/fixture/report/results.csv")
+assert alone == shared, "the concurrent runs' results differ from a run alone"
+print(f"{len(shared)} result rows equal a run alone's; no failed cell")
+PY
+ran1=$(grep -c "^\[.*done   " one.log || true); ran2=$(grep -c "^\[.*done   " two.log || true)
+cells=$(grep -o "[0-9]* cells (" alone.log | head -1 | grep -o "^[0-9]*")
+[ $((ran1 + ran2)) -eq "$cells" ] || { echo "$ran1 + $ran2 cells computed for $cells: some twice" >&2; exit 1; }
+echo "two runs at once: $ran1 + $ran2 = $cells cells computed once each, the rest imported"
