@@ -2,6 +2,7 @@
 find_package(PNG REQUIRED)
 add_library(equivbench_core STATIC
   atomic_file.cc
+  cache_entry.cc
   cell_exec.cc
   cell_process.cc
   cluster.cc
@@ -22,9 +23,10 @@ add_library(equivbench_core STATIC
   store.cc
   study.cc)
 target_include_directories(equivbench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # the digests of cache entries
 target_link_libraries(equivbench_core PUBLIC
   equivbench_sdk equivbench_loader equivbench_dataset equivbench_taskkit
-  yaml-cpp nlohmann_json::nlohmann_json fmt::fmt SQLite::SQLite3 PNG::PNG PkgConfig::HDF5_SERIAL Threads::Threads)
+  yaml-cpp nlohmann_json::nlohmann_json fmt::fmt SQLite::SQLite3 PNG::PNG PkgConfig::HDF5_SERIAL PkgConfig::XXHASH Threads::Threads)
 target_compile_definitions(equivbench_core PRIVATE
   EQUIVBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EQUIVBENCH_VERSION="${PROJECT_VERSION}")

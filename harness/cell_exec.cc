@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
+#include "cache_entry.h"
 #include "datagen.h"
 #include "episode.h"
 #include "equivbench/dataset.h"
@@ -386,7 +387,8 @@ int exec_cell(const std::string& spec_path) {
     else
       throw CellFailure("unknown stage '" + stage + "'");
     // done.json last: its presence is what marks the outputs complete
-    write_file_atomic((work / "done.json").string(), json{{"key", spec.at("key")}, {"outputs", outputs}}.dump(1));
+    write_file_atomic((work / "done.json").string(),
+                      json{{"key", spec.at("key")}, {"outputs", outputs}, {"files", file_manifest(work)}}.dump(1));
     // move the finished outputs into place; from here on the cell exists even if the parent dies
     const fs::path final_dir = spec.at("final_dir").get<std::string>();
     fs::remove_all(final_dir);

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "atomic_file.h"
+#include "cache_entry.h"
 #include "cell_process.h"
 #include "plugin_loader.h"
 #include "results_layout.h"
@@ -101,6 +102,8 @@ class Scheduler {
     summary_.run_dir = paths_.run_dir;
     run_id_ = store_.begin_run(run_context(study_, reg_, opt_.command_line));
     state_.assign(plan_.cells.size(), State::pending);
+    total_ = 0;
+    for (size_t i = 0; i < plan_.cells.size(); ++i) total_ += ours_[i];
     for (size_t i = 0; i < plan_.cells.size(); ++i) {
       const Cell& c = plan_.cells[i];
       if (!ours_[i]) {
@@ -118,8 +121,6 @@ class Scheduler {
         import_cached(i);
       }
     }
-    total_ = 0;
-    for (size_t i = 0; i < plan_.cells.size(); ++i) total_ += ours_[i];
     start_ = Clock::now();
     while (true) {
       if (g_stop_requested) {
@@ -188,9 +189,33 @@ class Scheduler {
     return r;
   }
 
+  // Whether the outputs of cell i are what its done.json promises; a damaged entry is moved aside and
+  // the cell goes back to pending (or to elsewhere, when another stage or shard owns it).
+  bool intact(size_t i) {
+    if (verified_.count(i)) return true;
+    const Cell& c = plan_.cells[i];
+    const fs::path dir = cell_dir(paths_, c);
+    const std::string problem = verify_cell_files(dir);
+    if (problem.empty()) {
+      verified_.insert(i);
+      return true;
+    }
+    std::string moved;
+    try {
+      moved = quarantine_cell(dir).string();
+    } catch (const std::exception& e) {
+      moved = std::string("not moved: ") + e.what();
+    }
+    print_line(
+        fmt::format("DAMAGED {}: {}; the entry is moved to {} and the cell computed again", c.label(), problem, moved));
+    state_[i] = ours_[i] ? State::pending : State::elsewhere;
+    return false;
+  }
+
   // Outputs exist (a killed parent, or another study made them): commit without recomputing.
   void import_cached(size_t i) {
     const Cell& c = plan_.cells[i];
+    if (!intact(i)) return;
     fs::path dir = cell_dir(paths_, c);
     std::ifstream f(dir / "done.json");
     json done = json::parse(f, nullptr, false);
@@ -252,7 +277,9 @@ class Scheduler {
       bool ready = true;
       std::string failed_input, missing_input;
       for (const auto& k : c.inputs) {
-        State s = state_[plan_.index.at(k)];
+        const size_t in = plan_.index.at(k);
+        if (state_[in] == State::done && !intact(in)) ready = false;  // redone first, then this one
+        State s = state_[in];
         if (s == State::failed) failed_input = plan_.at(k).label();
         if (s == State::elsewhere || s == State::waiting) missing_input = plan_.at(k).label();
         ready &= s == State::done;
@@ -436,6 +463,7 @@ class Scheduler {
   std::vector<bool> ours_;  // cells this invocation runs (stage filter and shard)
   std::map<size_t, Running> running_;
   std::set<size_t> held_elsewhere_;  // ready cells another run holds the lock of
+  std::set<size_t> verified_;        // cells whose outputs were checked against their done.json this run
   std::map<Stage, std::pair<double, int>> stage_time_;
   RunSummary summary_;
   int total_ = 0;

@@ -126,6 +126,12 @@ add_test(NAME runner.two_runs_at_once_on_one_results_root
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
 set_tests_properties(runner.two_runs_at_once_on_one_results_root PROPERTIES TIMEOUT 300)
 
+# A damaged cache entry (truncated, a flipped byte, replaced by hand) is found, set aside and recomputed.
+add_test(NAME runner.damaged_cache_entries_are_recomputed
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/damaged_cache.sh $<TARGET_FILE:equivbench>
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
+set_tests_properties(runner.damaged_cache_entries_are_recomputed PROPERTIES TIMEOUT 300)
+
 # Formatting: every tracked C++ file follows .clang-format, and the check fails on a misformatted file.
 add_test(NAME format.tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME format.fails_on_a_misformatted_file
