@@ -122,14 +122,16 @@ int cmd_plan(const StudyArgs& a) {
   return 0;
 }
 
-int cmd_report(const StudyArgs& a, const std::string& out_dir, std::vector<std::string>* written) {
+int cmd_report(const StudyArgs& a, const std::string& out_dir, bool videos, std::vector<std::string>* written) {
   PluginRegistry reg;
   reg.scan_default();
   Study study = load_or_explain(a, reg);
   RunPaths paths = run_paths(study, a.results);
   if (!fs::exists(paths.store)) throw std::runtime_error(paths.store + ": no results store (run the study first)");
   ResultsStore store(paths.store);
-  *written = write_report(study, collect_report(study, store, &paths), out_dir.empty() ? paths.report : out_dir);
+  // without paths the report finds no videos: a copy to commit or mail without the gallery
+  *written = write_report(study, collect_report(study, store, videos ? &paths : nullptr),
+                          out_dir.empty() ? paths.report : out_dir);
   return 0;
 }
 
@@ -225,7 +227,7 @@ int cmd_submit(const StudyArgs& a, bool slurm, const SlurmOptions& o) {
 
 void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& command_line) {
   struct Options {
-    bool verbose = false, plain = false, slurm = false;
+    bool verbose = false, plain = false, slurm = false, no_videos = false;
     StudyArgs sa;
     RunOptions ro;
     std::string out_dir;
@@ -264,6 +266,7 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
       app.add_subcommand("report", "write report.md, report.html, SVG figures, results.json and results.csv");
   add_study(report);
   report->add_option("--out", out_dir, "output directory (default: <results>/<study>/report)");
+  report->add_flag("--no-videos", o->no_videos, "leave the rollout videos out (a report to commit or mail)");
 
   struct CompareArgs {
     std::string a, b, json;
@@ -317,7 +320,7 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
   report->callback([o, chosen] {
     *chosen = [o] {
       std::vector<std::string> written;
-      const int rc = cmd_report(o->sa, o->out_dir, &written);
+      const int rc = cmd_report(o->sa, o->out_dir, !o->no_videos, &written);
       for (const auto& w : written) std::cout << w << "\n";
       return rc;
     };
