@@ -177,8 +177,8 @@ std::string claim_text(const Claim& c) {
       s += " " + t.what + ": no scored episodes;";
       continue;
     }
-    s += fmt::format(" {}: {} {}, p_Holm = {}{};", t.what, num(t.effect), interval(t.lo, t.hi),
-                     t.p_holm < 0.001 ? "< 0.001" : num(t.p_holm), t.paired ? " (paired)" : "");
+    s += fmt::format(" {}: {} {}, p_Holm {}{};", t.what, num(t.effect), interval(t.lo, t.hi),
+                     t.p_holm < 0.001 ? "< 0.001" : "= " + num(t.p_holm), t.paired ? " (paired)" : "");
   }
   if (!s.empty() && s.back() == ';') s.back() = '.';
   if (!c.note.empty()) s += " Estimates: " + c.note + ".";

@@ -244,7 +244,21 @@ torch::Tensor ScalarDecoderImpl::forward(const ScalarLatent& z, const torch::Ten
 }
 
 torch::Tensor point_info_nce(const torch::Tensor& z1, const torch::Tensor& z2, double tau, bool include_positive) {
-  if (z1.dim() == 2) return point_info_nce(z1.unsqueeze(0), z2.unsqueeze(0), tau, include_positive);
+  if (z1.dim() == 2) {
+    // One pair: exactly the operations the plugins' cached results were computed with. Routing it through
+    // the batched product below rounds differently (bmm is another GEMM path), and pre-training is chaotic
+    // enough that every result downstream would move while the cells keep their keys.
+    const auto logits = torch::matmul(z1, z2.t()) / tau;  // [P, P]
+    const auto positive = logits.diagonal();
+    torch::Tensor denom;
+    if (include_positive) {
+      denom = torch::logsumexp(logits, 1);
+    } else {
+      const auto mask = torch::eye(logits.size(0), torch::TensorOptions().dtype(torch::kBool).device(logits.device()));
+      denom = torch::logsumexp(logits.masked_fill(mask, -std::numeric_limits<double>::infinity()), 1);
+    }
+    return (denom - positive).mean();
+  }
   // every pair of the batch in one batched product: [B, P, P]
   const auto logits = torch::bmm(z1, z2.transpose(1, 2)) / tau;
   const auto positive = logits.diagonal(0, 1, 2);  // [B, P]

@@ -16,8 +16,9 @@ test -s "$report_dir/report-screenshot.png"
 broken=$(mktemp -d /tmp/eb_broken_report_XXXXXX)
 trap 'rm -rf "$broken"' EXIT
 cp -r "$report_dir/." "$broken/"
-victim=$(ls "$broken/videos" | head -1)
-[ -n "$victim" ] || { echo "the smoke report has no videos" >&2; exit 1; }
+videos=("$broken"/videos/*.webm)
+[ -f "${videos[0]}" ] || { echo "the smoke report has no videos" >&2; exit 1; }
+victim=$(basename "${videos[0]}")
 rm "$broken/videos/$victim"
 sed -i 's|</body>|<script>console.error("deliberate")</script></body>|' "$broken/report.html"
 if node "$here/check_report.mjs" "$broken/report.html" "$broken/shot.png" > "$broken/out.txt" 2>&1; then

@@ -100,13 +100,15 @@ TEST_F(StudyFiles, WrongTypeNamesTheExpectedType) {
   EXPECT_TRUE(any_contains(p, file() + ":5: 'seeds': expected a non-empty list")) << all(p);
 }
 
-TEST_F(StudyFiles, ReportSuccessThresholdIsARewardAndUnknownReportKeysAreRefused) {
+TEST_F(StudyFiles, ReportSuccessThresholdIsARewardVideosABooleanAndUnknownReportKeysAreRefused) {
   const std::string artefacts =
       "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n";
   auto p = problems(std::string(kHeader) + "report: {success_threshold: 1.5}\n" + artefacts);
   EXPECT_TRUE(any_contains(p, file() + ":5: 'success_threshold': expected a reward in (0, 1]")) << all(p);
-  p = problems(std::string(kHeader) + "report: {videos: false}\n" + artefacts);
-  EXPECT_TRUE(any_contains(p, "'videos': unknown key")) << all(p);
+  p = problems(std::string(kHeader) + "report: {video: false}\n" + artefacts);
+  EXPECT_TRUE(any_contains(p, "'video': unknown key")) << all(p);
+  p = problems(std::string(kHeader) + "report: {videos: sometimes}\n" + artefacts);
+  EXPECT_TRUE(any_contains(p, "'videos': expected true or false")) << all(p);
   const Study s =
       load_study(write(std::string(kHeader) + "report: {success_threshold: 0.75}\n" + artefacts), registry_);
   EXPECT_DOUBLE_EQ(s.report.success_threshold, 0.75);

@@ -37,6 +37,6 @@ assert alone == shared, "the concurrent runs' results differ from a run alone"
 print(f"{len(shared)} result rows equal a run alone's; no failed cell")
 PY
 ran1=$(grep -c "^\[.*done   " one.log || true); ran2=$(grep -c "^\[.*done   " two.log || true)
-cells=$(grep -o "[0-9]* cells (" alone.log | head -1 | grep -o "^[0-9]*")
+cells=$(grep -o -m1 "[0-9]* cells (" alone.log | grep -o "^[0-9]*")
 [ $((ran1 + ran2)) -eq "$cells" ] || { echo "$ran1 + $ran2 cells computed for $cells: some twice" >&2; exit 1; }
 echo "two runs at once: $ran1 + $ran2 = $cells cells computed once each, the rest imported"

@@ -51,7 +51,8 @@ print("results after redoing the damaged cells equal a clean run's")
 PY
 
 # an evaluation entry damaged, then imported into a fresh store of the same study
-episodes=$(ls "$work"/r/cache/eval/*/episodes.json | head -1)
+all_episodes=("$work"/r/cache/eval/*/episodes.json)  # a glob, not ls | head: pipefail and SIGPIPE
+episodes=${all_episodes[0]}
 sed -i 's/"reward"/"rewarD"/' "$episodes"
 rm -rf "$work/r/fixture_four"
 "$exe" run four.yaml --results "$work/r" -j 2 --plain > import.log 2>&1 || { cat import.log; exit 1; }
