@@ -55,7 +55,10 @@ std::set<std::string> backends_of(const Holdings& h) {
   return out;
 }
 
-std::string name_of(const CellId& id) { return std::get<0>(id) + "/" + std::get<1>(id) + "/" + std::get<2>(id); }
+// "task/method/setup seed S (backend)": a cell one store has and the other does not
+std::string name_of(const CellId& id, int seed, const std::string& backend) {
+  return fmt::format("{}/{}/{} seed {} ({})", std::get<0>(id), std::get<1>(id), std::get<2>(id), seed, backend);
+}
 
 double mean_of(const stats::Stratum& s) { return stats::nested_mean({s}); }
 
@@ -105,8 +108,7 @@ Comparison compare_stores(const ResultsStore& store_a, const ResultsStore& store
     auto it = b.find(id);
     if (it == b.end()) {
       for (const auto& [backend, seeds] : by_backend_a)
-        for (const auto& kv : seeds)
-          out.only_a.push_back(fmt::format("{} seed {} ({})", name_of(id), kv.first, backend));
+        for (const auto& kv : seeds) out.only_a.push_back(name_of(id, kv.first, backend));
       continue;
     }
     for (const auto& [backend_a, backend_b] : backend_pairs(by_backend_a, it->second)) {
@@ -120,7 +122,7 @@ Comparison compare_stores(const ResultsStore& store_a, const ResultsStore& store
       for (const auto& [seed, cell_a] : sa) {
         auto cb = sb.find(seed);
         if (cb == sb.end()) {
-          out.only_a.push_back(fmt::format("{} seed {} ({})", name_of(id), seed, backend_a));
+          out.only_a.push_back(name_of(id, seed, backend_a));
           continue;
         }
         const EvalCell& cell_b = cb->second;
@@ -138,7 +140,7 @@ Comparison compare_stores(const ResultsStore& store_a, const ResultsStore& store
         diffs.push_back(d);
       }
       for (const auto& [seed, cell_b] : sb)
-        if (!sa.count(seed)) out.only_b.push_back(fmt::format("{} seed {} ({})", name_of(id), seed, backend_b));
+        if (!sa.count(seed)) out.only_b.push_back(name_of(id, seed, backend_b));
       if (!c.seeds) continue;
       c.mean_a = mean_of(ga);
       c.mean_b = mean_of(gb);
@@ -157,8 +159,7 @@ Comparison compare_stores(const ResultsStore& store_a, const ResultsStore& store
   for (const auto& [id, by_backend] : b)
     if (!a.count(id))
       for (const auto& [backend, seeds] : by_backend)
-        for (const auto& kv : seeds)
-          out.only_b.push_back(fmt::format("{} seed {} ({})", name_of(id), kv.first, backend));
+        for (const auto& kv : seeds) out.only_b.push_back(name_of(id, kv.first, backend));
   const std::vector<double> adjusted = stats::holm(p);
   for (size_t i = 0; i < out.cells.size(); ++i) {
     out.cells[i].p_holm = adjusted[i];

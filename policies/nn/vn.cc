@@ -243,33 +243,30 @@ torch::Tensor ScalarDecoderImpl::forward(const ScalarLatent& z, const torch::Ten
   return run_mlp(in, residual, out, torch::cat({g, queries, F}, 2));
 }
 
-torch::Tensor point_info_nce(const torch::Tensor& z1, const torch::Tensor& z2, double tau, bool include_positive) {
-  if (z1.dim() == 2) {
-    // One pair: exactly the operations the plugins' cached results were computed with. Routing it through
-    // the batched product below rounds differently (bmm is another GEMM path), and pre-training is chaotic
-    // enough that every result downstream would move while the cells keep their keys.
-    const auto logits = torch::matmul(z1, z2.t()) / tau;  // [P, P]
-    const auto positive = logits.diagonal();
-    torch::Tensor denom;
-    if (include_positive) {
-      denom = torch::logsumexp(logits, 1);
-    } else {
-      const auto mask = torch::eye(logits.size(0), torch::TensorOptions().dtype(torch::kBool).device(logits.device()));
-      denom = torch::logsumexp(logits.masked_fill(mask, -std::numeric_limits<double>::infinity()), 1);
-    }
-    return (denom - positive).mean();
-  }
-  // every pair of the batch in one batched product: [B, P, P]
-  const auto logits = torch::bmm(z1, z2.transpose(1, 2)) / tau;
-  const auto positive = logits.diagonal(0, 1, 2);  // [B, P]
+namespace {
+
+// The loss from logits whose last two dimensions are [anchor, candidate]: the positive is the diagonal.
+torch::Tensor nce_from_logits(const torch::Tensor& logits, bool include_positive) {
+  const auto positive = logits.diagonal(0, -2, -1);
   torch::Tensor denom;
   if (include_positive) {
-    denom = torch::logsumexp(logits, 2);
+    denom = torch::logsumexp(logits, -1);
   } else {
-    const auto mask = torch::eye(logits.size(1), torch::TensorOptions().dtype(torch::kBool).device(logits.device()));
-    denom = torch::logsumexp(logits.masked_fill(mask, -std::numeric_limits<double>::infinity()), 2);
+    const auto mask = torch::eye(logits.size(-1), torch::TensorOptions().dtype(torch::kBool).device(logits.device()));
+    denom = torch::logsumexp(logits.masked_fill(mask, -std::numeric_limits<double>::infinity()), -1);
   }
-  return (denom - positive).mean();  // over points, then pairs: every pair has P points
+  return (denom - positive).mean();  // over points (and pairs: every pair has P points)
+}
+
+}  // namespace
+
+torch::Tensor point_info_nce(const torch::Tensor& z1, const torch::Tensor& z2, double tau, bool include_positive) {
+  // One pair: the plain matrix product the plugins' cached results were computed with. Routing it
+  // through the batched product rounds differently (bmm is another GEMM path), and pre-training is
+  // chaotic enough that every result downstream would move while the cells keep their keys.
+  if (z1.dim() == 2) return nce_from_logits(torch::matmul(z1, z2.t()) / tau, include_positive);  // [P, P]
+  // every pair of the batch in one batched product: [B, P, P]
+  return nce_from_logits(torch::bmm(z1, z2.transpose(1, 2)) / tau, include_positive);
 }
 
 double correspondence_accuracy(const torch::Tensor& z1, const torch::Tensor& z2) {
