@@ -78,7 +78,7 @@ int cmd_expert(const ExpertArgs& a) {
 }
 
 struct DataArgs {
-  std::string task, kind = "demos", backend = "bullet", out;
+  std::string task, kind = "demos", backend = "bullet", out, setup = "original";
   int count = 0;
   uint64_t seed = 0;
   std::string demo_length = "sketch";
@@ -98,6 +98,9 @@ int cmd_data(const DataArgs& a) {
   if (a.demo_length != "sketch" && a.demo_length != "horizon")
     throw std::runtime_error("--demo-length must be sketch or horizon");
   req.demos_to_horizon = a.demo_length == "horizon";
+  check_setup(*tb.task, a.setup);
+  if (a.setup != "original" && a.kind != "demos") throw std::runtime_error("--setup applies to --kind demos only");
+  req.setup = a.setup;
   req.study_seed = a.seed;
   req.task_params = parse_params(a.params, tb.task->params, "task " + a.task);
   req.backend_params = parse_params(a.backend_params, tb.backend->params, "backend " + a.backend);
@@ -385,6 +388,9 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   data->add_option("--out", da.out, "output file (default <task>-<kind>.h5)");
   data->add_option("--demo-length", da.demo_length,
                    "demonstrations end with the expert's sketch (default) or go on to the horizon");
+  data->add_option("--setup", da.setup,
+                   "demonstrations in the evaluation scenes of this setup (demo k = evaluation episode k), for "
+                   "`fit` (default original: the canonical scene policies train on)");
 
   auto* record = app.add_subcommand(
       "record", "record teleoperated demonstrations from a robot into a demonstrations file (docs/hardware.md)");

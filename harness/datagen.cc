@@ -92,6 +92,7 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
 
   Attributes file_attrs = file_attributes(task_d, backend_d, kind, task_params, study_seed);
   if (kind == "demos") file_attrs.texts["demo_length"] = r.demos_to_horizon ? "horizon" : "sketch";
+  if (r.setup != "original") file_attrs.texts["setup"] = r.setup;  // the canonical sets keep their bytes
   if (kind == "demos") file_attrs.texts["demo_noise"] = std::to_string(r.demo_noise);
   const std::string tmp = r.path + ".partial";
   DatasetWriter writer;
@@ -106,7 +107,9 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
         throw DataFailure("only " + std::to_string(kept) + " of " + std::to_string(count) +
                           " demonstrations reached reward " + fmt::format("{}", kDemoMinReward) + " in " +
                           std::to_string(max_attempts) + " attempts");
-      const EpisodeRequest req = EpisodeRequest::demonstration(study_seed, task_name, k, task_params);
+      const EpisodeRequest req = r.setup == "original"
+                                     ? EpisodeRequest::demonstration(study_seed, task_name, k, task_params)
+                                     : EpisodeRequest::evaluation(study_seed, task_name, r.setup, k, task_params);
       EpisodeScene scene;
       check(task->make_episode(req, &scene));
       auto expert = task->make_expert(scene);

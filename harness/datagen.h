@@ -23,6 +23,10 @@ struct DataRequest {
   // meets at the end of an evaluation episode are demonstrated too.
   bool demos_to_horizon = false;
   double demo_noise = kDemoExecutionNoise;  // m/s, scale of the execution noise (EpisodeOptions)
+  // Demonstrations of the canonical scene ("original", what policies train on), or of the evaluation
+  // scenes of another setup (attempt k = evaluation episode k of that setup): a diagnostic set on which
+  // `fit` measures a policy open loop in the scenes it is evaluated in.
+  std::string setup = "original";
   uint64_t study_seed = 0;
   ParamMap task_params, backend_params;
   std::string path;  // written under a temporary name, renamed when complete

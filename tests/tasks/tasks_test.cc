@@ -387,6 +387,28 @@ TEST(Datasets, DemosAndPretrainSamplesHaveTheDocumentedSchema) {
       EXPECT_EQ(m0.attrs.numbers.at("q0_2"), m1.attrs.numbers.at("q0_2"));  // the same flap angles
     }
   }
+  // demonstrations in the evaluation scenes of another setup (for `fit`): demo k is evaluation episode k
+  DataRequest r;
+  r.task = &plugin(PluginKind::task, "cloth_fold");
+  r.backend = &plugin(PluginKind::backend, "bullet");
+  r.kind = "demos";
+  r.count = 1;
+  r.setup = "rot";
+  r.path = (dir / "rot-demos.h5").string();
+  nlohmann::json summary;
+  ASSERT_TRUE(generate_dataset(r, nullptr, &summary).ok);
+  ASSERT_EQ(summary.value("attempts", 0), 1);  // attempt 0 kept, so demo 0 is evaluation episode 0
+  DatasetReader reader;
+  ASSERT_TRUE(reader.open(r.path).ok);
+  DemoRecord d;
+  ASSERT_TRUE(reader.read_demo(0, &d).ok);
+  EpisodeScene scene;
+  auto task = r.task->create_task();
+  const EpisodeRequest eval = EpisodeRequest::evaluation(0, "cloth_fold", "rot", 0);
+  ASSERT_TRUE(task->make_episode(eval, &scene).ok);
+  EXPECT_EQ(d.attrs.texts.at("setup"), "rot");
+  EXPECT_EQ(d.attrs.texts.at("episode_seed"), std::to_string(eval.seed));
+  EXPECT_DOUBLE_EQ(d.attrs.numbers.at("psi"), std::stod(scene.info.at("psi")));
   fs::remove_all(dir);
 }
 
