@@ -66,6 +66,9 @@ std::vector<ParamSpec> policy_specs() {
        "velocity branch input per point: local (V only, the paper's text) or local_eef (V plus each end-effector's "
        "offset y~ - x~_n and its position y~: one velocity map per end-effector)"},
       {"head.velocity_global", ParamType::boolean, "false", "append the global feature Theta_R to the velocity branch"},
+      {"head.eef_position", ParamType::boolean, "true",
+       "with local_eef: also give the velocity branch y~ itself, the end-effector's position relative to the "
+       "cloud's centroid (which moves with the view); false keeps only the offsets y~ - x~_n"},
       {"grip.eef_channels", ParamType::boolean, "true", "end-effector channels y~ and y~ - x~_k in the gripper branch"},
       {"loss.sigma", ParamType::text, "auto", "Gaussian weight variance in the normalised frame, or auto"},
       {"loss.grip_weight", ParamType::number, "0.05", "lambda of the gripper loss"},
@@ -91,6 +94,9 @@ std::vector<ParamSpec> recipe_specs() {
       {"pretrain.batch", ParamType::integer, "16", "pairs per step"},
       {"pretrain.lr", ParamType::number, "0.0003", "pre-training learning rate"},
       {"pretrain.holdout", ParamType::number, "0.1", "share of pairs held out for the correspondence accuracy"},
+      {"encoder.center_noise_std", ParamType::number, "0",
+       "pre-training: Gaussian noise on Theta_c per cloud and axis, in mean radii of the cloud (EFEM used 0.05); "
+       "VN encoder only"},
   };
   s.insert(s.end(), more.begin(), more.end());
   return s;
@@ -136,10 +142,12 @@ struct PretrainNet : torch::nn::Module {
     else
       vdec = register_module("vdec", ImplicitDecoder(encoder->channels(), dec));
   }
-  // z at query points [B, M, 3] of clouds [B, N, 3]
-  torch::Tensor features(const torch::Tensor& cloud, const torch::Tensor& queries) {
+  // z at query points [B, M, 3] of clouds [B, N, 3]; center_noise_std > 0 draws a centroid shift per cloud
+  torch::Tensor features(const torch::Tensor& cloud, const torch::Tensor& queries, double center_noise_std = 0) {
     if (encoder->scalar) return sdec->forward(encoder->twin->forward(cloud), queries);
-    return vdec->forward(encoder->vn->forward(cloud), queries);
+    torch::Tensor offset;
+    if (center_noise_std > 0) offset = center_noise_std * torch::randn({cloud.size(0), 3}, cloud.options());
+    return vdec->forward(encoder->vn->forward(cloud, {}, offset), queries);
   }
   std::shared_ptr<Encoder> encoder;
   ImplicitDecoder vdec{nullptr};
@@ -149,9 +157,10 @@ struct PretrainNet : torch::nn::Module {
 // How the heads are wired (stored in the checkpoint; a checkpoint without a key has the paper's wiring).
 struct HeadConfig {
   int64_t velocity_hidden = 64, gripper_hidden = 32, effectors = 2;
-  bool velocity_eef = false;     // head.velocity_input == local_eef
-  bool velocity_global = false;  // head.velocity_global
-  bool grip_eef = true;          // grip.eef_channels
+  bool velocity_eef = false;      // head.velocity_input == local_eef
+  bool velocity_global = false;   // head.velocity_global
+  bool velocity_position = true;  // head.eef_position (with velocity_eef)
+  bool grip_eef = true;           // grip.eef_channels
 
   json to_json() const {
     return {{"velocity_hidden", velocity_hidden},
@@ -159,6 +168,7 @@ struct HeadConfig {
             {"effectors", effectors},
             {"velocity_input", velocity_eef ? "local_eef" : "local"},
             {"velocity_global", velocity_global},
+            {"velocity_eef_position", velocity_position},
             {"grip_eef_channels", grip_eef}};
   }
   static HeadConfig from_json(const json& j) {
@@ -168,6 +178,7 @@ struct HeadConfig {
     h.effectors = j.value("effectors", int64_t{2});
     h.velocity_eef = j.value("velocity_input", std::string("local")) == "local_eef";
     h.velocity_global = j.value("velocity_global", false);
+    h.velocity_position = j.value("velocity_eef_position", true);
     h.grip_eef = j.value("grip_eef_channels", true);
     return h;
   }
@@ -179,7 +190,8 @@ struct PolicyNet : torch::nn::Module {
     const int64_t C = encoder->channels(), E = h.effectors;
     // a vector channel of the VN heads is one 3-vector; the scalar twin's heads take its 3 coordinates
     const int64_t per_vector = encoder->scalar ? 3 : 1;
-    const int64_t vel_in = C + (h.velocity_eef ? per_vector * (E + 1) : 0) + (h.velocity_global ? C : 0);
+    const int64_t eef_vectors = h.velocity_eef ? E + (h.velocity_position ? 1 : 0) : 0;
+    const int64_t vel_in = C + per_vector * eef_vectors + (h.velocity_global ? C : 0);
     const int64_t grip_in = 2 * C + (h.grip_eef ? 2 * per_vector : 0);
     if (encoder->scalar) {
       svel = register_module("svel", ScalarVelocityHead(vel_in, h.velocity_hidden));
@@ -259,7 +271,7 @@ torch::Tensor velocity_input(const PolicyNet& net, const Features& f, const torc
     for (int64_t o = 0; o < E; ++o)
       if (o != e) order.push_back(o);
     for (int64_t o : order) parts.push_back(channel((y.select(1, o).unsqueeze(1) - x).permute({0, 2, 1})));
-    parts.push_back(channel(y.select(1, e).unsqueeze(2).expand({B, 3, P})));
+    if (net.head.velocity_position) parts.push_back(channel(y.select(1, e).unsqueeze(2).expand({B, 3, P})));
   }
   if (net.head.velocity_global) {
     parts.push_back(scalar ? f.global.unsqueeze(2).expand({B, f.global.size(1), P})
@@ -353,6 +365,8 @@ class EquivAct final : public Policy {
     const int64_t npts = p.integer("encoder.points"), nverts = p.integer("nce.points");
     const double tau = p.number("nce.tau");
     const bool with_positive = p.boolean("nce.include_positive");
+    const double center_noise = p.number("encoder.center_noise_std");
+    if (center_noise < 0) return Status::error("equivact: encoder.center_noise_std must be >= 0");
     Trainer trainer(net.parameters(), p.number("pretrain.lr"), steps);
     double first_loss = -1, last_loss = 0;
     auto make_batch = [&](const std::vector<size_t>& pool, Rng& r, torch::Tensor* x1, torch::Tensor* x2,
@@ -384,7 +398,7 @@ class EquivAct final : public Policy {
     };
     auto batch_loss = [&](const torch::Tensor& x1, const torch::Tensor& x2, const torch::Tensor& m1,
                           const torch::Tensor& m2) {
-      const auto z1 = net.features(x1, m1), z2 = net.features(x2, m2);
+      const auto z1 = net.features(x1, m1, center_noise), z2 = net.features(x2, m2, center_noise);
       std::vector<torch::Tensor> losses;
       for (int64_t k = 0; k < z1.size(0); ++k) losses.push_back(point_info_nce(z1[k], z2[k], tau, with_positive));
       return torch::stack(losses).mean();
@@ -483,6 +497,7 @@ class EquivAct final : public Policy {
       return Status::error("equivact: head.velocity_input must be local or local_eef, not '" + velocity_input + "'");
     head.velocity_eef = velocity_input == "local_eef";
     head.velocity_global = p.boolean("head.velocity_global");
+    head.velocity_position = p.boolean("head.eef_position");
     head.grip_eef = p.boolean("grip.eef_channels");
     net_ = std::make_shared<PolicyNet>(enc, head);
     if (pre) copy_module_state(*pre->encoder, *net_->encoder);

@@ -101,12 +101,18 @@ VNEncoderImpl::VNEncoderImpl(const EncoderConfig& c) : cfg(c) {
   invariant = register_module("invariant", VNInvariant(c.out_channels));
 }
 
-Latent VNEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& idx_in) {
+Latent VNEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& idx_in,
+                              const torch::Tensor& center_offset) {
   Latent z;
   // centroid and mean radius factored out: only rotation remains below
   z.c = points.mean(1);  // [B, 3]
-  const auto centred = points - z.c.unsqueeze(1);
+  auto centred = points - z.c.unsqueeze(1);
   z.s = torch::clamp_min(safe_norm(centred, 2, false).mean(1), 1e-8);  // [B]
+  if (center_offset.defined()) {
+    const auto shift = center_offset * z.s.unsqueeze(1);  // [B, 3], in radii of this cloud
+    z.c = z.c + shift;
+    centred = centred - shift.unsqueeze(1);
+  }
   z.x_norm = centred / z.s.view({-1, 1, 1});
   z.idx = idx_in.defined() ? idx_in : knn(z.x_norm, cfg.knn);
   auto y = edge->forward(z.x_norm, z.idx);  // [B, H, 3, N]

@@ -80,7 +80,9 @@ struct Latent {
 
 struct VNEncoderImpl : torch::nn::Module {
   explicit VNEncoderImpl(const EncoderConfig& cfg);
-  Latent forward(const torch::Tensor& points, const torch::Tensor& idx = {});  // points [B, N, 3]
+  // points [B, N, 3]; center_offset [B, 3] (optional, training only) moves Theta_c by that many mean
+  // radii, the EFEM-style centroid noise that stands for the shift a partial view makes
+  Latent forward(const torch::Tensor& points, const torch::Tensor& idx = {}, const torch::Tensor& center_offset = {});
   EncoderConfig cfg;
   VNEdgeInput edge{nullptr};
   torch::nn::ModuleList blocks_a, blocks_b;

@@ -151,6 +151,15 @@ TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant)
             << ", with eef and global channels " << err_eef << std::endl;
   EXPECT_LT(err_eef, err_local);
   expect_sim3_equivariant(*b, frames);
+  // without the end-effector's own position (offsets only, head.eef_position: false) likewise
+  const std::string offsets = trained("policy_eef_offsets", encoder,
+                                      {{"policy.steps", "100"},
+                                       {"head.velocity_input", "local_eef"},
+                                       {"head.velocity_global", "true"},
+                                       {"head.eef_position", "false"}});
+  auto d = find(PluginKind::policy, "equivact")->create_policy();
+  ASSERT_TRUE(d->load(offsets, {}, 2).ok);
+  expect_sim3_equivariant(*d, frames);
   // a scalar twin fed the same channels stays measurably non-equivariant
   const std::string twin =
       trained("policy_twin_eef", pretrained("twin_psi"),
