@@ -164,6 +164,12 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
     std::cout << "stopped; nothing finished was lost. Resume with the same command.\n";
     return kExitInterrupted;
   }
+  if (!s.out_of_space.empty()) {
+    std::cerr << "error: no space left on device: " << s.out_of_space
+              << "\nstopped; nothing finished was lost, and the cells stopped are not recorded as failed. Free space "
+                 "and run the same command again.\n";
+    return kExitError;
+  }
   std::cout << fmt::format("{} cells ran, {} imported from the cache, {} already done, {} failed\n",
                            s.done - s.imported, s.imported, s.skipped_cached, s.failed);
   if (sharded) {

@@ -122,21 +122,31 @@ class Scheduler {
       }
     }
     start_ = Clock::now();
-    while (true) {
-      if (g_stop_requested) {
-        stop_all();
-        summary_.interrupted = true;
-        break;
+    try {
+      while (true) {
+        if (g_stop_requested) {
+          stop_all("interrupted: running cells stopped; run the same command again to resume");
+          summary_.interrupted = true;
+          break;
+        }
+        if (!summary_.out_of_space.empty()) {
+          stop_all("no space left on device: running cells stopped; free space and run the same command again");
+          break;
+        }
+        launch_ready();
+        if (running_.empty() && held_elsewhere_.empty()) break;
+        wait_some();  // with nothing of ours running, a pause before asking for the held cells again
+        display();
       }
-      launch_ready();
-      if (running_.empty() && held_elsewhere_.empty()) break;
-      wait_some();  // with nothing of ours running, a pause before asking for the held cells again
-      display();
+    } catch (...) {  // the store itself failed (a full disk among other causes): no orphaned cells
+      stop_all("stopping: running cells stopped");
+      throw;
     }
     if (opt_.progress_tty) std::cout << std::endl;
-    store_.end_run(run_id_, summary_.interrupted ? "interrupted"
-                            : summary_.failed    ? "finished with failures"
-                                                 : "finished");
+    store_.end_run(run_id_, summary_.interrupted             ? "interrupted"
+                            : !summary_.out_of_space.empty() ? "stopped: no space left on device"
+                            : summary_.failed                ? "finished with failures"
+                                                             : "finished");
     return summary_;
   }
 
@@ -271,7 +281,9 @@ class Scheduler {
   }
 
   void launch_ready() {
-    for (size_t i = 0; i < plan_.cells.size() && static_cast<int>(running_.size()) < jobs_ && !g_stop_requested; ++i) {
+    for (size_t i = 0; i < plan_.cells.size() && static_cast<int>(running_.size()) < jobs_ && !g_stop_requested &&
+                       summary_.out_of_space.empty();
+         ++i) {
       if (state_[i] != State::pending) continue;
       const Cell& c = plan_.cells[i];
       bool ready = true;
@@ -319,7 +331,6 @@ class Scheduler {
     const fs::path work = final_dir.string() + ".partial";
     std::error_code ec;
     fs::remove_all(work, ec);
-    fs::create_directories(work);
     json spec = c.spec;
     spec["work_dir"] = work.string();
     spec["final_dir"] = final_dir.string();
@@ -330,7 +341,13 @@ class Scheduler {
     // not part of the key: a film of the episodes, not a result
     if (c.stage == Stage::eval) spec["videos"] = study_.report.videos;
     const std::string spec_path = (work / "cell.json").string();
-    write_file_atomic(spec_path, spec.dump(1));
+    try {
+      fs::create_directories(work);
+      write_file_atomic(spec_path, spec.dump(1));
+    } catch (const std::exception& e) {
+      failed_to_launch(i, e.what());
+      return;
+    }
     CellLaunch launch;
     launch.spec_path = spec_path;
     launch.log = (fs::path(paths_.logs) / fmt::format("{}-{}.log", stage_name(c.stage), c.key)).string();
@@ -343,7 +360,7 @@ class Scheduler {
     try {
       r.process = std::make_unique<CellProcess>(launch);
     } catch (const std::exception& e) {
-      finish_failure(i, e.what(), 0.0);
+      failed_to_launch(i, e.what());
       return;
     }
     r.last_plain_print = Clock::now();
@@ -363,7 +380,10 @@ class Scheduler {
       const Cell& c = plan_.cells[i];
       const double elapsed = r.process->elapsed_s();
       if (const std::string why = r.process->failure(); !why.empty()) {
-        finish_failure(i, why, elapsed);
+        if (out_of_space(why, cell_dir(paths_, c).parent_path().string()))
+          stop_for_space(i, why);
+        else
+          finish_failure(i, why, elapsed);
         continue;
       }
       // the child renamed its work dir into place: commit the row
@@ -380,15 +400,37 @@ class Scheduler {
     for (size_t i : finished) running_.erase(i);
   }
 
-  void stop_all() {
+  void failed_to_launch(size_t i, const std::string& why) {
+    if (out_of_space(why, cell_dir(paths_, plan_.cells[i]).parent_path().string()))
+      stop_for_space(i, why);
+    else
+      finish_failure(i, why, 0.0);
+  }
+
+  // A full disk is the machine's trouble, not the cell's: recording the cell failed would keep it failed
+  // after space is freed. Its half-written work directory goes (it holds the space), nothing is recorded.
+  void stop_for_space(size_t i, const std::string& why) {
+    const Cell& c = plan_.cells[i];
+    std::error_code ec;
+    fs::remove_all(cell_dir(paths_, c).string() + ".partial", ec);
+    state_[i] = State::pending;
+    print_line(fmt::format("NO SPACE {}: {}", c.label(), why));
+    if (summary_.out_of_space.empty())
+      summary_.out_of_space =
+          fmt::format("{} (under {}): {}", c.label(), cell_dir(paths_, c).parent_path().string(), why);
+  }
+
+  void stop_all(const std::string& message) {
     for (auto& [i, r] : running_) r.process->terminate();
     const auto deadline = Clock::now() + std::chrono::seconds(5);
     for (auto& [i, r] : running_) {
       r.process->reap(deadline);
       state_[i] = State::pending;  // nothing recorded: the next run redoes it
+      std::error_code ec;          // and its half-written work goes (on a full disk it holds the space)
+      fs::remove_all(cell_dir(paths_, plan_.cells[i]).string() + ".partial", ec);
     }
     running_.clear();
-    print_line("interrupted: running cells stopped; run the same command again to resume");
+    print_line(message);
   }
 
   double eta() const {

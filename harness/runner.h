@@ -28,6 +28,9 @@ struct RunSummary {
   int done = 0, failed = 0, skipped_cached = 0, imported = 0;
   int waiting = 0;  // cells whose inputs belong to another stage or shard that has not produced them
   bool interrupted = false;
+  // The disk filled: the run stopped, recording nothing for the cells it stopped (they are not at
+  // fault). The text names the cell and what it said; empty otherwise.
+  std::string out_of_space;
   std::string run_dir;
 };
 

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <cerrno>
 #include <stdexcept>
 
 namespace equivbench {
@@ -37,11 +38,21 @@ CREATE TABLE IF NOT EXISTS episodes (
 );
 )sql";
 
+// "<file>: sqlite: <message>", and for a full disk the words a user searches for: SQLite reports
+// ENOSPC as SQLITE_FULL ("database or disk is full") or as an I/O error with errno ENOSPC.
+[[noreturn]] void throw_sqlite(sqlite3* db, const char* message = nullptr) {
+  const char* file = sqlite3_db_filename(db, "main");
+  std::string what =
+      std::string(file && *file ? file : "results store") + ": sqlite: " + (message ? message : sqlite3_errmsg(db));
+  const int code = sqlite3_extended_errcode(db);
+  if ((code & 0xff) == SQLITE_FULL || sqlite3_system_errno(db) == ENOSPC) what += " (no space left on device)";
+  throw std::runtime_error(what);
+}
+
 class Statement {
  public:
   Statement(sqlite3* db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db));
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK) throw_sqlite(db);
   }
   ~Statement() { sqlite3_finalize(stmt_); }
   Statement& text(int i, const std::string& v) {
@@ -64,7 +75,7 @@ class Statement {
     int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db_));
+    throw_sqlite(db_);
   }
   std::string col_text(int i) const {
     auto p = sqlite3_column_text(stmt_, i);
@@ -118,7 +129,7 @@ ResultsStore::ResultsStore(const std::string& path) : path_(path) {
     sqlite3_close(db_);
     db_ = nullptr;
     std::string msg = e.what();
-    throw std::runtime_error(msg.rfind(path, 0) == 0 ? msg : path + ": " + msg);
+    throw std::runtime_error(msg.find(path) != std::string::npos ? msg : path + ": " + msg);
   }
 }
 
@@ -127,9 +138,9 @@ ResultsStore::~ResultsStore() { sqlite3_close(db_); }
 void ResultsStore::exec(const std::string& sql) {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-    std::string msg = err ? err : "unknown error";
+    const std::string msg = err ? err : "unknown error";
     sqlite3_free(err);
-    throw std::runtime_error("sqlite: " + msg);
+    throw_sqlite(db_, msg.c_str());
   }
 }
 
@@ -178,7 +189,8 @@ void ResultsStore::commit_cell(const CellRow& c, const std::vector<EpisodeRow>& 
     }
     exec("COMMIT");
   } catch (...) {
-    exec("ROLLBACK");
+    // a failed statement may already have rolled the transaction back (SQLITE_FULL does)
+    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
 }

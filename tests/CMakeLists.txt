@@ -132,6 +132,13 @@ add_test(NAME runner.damaged_cache_entries_are_recomputed
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
 set_tests_properties(runner.damaged_cache_entries_are_recomputed PROPERTIES TIMEOUT 300)
 
+# A full disk (a small tmpfs the test mounts) stops the run, records no cell failed, promotes nothing
+# half-written, and the same command resumes to the results of a roomy run. Skipped where mounting is not allowed.
+add_test(NAME runner.full_disk_loses_nothing
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/full_disk.sh $<TARGET_FILE:equivbench>
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
+set_tests_properties(runner.full_disk_loses_nothing PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+
 # Formatting: every tracked C++ file follows .clang-format, and the check fails on a misformatted file.
 add_test(NAME format.tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME format.fails_on_a_misformatted_file

@@ -40,3 +40,37 @@ ran1=$(grep -c "^\[.*done   " one.log || true); ran2=$(grep -c "^\[.*done   " tw
 cells=$(grep -o -m1 "[0-9]* cells (" alone.log | grep -o "^[0-9]*")
 [ $((ran1 + ran2)) -eq "$cells" ] || { echo "$ran1 + $ran2 cells computed for $cells: some twice" >&2; exit 1; }
 echo "two runs at once: $ran1 + $ran2 = $cells cells computed once each, the rest imported"
+
+# Two different studies that share the data, pre-training and training cells (the second evaluates four
+# episodes instead of three), started at the same moment on a fresh root: both finish cleanly, nothing
+# is failed, and each ends with the rows it has when the two run one after the other.
+unset EQUIVBENCH_TEST_CELL_DELAY_MS
+sed -e 's/^episodes: 3$/episodes: 4/' -e 's/^study: fixture$/study: fixture_four/' \
+    -e "s|methods_file: ../methods.yaml|methods_file: $fixtures/methods.yaml|" "$study" > four.yaml
+grep -q '^episodes: 4' four.yaml
+"$exe" run four.yaml --results "$work/alone" -j 2 --plain > alone-four.log 2>&1 || { cat alone-four.log; exit 1; }
+export EQUIVBENCH_TEST_CELL_DELAY_MS=400
+"$exe" run "$study" --results "$work/pair" -j 2 --plain > pair-three.log 2>&1 & one=$!
+"$exe" run four.yaml --results "$work/pair" -j 2 --plain > pair-four.log 2>&1 & two=$!
+rc1=0; rc2=0
+wait $one || rc1=$?
+wait $two || rc2=$?
+[ $rc1 -eq 0 ] && [ $rc2 -eq 0 ] ||
+  { cat pair-three.log pair-four.log; echo "exit statuses $rc1 and $rc2, expected 0 and 0" >&2; exit 1; }
+grep -q "BUSY" pair-three.log pair-four.log ||
+  { cat pair-three.log pair-four.log; echo "the two studies never met on a shared cell" >&2; exit 1; }
+python3 - "$work" <<'PY'
+import csv, sqlite3, sys
+work = sys.argv[1]
+def rows(path):
+    out = list(csv.DictReader(open(path)))
+    for r in out: r.pop("wall_s")
+    return out
+for name in ("fixture", "fixture_four"):
+    db = sqlite3.connect(f"{work}/pair/{name}/results.sqlite")
+    failed = db.execute("SELECT key, reason FROM cells WHERE status != 'done'").fetchall()
+    assert not failed, f"{name}: failed cells in the store: {failed}"
+    assert rows(f"{work}/alone/{name}/report/results.csv") == rows(f"{work}/pair/{name}/report/results.csv"), \
+        f"{name}: the results of the two studies run at once differ from those run one after the other"
+print("two studies at once: the same rows as one after the other, no failed cell")
+PY
