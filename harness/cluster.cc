@@ -60,6 +60,9 @@ std::string header(const std::string& name, const fs::path& log, const SlurmOpti
   std::string h = "#!/bin/bash\n";
   h +=
       fmt::format("#SBATCH --job-name={}\n#SBATCH --output={}\n#SBATCH --cpus-per-task={}\n", name, log.string(), cpus);
+  // a preempted or failed-node task is queued again and resumes its shard (a run resumes where it
+  // stopped); its log keeps both attempts
+  h += "#SBATCH --requeue\n#SBATCH --open-mode=append\n";
   if (!o.partition.empty()) h += "#SBATCH --partition=" + o.partition + "\n";
   if (!o.account.empty()) h += "#SBATCH --account=" + o.account + "\n";
   if (!o.time_limit.empty()) h += "#SBATCH --time=" + o.time_limit + "\n";

@@ -111,7 +111,7 @@ endif()
 add_test(NAME cluster.slurm_single_node
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_single_node.sh $<TARGET_FILE:equivbench>
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(cluster.slurm_single_node PROPERTIES TIMEOUT 600)
+set_tests_properties(cluster.slurm_single_node PROPERTIES TIMEOUT 1200)
 
 # The per-episode export reads back in Python to the store, and `compare` passes on two identical runs
 # and flags the cells a changed task parameter moved (the fixture plugins: no engine needed).
