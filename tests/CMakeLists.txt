@@ -132,6 +132,13 @@ add_test(NAME runner.damaged_cache_entries_are_recomputed
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
 set_tests_properties(runner.damaged_cache_entries_are_recomputed PROPERTIES TIMEOUT 300)
 
+# Hostile study files (syntax errors, deep nesting, an alias bomb, huge numbers, wrong types, unknown
+# names, non-UTF-8 bytes, a 100 MB file) are refused by `plan` with the file and line: no signal, no hang.
+add_test(NAME studies.hostile_inputs_are_refused
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/hostile_inputs.sh $<TARGET_FILE:equivbench>
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/hostile)
+set_tests_properties(studies.hostile_inputs_are_refused PROPERTIES TIMEOUT 300)
+
 # A full disk (a small tmpfs the test mounts) stops the run, records no cell failed, promotes nothing
 # half-written, and the same command resumes to the results of a roomy run. Skipped where mounting is not allowed.
 add_test(NAME runner.full_disk_loses_nothing
