@@ -1,4 +1,4 @@
-// The tools: expert, data, record, act, fit, rollout (one task, policy or file at a time).
+// The tools: expert, views, data, record, act, fit, rollout (one task, policy or file at a time).
 #include <signal.h>
 #include <unistd.h>
 
@@ -341,11 +341,96 @@ int cmd_rollout(const RolloutArgs& a) {
   return 0;
 }
 
+// Centroid, mean radius and the symmetric mean nearest-point distance of clouds [x y z ...]: how far two
+// views of one state are apart in the terms the encoder normalises by.
+struct CloudFrame {
+  double c[3] = {0, 0, 0}, radius = 0;
+};
+CloudFrame cloud_frame(const std::vector<float>& p) {
+  CloudFrame f;
+  const size_t n = p.size() / 3;
+  for (size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) f.c[d] += p[3 * i + d] / static_cast<double>(n);
+  for (size_t i = 0; i < n; ++i)
+    f.radius += std::hypot(p[3 * i] - f.c[0], p[3 * i + 1] - f.c[1], p[3 * i + 2] - f.c[2]) / static_cast<double>(n);
+  return f;
+}
+double chamfer(const std::vector<float>& a, const std::vector<float>& b) {
+  auto one_way = [](const std::vector<float>& p, const std::vector<float>& q) {
+    double sum = 0;
+    for (size_t i = 0; i < p.size(); i += 3) {
+      double best = 1e300;
+      for (size_t j = 0; j < q.size(); j += 3)
+        best = std::min(best,
+                        std::pow(p[i] - q[j], 2) + std::pow(p[i + 1] - q[j + 1], 2) + std::pow(p[i + 2] - q[j + 2], 2));
+      sum += std::sqrt(best);
+    }
+    return sum / static_cast<double>(p.size() / 3);
+  };
+  return 0.5 * (one_way(a, b) + one_way(b, a));
+}
+
+// Evaluation episode i of `rot`, and the same scene (rot's episode seed, so the same yaw) with the camera
+// turned with it as `rot_view` does: their first clouds are one state seen from two sides. How far apart
+// they are, in the turned cloud's mean radius, is the change of view a policy meets under Rot (H18).
+int cmd_views(const ExpertArgs& a) {
+  PluginRegistry reg;
+  reg.scan_default();
+  TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
+  check_setup(*tb.task, "rot_view");
+  auto task = tb.task->create_task();
+  const ParamMap params = parse_params(a.params, tb.task->params, "task " + a.task);
+  auto backend = tb.backend->create_backend(parse_params(a.backend_params, tb.backend->params, "backend " + a.backend));
+  std::string why;
+  auto observer = make_observer(*tb.backend, &why);
+  if (!observer) throw std::runtime_error(why);
+  auto first_cloud = [&](const std::string& setup, int i, uint64_t points_seed) {
+    EpisodeRequest req = EpisodeRequest::evaluation(a.seed, a.task, setup, i, params);
+    req.seed = EpisodeRequest::evaluation(a.seed, a.task, "rot", i, params).seed;  // rot's yaw in both setups
+    EpisodeScene scene;
+    if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
+    if (Status s = backend->build(scene.scene); !s) throw std::runtime_error(s.message);
+    Rng points(points_seed, "points");
+    Observation obs;
+    if (Status s = observer->observe(*backend, scene, points, &obs); !s) throw std::runtime_error(s.message);
+    return std::make_pair(obs.points, std::stod(scene.info.at("psi")));
+  };
+  nlohmann::json rows = nlohmann::json::array();
+  double sums[4] = {0, 0, 0, 0};
+  if (!a.json)
+    std::cout
+        << "episode  yaw (deg)  centroid shift  radius ratio  chamfer  chamfer of two draws (all in mean radii)\n";
+  for (int i = a.first; i < a.first + a.episodes; ++i) {
+    const auto [fixed, psi] = first_cloud("rot", i, 11);
+    const auto turned = first_cloud("rot_view", i, 11).first, redrawn = first_cloud("rot_view", i, 12).first;
+    const CloudFrame f = cloud_frame(fixed), t = cloud_frame(turned);
+    const double r = t.radius;
+    const double v[4] = {std::hypot(f.c[0] - t.c[0], f.c[1] - t.c[1], f.c[2] - t.c[2]) / r, f.radius / r,
+                         chamfer(fixed, turned) / r, chamfer(turned, redrawn) / r};
+    for (int k = 0; k < 4; ++k) sums[k] += v[k] / a.episodes;
+    rows.push_back({{"episode", i},
+                    {"yaw_deg", psi * 180 / M_PI},
+                    {"centroid_shift", v[0]},
+                    {"radius_ratio", v[1]},
+                    {"chamfer", v[2]},
+                    {"chamfer_two_draws", v[3]}});
+    if (!a.json)
+      std::cout << fmt::format("{:>7}  {:>9.1f}  {:>14.3f}  {:>12.3f}  {:>7.3f}  {:>7.3f}\n", i, psi * 180 / M_PI, v[0],
+                               v[1], v[2], v[3]);
+  }
+  if (a.json)
+    std::cout << rows.dump(1) << "\n";
+  else
+    std::cout << fmt::format("   mean             {:>14.3f}  {:>12.3f}  {:>7.3f}  {:>7.3f}\n", sums[0], sums[1],
+                             sums[2], sums[3]);
+  return 0;
+}
+
 }  // namespace
 
 void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   struct Options {
-    ExpertArgs ea;
+    ExpertArgs ea, va;
     DataArgs da;
     RecordArgs rca;
     ActArgs aa;
@@ -375,6 +460,17 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   expert->add_option("--backend-param", ea.backend_params,
                      "backend parameter key=value (repeatable; `plugins` lists them)");
   expert->add_flag("--json", ea.json, "print JSON");
+
+  auto* views = app.add_subcommand(
+      "views",
+      "how far one Rot scene's first cloud lies from the same scene's with the camera turned with it (rot_view)");
+  views->add_option("--task", o->va.task, "task plugin")->required();
+  views->add_option("--episodes", o->va.episodes, "evaluation episodes (default 5)");
+  views->add_option("--first", o->va.first, "index of the first episode (default 0)");
+  views->add_option("--backend", o->va.backend, "backend plugin (default bullet)");
+  views->add_option("--seed", o->va.seed, "study seed (default 0)");
+  views->add_option("--param", o->va.params, "task parameter key=value (repeatable)");
+  views->add_flag("--json", o->va.json, "print JSON");
 
   auto* data = app.add_subcommand("data", "write a task's demonstrations or pre-training samples to an HDF5 dataset");
   data->add_option("--task", da.task, "task plugin")->required();
@@ -442,6 +538,7 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   rollout->add_flag("!--no-images", ra.images, "skip the PNG pictures");
 
   expert->callback([o, chosen] { *chosen = [o] { return cmd_expert(o->ea); }; });
+  views->callback([o, chosen] { *chosen = [o] { return cmd_views(o->va); }; });
   data->callback([o, chosen] { *chosen = [o] { return cmd_data(o->da); }; });
   record->callback([o, chosen] { *chosen = [o] { return cmd_record(o->rca); }; });
   actc->callback([o, chosen] { *chosen = [o] { return cmd_act(o->aa); }; });

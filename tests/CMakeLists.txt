@@ -158,4 +158,5 @@ if(EQUIVBENCH_WITH_BULLET)  # the task runs on its default backend
     COMMAND $<TARGET_FILE:equivbench> expert --task cloth_fold --setup upside --episodes 1)
   set_tests_properties(cli.expert_refuses_an_unknown_setup PROPERTIES
     PASS_REGULAR_EXPRESSION "task 'cloth_fold' has no evaluation setup 'upside' \\(it has: original, rot")
+  add_test(NAME cli.views_of_one_scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/views.sh $<TARGET_FILE:equivbench>)
 endif()
