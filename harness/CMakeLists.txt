@@ -21,7 +21,8 @@ add_library(equivbench_core STATIC
   shell.cc
   stats.cc
   store.cc
-  study.cc)
+  study.cc
+  yaml_file.cc)
 target_include_directories(equivbench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # the digests of cache entries
 target_link_libraries(equivbench_core PUBLIC

@@ -1,19 +1,16 @@
 #include "study.h"
 
-#include <fmt/format.h>
-#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <set>
 
 #include "equivbench/interfaces.h"
 #include "equivbench/params.h"
 #include "plugin_loader.h"
+#include "yaml_file.h"
 
 namespace fs = std::filesystem;
 
@@ -141,106 +138,6 @@ class Checker {
   std::string file_;
   std::vector<std::string> problems_;
 };
-
-// YAML requires unique keys, but yaml-cpp keeps every duplicate and a lookup silently takes the first.
-void report_duplicate_keys(const std::string& path, const YAML::Node& node, std::vector<std::string>* problems,
-                           int depth) {
-  if (depth > 64) return;  // the checks below reject anything nested this deep
-  if (node.IsSequence()) {
-    for (const auto& item : node) report_duplicate_keys(path, item, problems, depth + 1);
-    return;
-  }
-  if (!node.IsMap()) return;
-  std::map<std::string, int> first_line;
-  for (const auto& kv : node) {
-    if (kv.first.IsScalar()) {
-      const std::string key = kv.first.Scalar();
-      const int line = kv.first.Mark().line + 1;
-      if (auto [it, fresh] = first_line.emplace(key, line); !fresh)
-        problems->push_back(path + ":" + std::to_string(line) + ": '" + key + "': duplicate key (first at line " +
-                            std::to_string(it->second) + "); YAML keys must be unique");
-    }
-    report_duplicate_keys(path, kv.second, problems, depth + 1);
-  }
-}
-
-// Nodes a file may expand to, counting every use of an alias: the catalogue has a few thousand; an
-// alias bomb (anchors of lists of aliases of lists...) has billions and would hang any walk of the tree.
-constexpr size_t kMaxYamlNodes = 200000;
-constexpr uintmax_t kMaxYamlBytes = 4u << 20;  // a study or methods file is a page of text
-
-// Counts nodes as a walk sees them (aliases expanded), stopping past the limit.
-size_t expanded_nodes(const YAML::Node& node, size_t limit, int depth = 0) {
-  size_t n = 1;
-  if (depth > 64 || !(node.IsSequence() || node.IsMap())) return n;
-  for (const auto& item : node) {
-    if (n > limit) break;
-    n += node.IsMap()
-             ? expanded_nodes(item.first, limit - n, depth + 1) + expanded_nodes(item.second, limit - n, depth + 1)
-             : expanded_nodes(item, limit - n, depth + 1);
-  }
-  return n;
-}
-
-// The line (1-based) of the first byte that is not printable UTF-8 (YAML allows no C0 control but tab,
-// LF and CR), or 0 when all of it is.
-int first_unprintable_line(const std::string& text) {
-  int line = 1;
-  for (size_t i = 0; i < text.size();) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return line;
-    const size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
-    if (len == 0 || i + len > text.size()) return line;
-    for (size_t k = 1; k < len; ++k)
-      if ((static_cast<unsigned char>(text[i + k]) >> 6) != 0x2) return line;
-    if (c == '\n') ++line;
-    i += len;
-  }
-  return 0;
-}
-
-// The parsed file, or an undefined node (after recording why) when it cannot be read as a study file.
-YAML::Node load_yaml(const std::string& path, std::vector<std::string>* problems) {
-  const YAML::Node refused(YAML::NodeType::Undefined);
-  std::error_code ec;
-  if (!fs::exists(path, ec)) {
-    problems->push_back(path + ": file not found");
-    return refused;
-  }
-  if (const uintmax_t size = fs::file_size(path, ec); !ec && size > kMaxYamlBytes) {
-    problems->push_back(path + ": " + fmt::format("{:.1f}", static_cast<double>(size) / (1 << 20)) + " MiB, over the " +
-                        std::to_string(kMaxYamlBytes >> 20) +
-                        " MiB a study or methods file may have: is it the right file?");
-    return refused;
-  }
-  std::ifstream in(path, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!in.good() && !in.eof()) {
-    problems->push_back(path + ": cannot read the file");
-    return refused;
-  }
-  if (const int line = first_unprintable_line(text); line > 0) {
-    problems->push_back(path + ":" + std::to_string(line) +
-                        ": not UTF-8 text, or a control character (YAML files are printable UTF-8)");
-    return refused;
-  }
-  try {
-    YAML::Node root = YAML::Load(text);
-    if (expanded_nodes(root, kMaxYamlNodes) > kMaxYamlNodes) {
-      problems->push_back(path + ": expands to more than " + std::to_string(kMaxYamlNodes) +
-                          " YAML nodes through its aliases (an alias bomb?); refused");
-      return refused;
-    }
-    report_duplicate_keys(path, root, problems, 0);
-    return root;
-  } catch (const YAML::DeepRecursion& e) {  // yaml-cpp words this one "bad file"
-    problems->push_back(path + ":" + std::to_string(e.mark.line + 1) + ": nested deeper than YAML's parser allows (" +
-                        std::to_string(e.depth()) + " levels)");
-  } catch (const YAML::Exception& e) {
-    problems->push_back(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
-  return refused;
-}
 
 // A parameter value: a scalar, or a per-profile mapping {smoke: .., quick: .., paper: ..}.
 bool resolve_param(Checker& c, const YAML::Node& node, const std::string& key, Profile profile, std::string* out) {
@@ -385,7 +282,7 @@ void parse_artefact_file(const std::string& path, Checker& parent, const YAML::N
   }
   seen->push_back(canon);
   Checker c(canon);
-  YAML::Node root = load_yaml(canon, &c.problems());
+  YAML::Node root = load_yaml_file(canon, &c.problems());
   if (root && c.expect_map(root, "", kStudyKeys)) {
     std::string name = root["study"] ? root["study"].as<std::string>() : fs::path(canon).stem().string();
     parse_artefacts(c, root, name, out, seen, depth + 1);
@@ -458,7 +355,7 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   Study study;
   study.file = fs::exists(path) ? fs::canonical(path).string() : path;
   Checker c(study.file);
-  YAML::Node root = load_yaml(study.file, &c.problems());
+  YAML::Node root = load_yaml_file(study.file, &c.problems());
   if (!root) throw StudyError(c.problems());
   if (!c.expect_map(root, "", kStudyKeys)) throw StudyError(c.problems());
 
@@ -687,7 +584,7 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
     throw StudyError(c.problems());
   }
   Checker mc(study.methods_file);
-  YAML::Node methods_root = load_yaml(study.methods_file, &mc.problems());
+  YAML::Node methods_root = load_yaml_file(study.methods_file, &mc.problems());
   YAML::Node catalogue = methods_root ? methods_root["methods"] : YAML::Node();
   if (methods_root && (!catalogue || !catalogue.IsMap()))
     mc.fail(methods_root, "methods", "the methods file needs a top-level 'methods' mapping");

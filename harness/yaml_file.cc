@@ -1,0 +1,117 @@
+#include "yaml_file.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/depthguard.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+
+namespace fs = std::filesystem;
+
+namespace equivbench {
+namespace {
+
+// YAML requires unique keys, but yaml-cpp keeps every duplicate and a lookup silently takes the first.
+void report_duplicate_keys(const std::string& path, const YAML::Node& node, std::vector<std::string>* problems,
+                           int depth) {
+  if (depth > 64) return;  // the checks below reject anything nested this deep
+  if (node.IsSequence()) {
+    for (const auto& item : node) report_duplicate_keys(path, item, problems, depth + 1);
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, int> first_line;
+  for (const auto& kv : node) {
+    if (kv.first.IsScalar()) {
+      const std::string key = kv.first.Scalar();
+      const int line = kv.first.Mark().line + 1;
+      if (auto [it, fresh] = first_line.emplace(key, line); !fresh)
+        problems->push_back(path + ":" + std::to_string(line) + ": '" + key + "': duplicate key (first at line " +
+                            std::to_string(it->second) + "); YAML keys must be unique");
+    }
+    report_duplicate_keys(path, kv.second, problems, depth + 1);
+  }
+}
+
+// Nodes a file may expand to, counting every use of an alias: the catalogue has a few thousand; an
+// alias bomb (anchors of lists of aliases of lists...) has billions and would hang any walk of the tree.
+constexpr size_t kMaxYamlNodes = 200000;
+constexpr uintmax_t kMaxYamlBytes = 4u << 20;  // a study or methods file is a page of text
+
+// Counts nodes as a walk sees them (aliases expanded), stopping past the limit.
+size_t expanded_nodes(const YAML::Node& node, size_t limit, int depth = 0) {
+  size_t n = 1;
+  if (depth > 64 || !(node.IsSequence() || node.IsMap())) return n;
+  for (const auto& item : node) {
+    if (n > limit) break;
+    n += node.IsMap()
+             ? expanded_nodes(item.first, limit - n, depth + 1) + expanded_nodes(item.second, limit - n, depth + 1)
+             : expanded_nodes(item, limit - n, depth + 1);
+  }
+  return n;
+}
+
+// The line (1-based) of the first byte that is not printable UTF-8 (YAML allows no C0 control but tab,
+// LF and CR), or 0 when all of it is.
+int first_unprintable_line(const std::string& text) {
+  int line = 1;
+  for (size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return line;
+    const size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+    if (len == 0 || i + len > text.size()) return line;
+    for (size_t k = 1; k < len; ++k)
+      if ((static_cast<unsigned char>(text[i + k]) >> 6) != 0x2) return line;
+    if (c == '\n') ++line;
+    i += len;
+  }
+  return 0;
+}
+
+}  // namespace
+
+YAML::Node load_yaml_file(const std::string& path, std::vector<std::string>* problems) {
+  const YAML::Node refused(YAML::NodeType::Undefined);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    problems->push_back(path + ": file not found");
+    return refused;
+  }
+  if (const uintmax_t size = fs::file_size(path, ec); !ec && size > kMaxYamlBytes) {
+    problems->push_back(path + ": " + fmt::format("{:.1f}", static_cast<double>(size) / (1 << 20)) + " MiB, over the " +
+                        std::to_string(kMaxYamlBytes >> 20) +
+                        " MiB a study or methods file may have: is it the right file?");
+    return refused;
+  }
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) {
+    problems->push_back(path + ": cannot read the file");
+    return refused;
+  }
+  if (const int line = first_unprintable_line(text); line > 0) {
+    problems->push_back(path + ":" + std::to_string(line) +
+                        ": not UTF-8 text, or a control character (YAML files are printable UTF-8)");
+    return refused;
+  }
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (expanded_nodes(root, kMaxYamlNodes) > kMaxYamlNodes) {
+      problems->push_back(path + ": expands to more than " + std::to_string(kMaxYamlNodes) +
+                          " YAML nodes through its aliases (an alias bomb?); refused");
+      return refused;
+    }
+    report_duplicate_keys(path, root, problems, 0);
+    return root;
+  } catch (const YAML::DeepRecursion& e) {  // yaml-cpp words this one "bad file"
+    problems->push_back(path + ":" + std::to_string(e.mark.line + 1) + ": nested deeper than YAML's parser allows (" +
+                        std::to_string(e.depth()) + " levels)");
+  } catch (const YAML::Exception& e) {
+    problems->push_back(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  return refused;
+}
+
+}  // namespace equivbench
