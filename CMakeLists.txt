@@ -18,6 +18,7 @@ option(EQUIVBENCH_WITH_TORCH "Build the LibTorch policy plugins" ON)
 option(EQUIVBENCH_WITH_VIDEO "Rollout videos in reports and `rollout --video` (FFmpeg's libraries)" ON)
 option(EQUIVBENCH_WITH_REMOTE "Build the remote (robot) backend and robot-server (ZeroMQ, protobuf)" ON)
 option(EQUIVBENCH_BUILD_TESTS "Build the test suite" ON)
+option(EQUIVBENCH_FUZZ "Link the fuzz targets to libFuzzer (clang; the fuzz preset) instead of their corpus replay" OFF)
 
 include(GNUInstallDirs)
 # Build tree mirrors the install layout, so the executable finds its plugins the same way in both.

@@ -350,11 +350,41 @@ void parse_artefacts(Checker& c, const YAML::Node& root, const std::string& stud
 
 }  // namespace
 
+namespace {
+
+Study load_checked(const std::string& path, const PluginRegistry* registry, const std::string& backend_override,
+                   const std::string& profile_override, Checker& c);
+
+}  // namespace
+
+// Every problem the checks know is reported with its line; a value of a shape no check expected (a list
+// where a name belongs, a path the file system refuses) is still a StudyError naming the file, never an
+// exception of another kind.
 Study load_study(const std::string& path, const PluginRegistry* registry, const std::string& backend_override,
                  const std::string& profile_override) {
+  std::error_code ec;
+  const std::string file = fs::exists(path, ec) ? fs::canonical(path, ec).string() : path;
+  const std::string named = file.empty() ? path : file;
+  Checker c(named);
+  try {
+    return load_checked(named, registry, backend_override, profile_override, c);
+  } catch (const StudyError&) {
+    throw;
+  } catch (const YAML::Exception& e) {
+    c.problems().push_back(path + ":" + std::to_string(e.mark.line + 1) + ": a value of an unexpected shape (" + e.msg +
+                           ")");
+  } catch (const std::exception& e) {
+    c.problems().push_back(path + ": " + e.what());
+  }
+  throw StudyError(c.problems());
+}
+
+namespace {
+
+Study load_checked(const std::string& path, const PluginRegistry* registry, const std::string& backend_override,
+                   const std::string& profile_override, Checker& c) {
   Study study;
-  study.file = fs::exists(path) ? fs::canonical(path).string() : path;
-  Checker c(study.file);
+  study.file = path;
   YAML::Node root = load_yaml_file(study.file, &c.problems());
   if (!root) throw StudyError(c.problems());
   if (!c.expect_map(root, "", kStudyKeys)) throw StudyError(c.problems());
@@ -687,5 +717,7 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   if (!c.problems().empty()) throw StudyError(c.problems());
   return study;
 }
+
+}  // namespace
 
 }  // namespace equivbench

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <stdexcept>
 
 namespace fs = std::filesystem;
 
@@ -24,7 +25,10 @@ void report_duplicate_keys(const std::string& path, const YAML::Node& node, std:
   if (!node.IsMap()) return;
   std::map<std::string, int> first_line;
   for (const auto& kv : node) {
-    if (kv.first.IsScalar()) {
+    if (!kv.first.IsScalar()) {
+      problems->push_back(path + ":" + std::to_string(kv.first.Mark().line + 1) +
+                          ": a key must be a single value, not a list or a mapping");
+    } else {
       const std::string key = kv.first.Scalar();
       const int line = kv.first.Mark().line + 1;
       if (auto [it, fresh] = first_line.emplace(key, line); !fresh)
@@ -79,15 +83,23 @@ YAML::Node load_yaml_file(const std::string& path, std::vector<std::string>* pro
     problems->push_back(path + ": file not found");
     return refused;
   }
+  if (!fs::is_regular_file(path, ec)) {  // a directory would throw from deep inside the stream
+    problems->push_back(path + ": " + (fs::is_directory(path, ec) ? "a directory" : "not a regular file") +
+                        ", not a study or methods file");
+    return refused;
+  }
   if (const uintmax_t size = fs::file_size(path, ec); !ec && size > kMaxYamlBytes) {
     problems->push_back(path + ": " + fmt::format("{:.1f}", static_cast<double>(size) / (1 << 20)) + " MiB, over the " +
                         std::to_string(kMaxYamlBytes >> 20) +
                         " MiB a study or methods file may have: is it the right file?");
     return refused;
   }
-  std::ifstream in(path, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!in.good() && !in.eof()) {
+  std::string text;
+  try {
+    std::ifstream in(path, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (!in.good() && !in.eof()) throw std::runtime_error("read error");
+  } catch (const std::exception&) {  // libstdc++'s filebuf throws on a read error
     problems->push_back(path + ": cannot read the file");
     return refused;
   }

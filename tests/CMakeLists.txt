@@ -160,3 +160,6 @@ if(EQUIVBENCH_WITH_BULLET)  # the task runs on its default backend
     PASS_REGULAR_EXPRESSION "task 'cloth_fold' has no evaluation setup 'upside' \\(it has: original, rot")
   add_test(NAME cli.views_of_one_scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/views.sh $<TARGET_FILE:equivbench>)
 endif()
+
+# Fuzz targets: their seed corpus replayed here; fuzzed for a bounded time in the fuzz preset.
+add_subdirectory(fuzz)

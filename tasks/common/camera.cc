@@ -13,6 +13,7 @@
 #include <limits>
 #include <sstream>
 
+#include "cloud_file.h"
 #include "equivbench/geometry.h"
 
 namespace equivbench {
@@ -183,127 +184,11 @@ Status save_pcd(const std::string& path, const std::vector<float>& points) {
   return Status::success();
 }
 
-namespace {
-
-// PCL trusts a cloud file's header: random bytes crash its reader and a header promising 10^9 points
-// makes it allocate and wait for them. Before PCL sees a file, its header is read here and the data it
-// promises is checked against the bytes the file has.
-struct CloudHeader {
-  uint64_t points = 0;
-  uint64_t point_bytes = 0;  // bytes per point in a binary body; 0 when unknown (a PLY list property)
-  bool binary = false, compressed = false;
-  uint64_t header_bytes = 0;
-};
-
-uint64_t ply_type_size(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
-}
-
-Status read_cloud_header(const std::string& path, bool ply, CloudHeader* h) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::error(path + ": cannot open");
-  std::string line;
-  std::vector<uint64_t> sizes, counts;
-  bool in_vertex = false, vertex_list = false, done = false;  // a list property: no fixed vertex size
-  uint64_t width = 0, height = 1;
-  for (int lines = 0; lines < 200 && !done && std::getline(in, line); ++lines) {
-    h->header_bytes += line.size() + 1;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream words(line);
-    std::string key;
-    words >> key;
-    if (lines == 0 && ply && key != "ply")
-      return Status::error(path + ": not a PLY file (it does not start with 'ply')");
-    if (ply) {
-      if (key == "format") {
-        std::string f;
-        words >> f;
-        h->binary = f != "ascii";
-      } else if (key == "element") {
-        std::string name;
-        words >> name;
-        in_vertex = name == "vertex";
-        if (in_vertex) words >> h->points;
-      } else if (key == "property" && in_vertex) {
-        std::string type;
-        words >> type;
-        if (type == "list")
-          vertex_list = true;
-        else
-          sizes.push_back(ply_type_size(type));
-      } else if (key == "end_header") {
-        done = true;
-      }
-      continue;
-    }
-    if (key == "SIZE" || key == "COUNT") {
-      auto& v = key == "SIZE" ? sizes : counts;
-      for (uint64_t x; words >> x;) v.push_back(x);
-    } else if (key == "WIDTH") {
-      words >> width;
-    } else if (key == "HEIGHT") {
-      words >> height;
-    } else if (key == "POINTS") {
-      words >> h->points;
-    } else if (key == "DATA") {
-      std::string mode;
-      words >> mode;
-      h->binary = mode != "ascii";
-      h->compressed = mode == "binary_compressed";
-      done = true;
-    }
-  }
-  if (!done)
-    return Status::error(path + (ply ? ": no end_header line in its header: not a PLY file"
-                                     : ": no DATA line in its header: not a PCD file"));
-  if (!ply) {
-    if (h->points == 0) h->points = width * height;
-    if (counts.empty()) counts.assign(sizes.size(), 1);
-    if (sizes.empty() || counts.size() != sizes.size())
-      return Status::error(path + ": its SIZE and COUNT lines do not match");
-    for (size_t i = 0; i < sizes.size(); ++i) h->point_bytes += sizes[i] * counts[i];
-  } else if (!vertex_list) {
-    for (uint64_t b : sizes) h->point_bytes += b;
-  }
-  return Status::success();
-}
-
-Status check_cloud_size(const std::string& path, bool ply) {
-  CloudHeader h;
-  if (Status s = read_cloud_header(path, ply, &h); !s) return s;
-  std::error_code ec;
-  const uint64_t file = std::filesystem::file_size(path, ec);
-  if (ec) return Status::error(path + ": " + ec.message());
-  const uint64_t body = file > h.header_bytes ? file - h.header_bytes : 0;
-  // binary: exactly what the header promises (compressed: at least its 8-byte size prefix); ascii: at
-  // least two bytes ("0 ") per point
-  const uint64_t needed = h.compressed ? 8 : h.binary ? h.points * h.point_bytes : 2 * h.points;
-  if (body < needed)
-    return Status::error(path + ": the header promises " + std::to_string(h.points) + " points (" +
-                         std::to_string(needed) + " bytes) but the file has " + std::to_string(body) +
-                         " bytes after it: truncated or not a cloud");
-  return Status::success();
-}
-
-}  // namespace
-
 Status load_cloud(const std::string& path, std::vector<float>* points) {
   pcl::PointCloud<pcl::PointXYZ> cloud;
-  const auto dot = path.rfind('.');
-  const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
-  if (ext == ".pcd" || ext == ".ply")
-    if (Status s = check_cloud_size(path, ext == ".ply"); !s) return s;
-  int rc = -1;
-  if (ext == ".pcd")
-    rc = pcl::io::loadPCDFile(path, cloud);
-  else if (ext == ".ply")
-    rc = pcl::io::loadPLYFile(path, cloud);
-  else
-    return Status::error(path + ": expected a .pcd or .ply file");
+  if (Status s = check_cloud_file(path); !s) return s;
+  const bool pcd = path.substr(path.rfind('.')) == ".pcd";
+  const int rc = pcd ? pcl::io::loadPCDFile(path, cloud) : pcl::io::loadPLYFile(path, cloud);
   if (rc != 0) return Status::error(path + ": cannot read the point cloud");
   points->clear();
   for (const auto& p : cloud) points->insert(points->end(), {p.x, p.y, p.z});

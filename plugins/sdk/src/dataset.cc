@@ -247,8 +247,8 @@ Status DatasetReader::open(const std::string& path) {
   auto v = impl_->attrs.numbers.find("schema_version");
   if (v == impl_->attrs.numbers.end())
     return Status::error(path + ": not an EquivBench dataset (no schema_version attribute)");
-  if (static_cast<int>(v->second) != kDatasetSchemaVersion)
-    return Status::error(path + ": dataset schema version " + std::to_string(static_cast<int>(v->second)) +
+  if (v->second != static_cast<double>(kDatasetSchemaVersion))  // compared as read: a damaged value may be any double
+    return Status::error(path + ": dataset schema version " + std::to_string(v->second) +
                          ", this build reads version " + std::to_string(kDatasetSchemaVersion));
   while (exists(impl_->file.id, "data") &&
          H5Lexists(impl_->file.id, ("data/demo_" + std::to_string(impl_->demos)).c_str(), H5P_DEFAULT) > 0)

@@ -1,0 +1,4 @@
+study: typ(es
+profile: smoke
+backend: bullet
+methods_file: ../

@@ -1,0 +1,3 @@
+study: dup
+profile: smoke
+profile: quick

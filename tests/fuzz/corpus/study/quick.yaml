@@ -1,0 +1,13 @@
+# The main job of ./run.sh: every artefact of the paper at the quick profile, one seed.
+study: quick
+title: "EquivBench quick study: Fig. 5, Fig. 6 and Table I at the quick profile"
+profile: quick
+backend: bullet
+seeds: [0]
+episodes: 10
+data:
+  demos: 20
+  pretrain: 40
+  tasks:
+    box_close: {pretrain: 2000}
+include: [fig5-baselines.yaml, fig6-ablations.yaml, table1-real-protocol.yaml]
