@@ -146,6 +146,21 @@ add_test(NAME runner.full_disk_loses_nothing
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
 set_tests_properties(runner.full_disk_loses_nothing PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
+# Soak (label `soak`, left out of ./test.sh; `ctest --preset soak`): the smoke study killed with SIGKILL at 20
+# random moments and resumed each time ends with the episodes of an uninterrupted run and no orphaned cell.
+if(EQUIVBENCH_WITH_BULLET AND EQUIVBENCH_WITH_TORCH)
+  add_test(NAME soak.smoke_study_killed_20_times
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/soak_sigkill.sh $<TARGET_FILE:equivbench>
+            ${PROJECT_SOURCE_DIR}/studies/smoke.yaml 20 30)
+  set_tests_properties(soak.smoke_study_killed_20_times PROPERTIES TIMEOUT 7200 LABELS soak)
+endif()
+# The same on the fixture study (seconds), in every test run.
+add_test(NAME runner.fixture_study_killed_8_times
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/soak_sigkill.sh $<TARGET_FILE:equivbench>
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/studies/fixture.yaml 8 2)
+set_tests_properties(runner.fixture_study_killed_8_times PROPERTIES TIMEOUT 300
+  ENVIRONMENT "EQUIVBENCH_PLUGIN_PATH=${FIXTURE_PLUGIN_DIR};EQUIVBENCH_TEST_CELL_DELAY_MS=300")
+
 # Formatting: every tracked C++ file follows .clang-format, and the check fails on a misformatted file.
 add_test(NAME format.tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME format.fails_on_a_misformatted_file
