@@ -4,6 +4,6 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 "$root/scripts/setup.sh" "$root/build" --browser-test
 cd "$root/build"
-# the soak test (label soak: the smoke study run once, then killed 20 times and resumed) runs only by its
+# the soak test (label soak: the smoke study run once, then killed 20 times and resumed; about 11 min) runs only by its
 # preset, from the source directory: ctest --preset soak
 exec ctest --output-on-failure -j "$(nproc)" -LE soak "$@"
