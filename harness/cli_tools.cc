@@ -35,17 +35,38 @@ struct ExpertArgs {
   std::vector<std::string> params, backend_params;
 };
 
-int cmd_expert(const ExpertArgs& a) {
+// What `expert` and `views` run episodes with: the task (its setup and parameters checked as a study
+// checks them), a backend and the camera. The registry stays with them: it holds the loaded plugins.
+struct EpisodeKit {
   PluginRegistry reg;
-  reg.scan_default();
-  TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
-  check_setup(*tb.task, a.setup);
-  auto task = tb.task->create_task();
-  const ParamMap params = parse_params(a.params, tb.task->params, "task " + a.task);
-  auto backend = tb.backend->create_backend(parse_params(a.backend_params, tb.backend->params, "backend " + a.backend));
+  const PluginDescriptor* backend_plugin = nullptr;
+  std::unique_ptr<Task> task;
+  ParamMap params;
+  std::unique_ptr<Backend> backend;
+  std::unique_ptr<Observer> observer;
+};
+
+std::unique_ptr<EpisodeKit> episode_kit(const ExpertArgs& a, const std::string& setup) {
+  auto k = std::make_unique<EpisodeKit>();
+  k->reg.scan_default();
+  TaskAndBackend tb = find_task_backend(k->reg, a.task, a.backend);
+  check_setup(*tb.task, setup);
+  k->backend_plugin = tb.backend;
+  k->task = tb.task->create_task();
+  k->params = parse_params(a.params, tb.task->params, "task " + a.task);
+  k->backend = tb.backend->create_backend(parse_params(a.backend_params, tb.backend->params, "backend " + a.backend));
   std::string why;
-  auto observer = make_observer(*tb.backend, &why);
-  if (!observer) throw std::runtime_error(why);
+  k->observer = make_observer(*tb.backend, &why);
+  if (!k->observer) throw std::runtime_error(why);
+  return k;
+}
+
+int cmd_expert(const ExpertArgs& a) {
+  const auto kit = episode_kit(a, a.setup);
+  auto& task = kit->task;
+  const ParamMap& params = kit->params;
+  auto& backend = kit->backend;
+  auto& observer = kit->observer;
   nlohmann::json rows = nlohmann::json::array();
   double total = 0;
   for (int i = a.first; i < a.first + a.episodes; ++i) {
@@ -59,7 +80,7 @@ int cmd_expert(const ExpertArgs& a) {
           *act = expert->act(ob);
           return Status::success();
         },
-        req.seed, episode_options(*tb.backend, a.task, req));
+        req.seed, episode_options(*kit->backend_plugin, a.task, req));
     total += o.reward;
     nlohmann::json row = {{"episode", i},       {"reward", o.reward},   {"steps", o.steps},
                           {"wall_s", o.wall_s}, {"failure", o.failure}, {"empty_cloud_events", o.empty_cloud_events}};
@@ -341,8 +362,7 @@ int cmd_rollout(const RolloutArgs& a) {
   return 0;
 }
 
-// Centroid, mean radius and the symmetric mean nearest-point distance of clouds [x y z ...]: how far two
-// views of one state are apart in the terms the encoder normalises by.
+// Centroid and mean radius of a cloud [x y z ...]: the frame the encoder normalises by.
 struct CloudFrame {
   double c[3] = {0, 0, 0}, radius = 0;
 };
@@ -355,35 +375,15 @@ CloudFrame cloud_frame(const std::vector<float>& p) {
     f.radius += std::hypot(p[3 * i] - f.c[0], p[3 * i + 1] - f.c[1], p[3 * i + 2] - f.c[2]) / static_cast<double>(n);
   return f;
 }
-double chamfer(const std::vector<float>& a, const std::vector<float>& b) {
-  auto one_way = [](const std::vector<float>& p, const std::vector<float>& q) {
-    double sum = 0;
-    for (size_t i = 0; i < p.size(); i += 3) {
-      double best = 1e300;
-      for (size_t j = 0; j < q.size(); j += 3)
-        best = std::min(best,
-                        std::pow(p[i] - q[j], 2) + std::pow(p[i + 1] - q[j + 1], 2) + std::pow(p[i + 2] - q[j + 2], 2));
-      sum += std::sqrt(best);
-    }
-    return sum / static_cast<double>(p.size() / 3);
-  };
-  return 0.5 * (one_way(a, b) + one_way(b, a));
-}
-
 // Evaluation episode i of `rot`, and the same scene (rot's episode seed, so the same yaw) with the camera
 // turned with it as `rot_view` does: their first clouds are one state seen from two sides. How far apart
 // they are, in the turned cloud's mean radius, is the change of view a policy meets under Rot (H18).
 int cmd_views(const ExpertArgs& a) {
-  PluginRegistry reg;
-  reg.scan_default();
-  TaskAndBackend tb = find_task_backend(reg, a.task, a.backend);
-  check_setup(*tb.task, "rot_view");
-  auto task = tb.task->create_task();
-  const ParamMap params = parse_params(a.params, tb.task->params, "task " + a.task);
-  auto backend = tb.backend->create_backend(parse_params(a.backend_params, tb.backend->params, "backend " + a.backend));
-  std::string why;
-  auto observer = make_observer(*tb.backend, &why);
-  if (!observer) throw std::runtime_error(why);
+  const auto kit = episode_kit(a, "rot_view");
+  auto& task = kit->task;
+  const ParamMap& params = kit->params;
+  auto& backend = kit->backend;
+  auto& observer = kit->observer;
   auto first_cloud = [&](const std::string& setup, int i, uint64_t points_seed) {
     EpisodeRequest req = EpisodeRequest::evaluation(a.seed, a.task, setup, i, params);
     req.seed = EpisodeRequest::evaluation(a.seed, a.task, "rot", i, params).seed;  // rot's yaw in both setups
@@ -406,7 +406,7 @@ int cmd_views(const ExpertArgs& a) {
     const CloudFrame f = cloud_frame(fixed), t = cloud_frame(turned);
     const double r = t.radius;
     const double v[4] = {std::hypot(f.c[0] - t.c[0], f.c[1] - t.c[1], f.c[2] - t.c[2]) / r, f.radius / r,
-                         chamfer(fixed, turned) / r, chamfer(turned, redrawn) / r};
+                         chamfer_distance(fixed, turned) / r, chamfer_distance(turned, redrawn) / r};
     for (int k = 0; k < 4; ++k) sums[k] += v[k] / a.episodes;
     rows.push_back({{"episode", i},
                     {"yaw_deg", psi * 180 / M_PI},

@@ -115,6 +115,22 @@ std::vector<float> unproject_segments(const CameraModel& cam, const DepthImage& 
   return out;
 }
 
+double chamfer_distance(const std::vector<float>& a, const std::vector<float>& b) {
+  auto one_way = [](const std::vector<float>& p, const std::vector<float>& q) {
+    double sum = 0;
+    for (size_t i = 0; i < p.size(); i += 3) {
+      double best = 1e300;
+      for (size_t j = 0; j < q.size(); j += 3) {
+        const double dx = p[i] - q[j], dy = p[i + 1] - q[j + 1], dz = p[i + 2] - q[j + 2];
+        best = std::min(best, dx * dx + dy * dy + dz * dz);
+      }
+      sum += std::sqrt(best);
+    }
+    return sum / static_cast<double>(p.size() / 3);
+  };
+  return 0.5 * (one_way(a, b) + one_way(b, a));
+}
+
 std::vector<float> voxel_filter(const std::vector<float>& points, double leaf) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr in(new pcl::PointCloud<pcl::PointXYZ>);
   in->resize(points.size() / 3);

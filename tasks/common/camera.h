@@ -47,6 +47,10 @@ std::vector<float> downsample(const std::vector<float>& points, int n, const std
 // PCL VoxelGrid with cubic leaf `leaf` (metres).
 std::vector<float> voxel_filter(const std::vector<float>& points, double leaf);
 
+// Symmetric mean nearest-point distance between clouds (n*3 each): each point's distance to the other
+// cloud's nearest point, averaged one way, then the two ways averaged. Brute force, for diagnostics.
+double chamfer_distance(const std::vector<float>& a, const std::vector<float>& b);
+
 // Writes points (n*3) as a binary PCD file (opens in pcl_viewer and CloudCompare).
 Status save_pcd(const std::string& path, const std::vector<float>& points);
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "camera.h"
 #include "datagen.h"
 #include "episode.h"
 #include "equivbench/dataset.h"
@@ -286,23 +287,6 @@ std::vector<float> first_cloud(const Task& task, const EpisodeScene& scene, uint
   return obs.points;
 }
 
-// Mean distance from each point of `a` to its nearest point of `b`, both ways, averaged.
-double chamfer(const std::vector<float>& a, const std::vector<float>& b) {
-  auto one_way = [](const std::vector<float>& p, const std::vector<float>& q) {
-    double sum = 0;
-    for (size_t i = 0; i < p.size(); i += 3) {
-      double best = 1e30;
-      for (size_t j = 0; j < q.size(); j += 3) {
-        const double dx = p[i] - q[j], dy = p[i + 1] - q[j + 1], dz = p[i + 2] - q[j + 2];
-        best = std::min(best, dx * dx + dy * dy + dz * dz);
-      }
-      sum += std::sqrt(best);
-    }
-    return sum / static_cast<double>(p.size() / 3);
-  };
-  return 0.5 * (one_way(a, b) + one_way(b, a));
-}
-
 // rot_view turns the camera with the scene: its first cloud is the Original cloud turned by the
 // episode's yaw (up to the world-aligned voxel filter and the point draw), while `rot` with the same
 // yaw sees the object from another side. This is what lets the rot_view setup isolate the partial view.
@@ -327,9 +311,9 @@ TEST(Setups, RotViewSeesTheOriginalSceneTurnedAndRotDoesNot) {
       for (int d = 0; d < 3; ++d) turned[i + d] = static_cast<float>(p[d]);
     }
     // two point draws of the same cloud differ by about half the point spacing: the noise floor
-    const double draws = chamfer(first_cloud(*task, original, 11), first_cloud(*task, original, 12));
-    const double view_gap = chamfer(turned, first_cloud(*task, view)),
-                 rot_gap = chamfer(turned, first_cloud(*task, rot));
+    const double draws = chamfer_distance(first_cloud(*task, original, 11), first_cloud(*task, original, 12));
+    const double view_gap = chamfer_distance(turned, first_cloud(*task, view)),
+                 rot_gap = chamfer_distance(turned, first_cloud(*task, rot));
     // measured at this seed: view 1.2-1.8x the draws (the voxel grid is world-aligned), Box Closing's rot 4.7x
     EXPECT_LT(view_gap, 2 * draws) << name;
     if (name == "box_close") {
