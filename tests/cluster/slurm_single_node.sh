@@ -5,6 +5,7 @@
 # merged results still equal the uninterrupted run's, with no duplicate row. Needs root (slurmd).
 # Usage: slurm_single_node.sh EQUIVBENCH_EXE FIXTURE_DIR FIXTURE_PLUGIN_DIR SOURCE_DIR
 set -euo pipefail
+export PYTHONPATH="$(cd "$(dirname "${BASH_SOURCE[0]}")/../support" && pwd)${PYTHONPATH:+:$PYTHONPATH}"  # results_check.py
 exe=$1 fixtures=$2 plugins=$3 src=$4
 [ "$(id -u)" -eq 0 ] || { echo "this test starts slurmd and needs root" >&2; exit 1; }
 work=$(mktemp -d /tmp/eb_slurm_XXXXXX)
@@ -30,11 +31,8 @@ report=$work/sharded/fixture/report/results.csv
 [ -f "$report" ] || { echo "the merge job wrote no report" >&2; cat "$work"/sharded/fixture/slurm/logs/* >&2; exit 1; }
 [ -z "$(ls "$work/sharded/fixture/shards" | grep -v '\.sqlite' | grep -v -- '-wal$' | grep -v -- '-shm$')" ]
 python3 - "$work/straight/fixture/report/results.csv" "$report" <<'PY'
-import csv, sys
-def rows(path):
-    out = list(csv.DictReader(open(path)))
-    for r in out: r.pop("wall_s", None)
-    return out
+import sys
+from results_check import result_rows as rows
 a, b = rows(sys.argv[1]), rows(sys.argv[2])
 assert a and a == b, f"sharded results differ from the uninterrupted run ({len(a)} vs {len(b)} rows)"
 print(f"{len(b)} result rows equal the uninterrupted run's")
@@ -60,17 +58,13 @@ restarts=$(scontrol show job "$task" 2>/dev/null | grep -o 'Restarts=[0-9]*' | c
 report=$work/requeued/fixture/report/results.csv
 [ -f "$report" ] || { echo "the merge job wrote no report after the requeue" >&2; cat "$work"/requeued/fixture/slurm/logs/* >&2; exit 1; }
 python3 - "$work/straight/fixture/report/results.csv" "$report" "$work/requeued/fixture/results.sqlite" <<'PY'
-import csv, sqlite3, sys
-def rows(path):
-    out = list(csv.DictReader(open(path)))
-    for r in out: r.pop("wall_s", None)
-    return out
+import sys
+from results_check import duplicate_episodes, failed_cells, result_rows as rows
 a, b = rows(sys.argv[1]), rows(sys.argv[2])
 assert a and a == b, f"results after a requeue differ from the uninterrupted run ({len(a)} vs {len(b)} rows)"
-db = sqlite3.connect(sys.argv[3])
-dup = db.execute("SELECT cell_key, episode, COUNT(*) FROM episodes GROUP BY cell_key, episode HAVING COUNT(*) > 1").fetchall()
+dup = duplicate_episodes(sys.argv[3])
 assert not dup, f"duplicate episode rows: {dup}"
-failed = db.execute("SELECT COUNT(*) FROM cells WHERE status != 'done'").fetchone()[0]
+failed = len(failed_cells(sys.argv[3]))
 assert failed == 0, f"{failed} cells failed after the requeue"
 print(f"after a requeue: {len(b)} result rows equal the uninterrupted run's, no duplicate, nothing failed")
 PY

@@ -5,6 +5,7 @@
 # and imports it), and the results equal a run alone. Then a second study that shares cells runs beside
 # the first. Usage: concurrent_runs.sh EQUIVBENCH_EXE FIXTURE_DIR FIXTURE_PLUGIN_DIR
 set -euo pipefail
+export PYTHONPATH="$(cd "$(dirname "${BASH_SOURCE[0]}")/../support" && pwd)${PYTHONPATH:+:$PYTHONPATH}"  # results_check.py
 exe=$1 fixtures=$2 plugins=$3
 work=$(mktemp -d /tmp/eb_concurrent_XXXXXX)
 trap 'rm -rf "$work"' EXIT
@@ -22,15 +23,11 @@ wait $two || rc2=$?
 [ $rc1 -eq 0 ] && [ $rc2 -eq 0 ] || { cat one.log two.log; echo "exit statuses $rc1 and $rc2, expected 0 and 0" >&2; exit 1; }
 grep -q "BUSY" one.log two.log || { cat one.log two.log; echo "the two runs never met on a cell: the test proves nothing" >&2; exit 1; }
 python3 - "$work" <<'PY'
-import csv, sqlite3, sys
+import sys
+from results_check import failed_cells, result_rows as rows
 work = sys.argv[1]
-db = sqlite3.connect(f"{work}/shared/fixture/results.sqlite")
-failed = db.execute("SELECT key, reason FROM cells WHERE status != 'done'").fetchall()
+failed = failed_cells(f"{work}/shared/fixture/results.sqlite")
 assert not failed, f"failed cells in the store: {failed}"
-def rows(path):
-    out = list(csv.DictReader(open(path)))
-    for r in out: r.pop("wall_s")
-    return out
 alone = rows(f"{work}/alone/fixture/report/results.csv")
 shared = rows(f"{work}/shared/fixture/report/results.csv")
 assert alone == shared, "the concurrent runs' results differ from a run alone"
@@ -60,15 +57,11 @@ wait $two || rc2=$?
 grep -q "BUSY" pair-three.log pair-four.log ||
   { cat pair-three.log pair-four.log; echo "the two studies never met on a shared cell" >&2; exit 1; }
 python3 - "$work" <<'PY'
-import csv, sqlite3, sys
+import sys
+from results_check import failed_cells, result_rows as rows
 work = sys.argv[1]
-def rows(path):
-    out = list(csv.DictReader(open(path)))
-    for r in out: r.pop("wall_s")
-    return out
 for name in ("fixture", "fixture_four"):
-    db = sqlite3.connect(f"{work}/pair/{name}/results.sqlite")
-    failed = db.execute("SELECT key, reason FROM cells WHERE status != 'done'").fetchall()
+    failed = failed_cells(f"{work}/pair/{name}/results.sqlite")
     assert not failed, f"{name}: failed cells in the store: {failed}"
     assert rows(f"{work}/alone/{name}/report/results.csv") == rows(f"{work}/pair/{name}/report/results.csv"), \
         f"{name}: the results of the two studies run at once differ from those run one after the other"

@@ -6,6 +6,7 @@
 # a clean run. A damaged evaluation entry is found when it is imported into a fresh store.
 # Usage: damaged_cache.sh EQUIVBENCH_EXE FIXTURE_DIR FIXTURE_PLUGIN_DIR
 set -euo pipefail
+export PYTHONPATH="$(cd "$(dirname "${BASH_SOURCE[0]}")/../support" && pwd)${PYTHONPATH:+:$PYTHONPATH}"  # results_check.py
 exe=$1 fixtures=$2 plugins=$3
 work=$(mktemp -d /tmp/eb_damaged_XXXXXX)
 trap 'rm -rf "$work"' EXIT
@@ -41,11 +42,8 @@ grep -q "DAMAGED.*bytes, done.json says" four.log       # the truncated (or repl
 grep -q "DAMAGED.*content differs" four.log              # the flipped byte, by its digest
 ls -d "$work"/r/cache/*/*.damaged-* > /dev/null          # kept for inspection
 python3 - "$work/clean/fixture_four/report/results.csv" "$work/r/fixture_four/report/results.csv" <<'PY'
-import csv, sys
-def rows(p):
-    out = list(csv.DictReader(open(p)))
-    for r in out: r.pop("wall_s")
-    return out
+import sys
+from results_check import result_rows as rows
 assert rows(sys.argv[1]) == rows(sys.argv[2]), "results after the damage differ from a clean run's"
 print("results after redoing the damaged cells equal a clean run's")
 PY

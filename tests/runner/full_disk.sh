@@ -6,6 +6,7 @@
 # must finish and give the results of a run on a roomy disk, with no entry found damaged.
 # Skipped (exit 77) where the test may not mount a tmpfs. Usage: full_disk.sh EQUIVBENCH_EXE FIXTURE_DIR FIXTURE_PLUGIN_DIR
 set -euo pipefail
+export PYTHONPATH="$(cd "$(dirname "${BASH_SOURCE[0]}")/../support" && pwd)${PYTHONPATH:+:$PYTHONPATH}"  # results_check.py
 shopt -s nullglob
 exe=$1 fixtures=$2 plugins=$3
 work=$(mktemp -d /tmp/eb_full_disk_XXXXXX)
@@ -48,11 +49,8 @@ for percent in 70 15; do
     cat resumed-$percent.log; echo "the full disk left a damaged entry" >&2; exit 1
   fi
   python3 - "$work/roomy/fixture/report/results.csv" "$small/fixture/report/results.csv" <<'PY'
-import csv, sys
-def rows(path):
-    out = list(csv.DictReader(open(path)))
-    for r in out: r.pop("wall_s")
-    return out
+import sys
+from results_check import result_rows as rows
 assert rows(sys.argv[1]) == rows(sys.argv[2]), "the resumed run's results differ from a run on a roomy disk"
 PY
   echo "full at ${size_kb} KiB ($percent % of what the study needs): $(grep -m1 'no space' full-$percent.log | cut -c1-160)"

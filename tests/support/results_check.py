@@ -1,0 +1,24 @@
+"""What the shell tests compare between two runs of a study: its results.csv rows without the wall times
+(the only column that may differ between two runs that computed the same thing), and the store's failed
+cells and duplicate episode rows. Imported by the scripts' inline Python (PYTHONPATH=tests/support)."""
+import csv
+import sqlite3
+
+
+def result_rows(path):
+    """The rows of a report's results.csv, each without its wall_s."""
+    rows = list(csv.DictReader(open(path)))
+    for r in rows:
+        r.pop("wall_s")
+    return rows
+
+
+def failed_cells(store):
+    """(key, reason) of every cell of a results store that is not done."""
+    return sqlite3.connect(store).execute("SELECT key, reason FROM cells WHERE status != 'done'").fetchall()
+
+
+def duplicate_episodes(store):
+    """(cell_key, episode, count) of every episode stored more than once."""
+    return sqlite3.connect(store).execute(
+        "SELECT cell_key, episode, COUNT(*) FROM episodes GROUP BY cell_key, episode HAVING COUNT(*) > 1").fetchall()
