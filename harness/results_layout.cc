@@ -52,6 +52,7 @@ fs::path cell_dir(const RunPaths& paths, const std::string& stage, const std::st
   return fs::path(paths.cache) / stage / key;
 }
 fs::path cell_dir(const RunPaths& paths, const Cell& c) { return cell_dir(paths, stage_name(c.stage), c.key); }
+fs::path cell_work_dir(const RunPaths& paths, const Cell& c) { return cell_dir(paths, c).string() + ".partial"; }
 
 std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths) {
   auto row = store.cell(cell.key);

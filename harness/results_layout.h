@@ -34,6 +34,8 @@ std::string shard_store_path(const RunPaths& paths, const std::string& stage, co
 // A cell's folder in the cache: <cache>/<stage>/<key>; written as <folder>.partial, renamed when complete.
 std::filesystem::path cell_dir(const RunPaths& paths, const Cell& cell);
 std::filesystem::path cell_dir(const RunPaths& paths, const std::string& stage, const std::string& key);
+// <folder>.partial: where a running cell writes; removed whenever the cell stops unfinished.
+std::filesystem::path cell_work_dir(const RunPaths& paths, const Cell& cell);
 
 // An exclusive claim on a cell of the cache, held while one run computes it: two runs on one results
 // root (two studies sharing cells, two terminals, two Slurm jobs on a shared file system) never write

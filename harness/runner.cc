@@ -328,7 +328,7 @@ class Scheduler {
       return;
     }
     const fs::path final_dir = cell_dir(paths_, c);
-    const fs::path work = final_dir.string() + ".partial";
+    const fs::path work = cell_work_dir(paths_, c);
     std::error_code ec;
     fs::remove_all(work, ec);
     json spec = c.spec;
@@ -345,7 +345,7 @@ class Scheduler {
       fs::create_directories(work);
       write_file_atomic(spec_path, spec.dump(1));
     } catch (const std::exception& e) {
-      failed_to_launch(i, e.what());
+      cell_failed(i, e.what(), 0.0);
       return;
     }
     CellLaunch launch;
@@ -360,7 +360,7 @@ class Scheduler {
     try {
       r.process = std::make_unique<CellProcess>(launch);
     } catch (const std::exception& e) {
-      failed_to_launch(i, e.what());
+      cell_failed(i, e.what(), 0.0);
       return;
     }
     r.last_plain_print = Clock::now();
@@ -380,10 +380,7 @@ class Scheduler {
       const Cell& c = plan_.cells[i];
       const double elapsed = r.process->elapsed_s();
       if (const std::string why = r.process->failure(); !why.empty()) {
-        if (out_of_space(why, cell_dir(paths_, c).parent_path().string()))
-          stop_for_space(i, why);
-        else
-          finish_failure(i, why, elapsed);
+        cell_failed(i, why, elapsed);
         continue;
       }
       // the child renamed its work dir into place: commit the row
@@ -400,11 +397,12 @@ class Scheduler {
     for (size_t i : finished) running_.erase(i);
   }
 
-  void failed_to_launch(size_t i, const std::string& why) {
+  // A cell that could not start or did not finish: recorded failed, unless the disk was full.
+  void cell_failed(size_t i, const std::string& why, double wall) {
     if (out_of_space(why, cell_dir(paths_, plan_.cells[i]).parent_path().string()))
       stop_for_space(i, why);
     else
-      finish_failure(i, why, 0.0);
+      finish_failure(i, why, wall);
   }
 
   // A full disk is the machine's trouble, not the cell's: recording the cell failed would keep it failed
@@ -412,7 +410,7 @@ class Scheduler {
   void stop_for_space(size_t i, const std::string& why) {
     const Cell& c = plan_.cells[i];
     std::error_code ec;
-    fs::remove_all(cell_dir(paths_, c).string() + ".partial", ec);
+    fs::remove_all(cell_work_dir(paths_, c), ec);
     state_[i] = State::pending;
     print_line(fmt::format("NO SPACE {}: {}", c.label(), why));
     if (summary_.out_of_space.empty())
@@ -427,7 +425,7 @@ class Scheduler {
       r.process->reap(deadline);
       state_[i] = State::pending;  // nothing recorded: the next run redoes it
       std::error_code ec;          // and its half-written work goes (on a full disk it holds the space)
-      fs::remove_all(cell_dir(paths_, plan_.cells[i]).string() + ".partial", ec);
+      fs::remove_all(cell_work_dir(paths_, plan_.cells[i]), ec);
     }
     running_.clear();
     print_line(message);
