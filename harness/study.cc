@@ -371,10 +371,10 @@ Study load_study(const std::string& path, const PluginRegistry* registry, const 
   } catch (const StudyError&) {
     throw;
   } catch (const YAML::Exception& e) {
-    c.problems().push_back(path + ":" + std::to_string(e.mark.line + 1) + ": a value of an unexpected shape (" + e.msg +
-                           ")");
+    c.problems().push_back(named + ":" + std::to_string(e.mark.line + 1) + ": a value of an unexpected shape (" +
+                           e.msg + ")");
   } catch (const std::exception& e) {
-    c.problems().push_back(path + ": " + e.what());
+    c.problems().push_back(named + ": " + e.what());
   }
   throw StudyError(c.problems());
 }

@@ -14,47 +14,41 @@ namespace fs = std::filesystem;
 namespace equivbench {
 namespace {
 
-// YAML requires unique keys, but yaml-cpp keeps every duplicate and a lookup silently takes the first.
-void report_duplicate_keys(const std::string& path, const YAML::Node& node, std::vector<std::string>* problems,
-                           int depth) {
-  if (depth > 64) return;  // the checks below reject anything nested this deep
-  if (node.IsSequence()) {
-    for (const auto& item : node) report_duplicate_keys(path, item, problems, depth + 1);
-    return;
-  }
-  if (!node.IsMap()) return;
-  std::map<std::string, int> first_line;
-  for (const auto& kv : node) {
-    if (!kv.first.IsScalar()) {
-      problems->push_back(path + ":" + std::to_string(kv.first.Mark().line + 1) +
-                          ": a key must be a single value, not a list or a mapping");
-    } else {
-      const std::string key = kv.first.Scalar();
-      const int line = kv.first.Mark().line + 1;
-      if (auto [it, fresh] = first_line.emplace(key, line); !fresh)
-        problems->push_back(path + ":" + std::to_string(line) + ": '" + key + "': duplicate key (first at line " +
-                            std::to_string(it->second) + "); YAML keys must be unique");
-    }
-    report_duplicate_keys(path, kv.second, problems, depth + 1);
-  }
-}
-
 // Nodes a file may expand to, counting every use of an alias: the catalogue has a few thousand; an
 // alias bomb (anchors of lists of aliases of lists...) has billions and would hang any walk of the tree.
 constexpr size_t kMaxYamlNodes = 200000;
 constexpr uintmax_t kMaxYamlBytes = 4u << 20;  // a study or methods file is a page of text
 
-// Counts nodes as a walk sees them (aliases expanded), stopping past the limit.
-size_t expanded_nodes(const YAML::Node& node, size_t limit, int depth = 0) {
-  size_t n = 1;
-  if (depth > 64 || !(node.IsSequence() || node.IsMap())) return n;
-  for (const auto& item : node) {
-    if (n > limit) break;
-    n += node.IsMap()
-             ? expanded_nodes(item.first, limit - n, depth + 1) + expanded_nodes(item.second, limit - n, depth + 1)
-             : expanded_nodes(item, limit - n, depth + 1);
+// Walks the tree as the checks will (aliases expanded), reporting what yaml-cpp lets through: YAML
+// requires unique keys, but yaml-cpp keeps every duplicate and a lookup silently takes the first; and a
+// key that is a list or a mapping. Returns false as soon as more than `*budget` nodes have been seen.
+bool check_keys(const std::string& path, const YAML::Node& node, std::vector<std::string>* problems, int depth,
+                size_t* budget) {
+  if (*budget == 0) return false;
+  --*budget;
+  if (depth > 64) return true;  // the checks of the study reject anything nested this deep
+  if (node.IsSequence()) {
+    for (const auto& item : node)
+      if (!check_keys(path, item, problems, depth + 1, budget)) return false;
+    return true;
   }
-  return n;
+  if (!node.IsMap()) return true;
+  std::map<std::string, int> first_line;
+  for (const auto& kv : node) {
+    const int line = kv.first.Mark().line + 1;
+    if (!kv.first.IsScalar()) {
+      problems->push_back(path + ":" + std::to_string(line) +
+                          ": a key must be a single value, not a list or a mapping");
+    } else if (auto [it, fresh] = first_line.emplace(kv.first.Scalar(), line); !fresh) {
+      problems->push_back(path + ":" + std::to_string(line) + ": '" + kv.first.Scalar() +
+                          "': duplicate key (first at line " + std::to_string(it->second) +
+                          "); YAML keys must be unique");
+    }
+    if (!check_keys(path, kv.first, problems, depth + 1, budget) ||
+        !check_keys(path, kv.second, problems, depth + 1, budget))
+      return false;
+  }
+  return true;
 }
 
 // The line (1-based) of the first byte that is not printable UTF-8 (YAML allows no C0 control but tab,
@@ -110,12 +104,12 @@ YAML::Node load_yaml_file(const std::string& path, std::vector<std::string>* pro
   }
   try {
     YAML::Node root = YAML::Load(text);
-    if (expanded_nodes(root, kMaxYamlNodes) > kMaxYamlNodes) {
+    size_t budget = kMaxYamlNodes;
+    if (!check_keys(path, root, problems, 0, &budget)) {
       problems->push_back(path + ": expands to more than " + std::to_string(kMaxYamlNodes) +
                           " YAML nodes through its aliases (an alias bomb?); refused");
       return refused;
     }
-    report_duplicate_keys(path, root, problems, 0);
     return root;
   } catch (const YAML::DeepRecursion& e) {  // yaml-cpp words this one "bad file"
     problems->push_back(path + ":" + std::to_string(e.mark.line + 1) + ": nested deeper than YAML's parser allows (" +
