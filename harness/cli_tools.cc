@@ -384,16 +384,21 @@ int cmd_views(const ExpertArgs& a) {
   const ParamMap& params = kit->params;
   auto& backend = kit->backend;
   auto& observer = kit->observer;
-  auto first_cloud = [&](const std::string& setup, int i, uint64_t points_seed) {
+  // builds the scene of episode i in `setup` (with rot's yaw) and observes it once per point-draw seed
+  auto first_clouds = [&](const std::string& setup, int i, std::initializer_list<uint64_t> points_seeds) {
     EpisodeRequest req = EpisodeRequest::evaluation(a.seed, a.task, setup, i, params);
     req.seed = EpisodeRequest::evaluation(a.seed, a.task, "rot", i, params).seed;  // rot's yaw in both setups
     EpisodeScene scene;
     if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
     if (Status s = backend->build(scene.scene); !s) throw std::runtime_error(s.message);
-    Rng points(points_seed, "points");
-    Observation obs;
-    if (Status s = observer->observe(*backend, scene, points, &obs); !s) throw std::runtime_error(s.message);
-    return std::make_pair(obs.points, std::stod(scene.info.at("psi")));
+    std::vector<std::vector<float>> clouds;
+    for (uint64_t seed : points_seeds) {
+      Rng points(seed, "points");
+      Observation obs;
+      if (Status s = observer->observe(*backend, scene, points, &obs); !s) throw std::runtime_error(s.message);
+      clouds.push_back(std::move(obs.points));
+    }
+    return std::make_pair(clouds, std::stod(scene.info.at("psi")));
   };
   nlohmann::json rows = nlohmann::json::array();
   double sums[4] = {0, 0, 0, 0};
@@ -401,8 +406,9 @@ int cmd_views(const ExpertArgs& a) {
     std::cout
         << "episode  yaw (deg)  centroid shift  radius ratio  chamfer  chamfer of two draws (all in mean radii)\n";
   for (int i = a.first; i < a.first + a.episodes; ++i) {
-    const auto [fixed, psi] = first_cloud("rot", i, 11);
-    const auto turned = first_cloud("rot_view", i, 11).first, redrawn = first_cloud("rot_view", i, 12).first;
+    const auto [fixed_clouds, psi] = first_clouds("rot", i, {11});
+    const auto turned_clouds = first_clouds("rot_view", i, {11, 12}).first;
+    const std::vector<float>&fixed = fixed_clouds[0], &turned = turned_clouds[0], &redrawn = turned_clouds[1];
     const CloudFrame f = cloud_frame(fixed), t = cloud_frame(turned);
     const double r = t.radius;
     const double v[4] = {std::hypot(f.c[0] - t.c[0], f.c[1] - t.c[1], f.c[2] - t.c[2]) / r, f.radius / r,
