@@ -24,6 +24,7 @@ std::vector<ParamSpec> specs() {
   s.push_back({"box.contents", ParamType::integer, "3", "cubes inside the box in demonstrations and pre-training"});
   s.push_back({"eval.contents", ParamType::boolean, "false", "keep the contents at test time (diagnosis only)"});
   s.push_back({"pretrain.contents", ParamType::boolean, "true", "contents in pre-training samples"});
+  s.push_back(pretrain_pairs_spec());
   s.push_back({"flap.mass", ParamType::number, "0.1", "mass of each flap (kg)"});
   s.push_back({"flap.friction", ParamType::number, "0.5", "contact friction of the flaps"});
   s.push_back({"expert.sweep_x", ParamType::number, "0.3",
@@ -144,8 +145,11 @@ class BoxClose final : public Task {
     const bool pretrain = req.kind == EpisodeKind::pretrain;
     SetupSample sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", 3, req.seed);
     std::array<double, 3> q0{0, 0, 0};
+    uint64_t instance_seed = req.seed;  // scale factors and contents of a pre-training member
     if (pretrain) {
-      sample.scales = member_scales(req.group_seed, req.member);
+      if (Status st = pretrain_instance_seed(req, p.text("pretrain.pairs"), &instance_seed); !st) return st;
+      const bool one_instance = p.text("pretrain.pairs") == "views";
+      sample.scales = member_scales(req.group_seed, one_instance ? 0 : req.member);
       Rng script(req.group_seed, "script");
       const int members = kPretrainGroupSize;
       while (true) {
@@ -190,7 +194,7 @@ class BoxClose final : public Task {
     }
     const bool contents = req.kind == EpisodeKind::demo || (pretrain && p.boolean("pretrain.contents")) ||
                           (req.kind == EpisodeKind::eval && p.boolean("eval.contents"));
-    if (contents) add_contents(g, pl, static_cast<int>(p.integer("box.contents")), req.seed, &e);
+    if (contents) add_contents(g, pl, static_cast<int>(p.integer("box.contents")), instance_seed, &e);
     if (!pretrain) {  // snapshots have no grippers
       const double radius = p.number("gripper.radius") * geometric_mean(sample.scales);
       for (int sign : {-1, 1}) {

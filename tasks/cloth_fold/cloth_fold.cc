@@ -18,6 +18,7 @@ constexpr double kFoldTolerance = 0.02;
 std::vector<ParamSpec> specs() {
   std::vector<ParamSpec> s = observation_and_physics_specs();
   for (auto& m : cloth_material_specs()) s.push_back(m);
+  s.push_back(pretrain_pairs_spec());
   s.push_back({"cloth.mass", ParamType::number, "0.5", "total cloth mass (kg)"});
   return s;
 }
@@ -36,7 +37,9 @@ class ClothFold final : public Task {
     const bool pretrain = req.kind == EpisodeKind::pretrain;
     SetupSample sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", 2, req.seed);
     if (pretrain) {  // own scale factors, canonical pose; the camera supplies the rotation
-      Rng rng(req.seed, "scene");
+      uint64_t instance_seed = 0;
+      if (Status st = pretrain_instance_seed(req, p.text("pretrain.pairs"), &instance_seed); !st) return st;
+      Rng rng(instance_seed, "scene");
       sample.scales = sample_scales(rng, 2);
     }
     const double sx = sample.scales[0], sy = sample.scales[1];

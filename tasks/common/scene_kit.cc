@@ -136,6 +136,22 @@ ParamMap cloth_material(const ParamMap& values, const std::vector<ParamSpec>& sp
   return m;
 }
 
+ParamSpec pretrain_pairs_spec() {
+  return {"pretrain.pairs", ParamType::text, "instances",
+          "pre-training pairs: instances (two instances, two cameras) or views (one instance, two cameras)"};
+}
+
+Status pretrain_instance_seed(const EpisodeRequest& req, const std::string& pairs, uint64_t* seed) {
+  if (pairs == "instances") {
+    *seed = req.seed;
+  } else if (pairs == "views") {
+    *seed = req.group_seed;
+  } else {
+    return Status::error("pretrain.pairs must be instances or views, not '" + pairs + "'");
+  }
+  return Status::success();
+}
+
 Camera pretrain_camera(uint64_t member_seed, double pitch_lo, double pitch_hi, double distance,
                        const std::array<double, 3>& target) {
   Rng rng(member_seed, "camera");

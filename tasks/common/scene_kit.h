@@ -61,6 +61,15 @@ Status apply_observation_and_physics(const ParamMap& values, const std::vector<P
 std::vector<ParamSpec> cloth_material_specs();
 ParamMap cloth_material(const ParamMap& values, const std::vector<ParamSpec>& specs);
 
+// pretrain.pairs: what the two members of a pre-training group share (docs/design/tasks.md 7).
+// `instances` (default, the paper's pairs): each member is its own instance (scale factors, contents)
+// under its own camera; `views`: the group is one instance, each member sees it through its own camera
+// (PointContrast's multi-view pairs, a diagnostic for view robustness).
+ParamSpec pretrain_pairs_spec();
+// The seed that draws a pre-training member's instance under that setting: the member's own seed
+// or the group's. Fails on a value other than the two.
+Status pretrain_instance_seed(const EpisodeRequest& req, const std::string& pairs, uint64_t* seed);
+
 // The camera of a pre-training member (docs/design/tasks.md 7): yaw U(0, 360 deg), pitch U(lo, hi) deg,
 // distance x U(0.85, 1.15), drawn from the member's `camera` stream.
 Camera pretrain_camera(uint64_t member_seed, double pitch_lo_deg, double pitch_hi_deg, double distance,

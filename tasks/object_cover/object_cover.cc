@@ -22,6 +22,7 @@ constexpr int kGrid = 20;  // reward grid points per box axis
 std::vector<ParamSpec> specs() {
   std::vector<ParamSpec> s = observation_and_physics_specs();
   for (auto& m : cloth_material_specs()) s.push_back(m);
+  s.push_back(pretrain_pairs_spec());
   s.push_back({"cloth.mass", ParamType::number, "0.2", "total cloth mass (kg)"});
   s.push_back({"cloth.rest_gap", ParamType::number, "0.005",
                "measured resting height of a flat cloth above a support (m), subtracted before the hull"});
@@ -117,7 +118,9 @@ class ObjectCover final : public Task {
     const bool pretrain = req.kind == EpisodeKind::pretrain;
     SetupSample sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", 5, req.seed);
     if (pretrain) {
-      Rng rng(req.seed, "scene");
+      uint64_t instance_seed = 0;
+      if (Status st = pretrain_instance_seed(req, p.text("pretrain.pairs"), &instance_seed); !st) return st;
+      Rng rng(instance_seed, "scene");
       sample.scales = sample_scales(rng, 5);
     }
     const auto& s = sample.scales;  // box x, y, z, cloth x, y

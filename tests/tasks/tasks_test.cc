@@ -275,6 +275,39 @@ TEST(Episodes, EvaluationSceneDependsOnlyOnSetupAndIndex) {
   EXPECT_EQ(demo.scene.boxes.size(), 8u + 3u);  // contents in demonstrations
 }
 
+// pretrain.pairs: `instances` gives each member of a group its own instance, `views` one instance seen
+// through each member's own camera (the same scale factors and contents, another eye).
+TEST(Pretraining, ViewPairsShareTheInstanceAndNotTheCamera) {
+  for (const std::string name : {"cloth_fold", "object_cover", "box_close"}) {
+    auto task = plugin(PluginKind::task, name).create_task();
+    auto member = [&](int m, const std::string& pairs) {
+      EpisodeScene scene;
+      const EpisodeRequest req = EpisodeRequest::pretraining(0, name, 3, m, {{"pretrain.pairs", pairs}});
+      if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
+      return scene;
+    };
+    const std::string scale = name == "box_close" ? "scale_x" : "scale_cloth_x";
+    const EpisodeScene i0 = member(0, "instances"), i1 = member(1, "instances");
+    const EpisodeScene v0 = member(0, "views"), v1 = member(1, "views");
+    ASSERT_TRUE(i0.info.count(scale)) << name << ": no " << scale;
+    EXPECT_NE(i0.info.at(scale), i1.info.at(scale)) << name;
+    EXPECT_EQ(v0.info.at(scale), v1.info.at(scale)) << name;
+    EXPECT_NE(v0.camera.eye, v1.camera.eye) << name;
+    auto direction = [](const Camera& c) {  // the member's camera in both settings; its distance follows the size
+      return geo::normalized(geo::sub(c.eye, c.target));
+    };
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(direction(v0.camera)[d], direction(i0.camera)[d], 1e-12) << name;
+    ASSERT_EQ(v0.scene.boxes.size(), v1.scene.boxes.size()) << name;
+    for (size_t b = 0; b < v0.scene.boxes.size(); ++b)  // box parts and contents in the same place
+      EXPECT_EQ(v0.scene.boxes[b].pose.position, v1.scene.boxes[b].pose.position) << name << " box " << b;
+    EpisodeScene bad;
+    const Status s =
+        task->make_episode(EpisodeRequest::pretraining(0, name, 3, 0, {{"pretrain.pairs", "views2"}}), &bad);
+    EXPECT_FALSE(s.ok) << name;
+    EXPECT_NE(s.message.find("pretrain.pairs"), std::string::npos) << s.message;
+  }
+}
+
 // The first observed cloud of an episode, from the shared camera on Bullet.
 std::vector<float> first_cloud(const Task& task, const EpisodeScene& scene, uint64_t points_seed = 11) {
   auto backend = plugin(PluginKind::backend, "bullet").create_backend({});
