@@ -3,6 +3,7 @@ find_package(PNG REQUIRED)
 add_library(equivbench_core STATIC
   atomic_file.cc
   cache_entry.cc
+  cell_spec.cc
   cell_exec.cc
   cell_process.cc
   cluster.cc

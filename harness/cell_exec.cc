@@ -18,6 +18,7 @@
 
 #include "atomic_file.h"
 #include "cache_entry.h"
+#include "cell_spec.h"
 #include "datagen.h"
 #include "episode.h"
 #include "equivbench/dataset.h"
@@ -61,31 +62,15 @@ struct CellFailure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-const PluginDescriptor& load_one(const json& spec, const char* role, PluginKind kind) {
-  const std::string path = spec.at("plugin_files").value(role, "");
+const PluginDescriptor& load_one(const CellRun& run, const char* role, PluginKind kind) {
+  const auto it = run.plugin_files.find(role);
+  const std::string path = it == run.plugin_files.end() ? "" : it->second;
   LoadedPlugin plugin;
   std::string why;
   if (path.empty()) throw CellFailure(std::string("no ") + role + " plugin given to this cell");
   if (!load_plugin_file(path, &plugin, &why)) throw CellFailure(why);
   if (plugin.descriptor->kind != kind) throw CellFailure(path + ": not a " + kind_name(kind) + " plugin");
   return *plugin.descriptor;
-}
-
-ParamMap params_of(const json& j) {
-  ParamMap out;
-  if (j.is_object())
-    for (auto it = j.begin(); it != j.end(); ++it) out[it.key()] = it.value().get<std::string>();
-  return out;
-}
-
-// Output file of an input cell, e.g. the dataset of a data cell.
-std::string input_output(const json& spec, const std::string& stage, const std::string& kind, const char* name) {
-  for (const auto& in : spec.value("input_cells", json::array())) {
-    if (in.value("stage", "") != stage) continue;
-    if (!kind.empty() && in.value("kind", "") != kind) continue;
-    return (fs::path(in.at("dir").get<std::string>()) / in.at("outputs").at(name).get<std::string>()).string();
-  }
-  return "";
 }
 
 void check(const Status& s) {
@@ -122,19 +107,19 @@ json import_demos(const std::string& file, const PluginDescriptor& task, const f
   return {{"dataset", "dataset.h5"}, {"imported_from", file}, {"demos", reader.num_demos()}};
 }
 
-json run_data(const json& spec, const fs::path& work, ProgressPipe& progress) {
-  if (spec.contains("demos_file"))
-    return import_demos(spec.at("demos_file"), load_one(spec, "task", PluginKind::task), work);
+json run_data(const CellRun& run, const fs::path& work, ProgressPipe& progress) {
+  const CellSpec& spec = run.spec;
+  if (!spec.demos_file.empty()) return import_demos(spec.demos_file, load_one(run, "task", PluginKind::task), work);
   DataRequest req;
-  req.task = &load_one(spec, "task", PluginKind::task);
-  req.backend = &load_one(spec, "backend", PluginKind::backend);
-  req.kind = spec.at("kind");
-  req.count = spec.at("count");
-  req.demos_to_horizon = spec.value("demo_length", std::string("sketch")) == "horizon";
-  req.demo_noise = spec.value("demo_noise", kDemoExecutionNoise);
-  req.study_seed = spec.at("study_seed");
-  req.task_params = params_of(spec.value("task_params", json::object()));
-  req.backend_params = params_of(spec.value("backend_params", json::object()));
+  req.task = &load_one(run, "task", PluginKind::task);
+  req.backend = &load_one(run, "backend", PluginKind::backend);
+  req.kind = spec.kind;
+  req.count = spec.count;
+  req.demos_to_horizon = spec.demos_to_horizon;
+  req.demo_noise = spec.demo_noise;
+  req.study_seed = spec.study_seed;
+  req.task_params = spec.task_params;
+  req.backend_params = spec.backend_params;
   req.path = (work / "dataset.h5").string();
   json summary;
   check(generate_dataset(
@@ -166,18 +151,18 @@ struct Curve {
   }
 };
 
-TrainContext train_context(const json& spec, const fs::path& work, ProgressPipe& progress, Curve& curve) {
+TrainContext train_context(const CellRun& run, const fs::path& work, ProgressPipe& progress, Curve& curve) {
   TrainContext ctx;
-  ctx.task = spec.value("task", "");
-  ctx.method = spec.value("method", "");
+  ctx.task = run.spec.task.name;
+  ctx.method = run.spec.method;
   ctx.out_dir = work.string();
-  ctx.params = params_of(spec.value("params", json::object()));
-  ctx.seed = spec.value("seed", 0);
-  ctx.threads = spec.value("threads", 1);
-  ctx.recipe = spec.value("recipe", "");
-  if (auto d = input_output(spec, "data", "demos", "dataset"); !d.empty()) ctx.demo_datasets = {d};
-  if (auto d = input_output(spec, "data", "pretrain", "dataset"); !d.empty()) ctx.pretrain_datasets = {d};
-  ctx.pretrained = input_output(spec, "pretrain", "", "checkpoint");
+  ctx.params = run.spec.params;
+  ctx.seed = run.spec.seed;
+  ctx.threads = run.threads;
+  ctx.recipe = run.spec.recipe;
+  if (auto d = run.input_output(Stage::data, "demos", "dataset"); !d.empty()) ctx.demo_datasets = {d};
+  if (auto d = run.input_output(Stage::data, "pretrain", "dataset"); !d.empty()) ctx.pretrain_datasets = {d};
+  ctx.pretrained = run.input_output(Stage::pretrain, "", "checkpoint");
   ctx.progress = [&progress, &curve](const Progress& p) {
     progress.send(p);
     if (p.loss >= 0) curve.add("loss", p.fraction, p.loss);
@@ -186,21 +171,21 @@ TrainContext train_context(const json& spec, const fs::path& work, ProgressPipe&
   return ctx;
 }
 
-json run_pretrain(const json& spec, const fs::path& work, ProgressPipe& progress) {
-  const PluginDescriptor& d = load_one(spec, "policy", PluginKind::policy);
+json run_pretrain(const CellRun& run, const fs::path& work, ProgressPipe& progress) {
+  const PluginDescriptor& d = load_one(run, "policy", PluginKind::policy);
   auto policy = d.create_policy();
   std::string ckpt;
   Curve curve;
-  check(policy->pretrain(train_context(spec, work, progress, curve), &ckpt));
+  check(policy->pretrain(train_context(run, work, progress, curve), &ckpt));
   return {{"checkpoint", fs::relative(ckpt, work).string()}, {"curve", curve.finish(work)}};
 }
 
-json run_train(const json& spec, const fs::path& work, ProgressPipe& progress) {
-  const PluginDescriptor& d = load_one(spec, "policy", PluginKind::policy);
+json run_train(const CellRun& run, const fs::path& work, ProgressPipe& progress) {
+  const PluginDescriptor& d = load_one(run, "policy", PluginKind::policy);
   auto policy = d.create_policy();
   std::string ckpt;
   Curve curve;
-  check(policy->train(train_context(spec, work, progress, curve), &ckpt));
+  check(policy->train(train_context(run, work, progress, curve), &ckpt));
   if (!fs::exists(ckpt)) throw CellFailure("the policy reported checkpoint " + ckpt + " but did not write it");
   return {{"checkpoint", fs::relative(ckpt, work).string()}, {"curve", curve.finish(work)}};
 }
@@ -262,30 +247,30 @@ class Films {
   std::optional<Film> first_, worst_;
 };
 
-json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
-  const PluginDescriptor& task_d = load_one(spec, "task", PluginKind::task);
-  const PluginDescriptor& backend_d = load_one(spec, "backend", PluginKind::backend);
+json run_eval(const CellRun& run, const fs::path& work, ProgressPipe& progress) {
+  const CellSpec& spec = run.spec;
+  const PluginDescriptor& task_d = load_one(run, "task", PluginKind::task);
+  const PluginDescriptor& backend_d = load_one(run, "backend", PluginKind::backend);
   auto task = task_d.create_task();
-  const ParamMap task_params = params_of(spec.value("task_params", json::object()));
-  auto backend = backend_d.create_backend(params_of(spec.value("backend_params", json::object())));
+  const ParamMap& task_params = spec.task_params;
+  auto backend = backend_d.create_backend(spec.backend_params);
   std::string why;
   auto observer = make_observer(backend_d, &why);
   if (!observer) throw CellFailure(why);
-  const bool oracle = spec.value("oracle", false);
+  const bool oracle = spec.oracle;
   std::unique_ptr<Policy> policy;
   if (!oracle) {
-    const PluginDescriptor& d = load_one(spec, "policy", PluginKind::policy);
+    const PluginDescriptor& d = load_one(run, "policy", PluginKind::policy);
     policy = d.create_policy();
-    const std::string ckpt = input_output(spec, "train", "", "checkpoint");
-    check(policy->load(ckpt, params_of(spec.value("params", json::object())), spec.value("threads", 1)));
+    check(policy->load(run.input_output(Stage::train, "", "checkpoint"), spec.params, run.threads));
   }
-  const std::string setup = spec.at("setup");
-  const int episodes = spec.at("episodes");
-  const uint64_t study_seed = spec.at("study_seed");
+  const std::string& setup = spec.setup;
+  const int episodes = spec.episodes;
+  const uint64_t study_seed = spec.study_seed;
   // Finished episodes survive a failed or interrupted cell (a lost robot, an aborted episode, Ctrl-C):
   // the rerun starts at the next unfinished episode, never in the middle of one. Episodes are
   // independent (each has its own seed and a freshly built world), so the result is the same.
-  const fs::path kept_file = spec.at("final_dir").get<std::string>() + ".episodes.jsonl";
+  const fs::path kept_file = run.final_dir + ".episodes.jsonl";
   std::map<int, json> kept;
   if (std::ifstream in(kept_file); in)
     for (std::string line; std::getline(in, line);) {
@@ -299,7 +284,7 @@ json run_eval(const json& spec, const fs::path& work, ProgressPipe& progress) {
   std::FILE* keep = std::fopen(kept_file.c_str(), "a");
   if (!keep) throw CellFailure("cannot append to " + kept_file.string());
   json rows = json::array();
-  Films films(spec.value("videos", false), work);
+  Films films(run.videos, work);
   for (int i = 0; i < episodes; ++i) {
     if (kept.count(i)) {
       rows.push_back(kept[i]);
@@ -367,30 +352,34 @@ int exec_cell(const std::string& spec_path) {
   try {
     std::ifstream in(spec_path);
     if (!in) throw CellFailure(spec_path + ": cannot read cell spec");
-    const json spec = json::parse(in);
-    const fs::path work = spec.at("work_dir").get<std::string>();
+    const CellRun run = run_from_document(json::parse(in));
+    const fs::path work = run.work_dir;
     fs::create_directories(work);
-    const std::string stage = spec.at("stage");
+    const Stage stage = run.spec.stage;
     // testing aid: slow every cell down so that interruption tests can stop a run mid-matrix
     if (const char* delay = std::getenv("EQUIVBENCH_TEST_CELL_DELAY_MS")) ::usleep(1000 * std::atoi(delay));
-    std::cout << "cell " << spec.at("key").get<std::string>() << " (" << stage << ")" << std::endl;
+    std::cout << "cell " << run.spec.key << " (" << stage_name(stage) << ")" << std::endl;
     if (const char* t = std::getenv("GLIBC_TUNABLES")) std::cout << "GLIBC_TUNABLES=" << t << std::endl;
     json outputs;
-    if (stage == "data")
-      outputs = run_data(spec, work, progress);
-    else if (stage == "pretrain")
-      outputs = run_pretrain(spec, work, progress);
-    else if (stage == "train")
-      outputs = run_train(spec, work, progress);
-    else if (stage == "eval")
-      outputs = run_eval(spec, work, progress);
-    else
-      throw CellFailure("unknown stage '" + stage + "'");
+    switch (stage) {
+      case Stage::data:
+        outputs = run_data(run, work, progress);
+        break;
+      case Stage::pretrain:
+        outputs = run_pretrain(run, work, progress);
+        break;
+      case Stage::train:
+        outputs = run_train(run, work, progress);
+        break;
+      case Stage::eval:
+        outputs = run_eval(run, work, progress);
+        break;
+    }
     // done.json last: its presence is what marks the outputs complete
     write_file_atomic((work / "done.json").string(),
-                      json{{"key", spec.at("key")}, {"outputs", outputs}, {"files", file_manifest(work)}}.dump(1));
+                      json{{"key", run.spec.key}, {"outputs", outputs}, {"files", file_manifest(work)}}.dump(1));
     // move the finished outputs into place; from here on the cell exists even if the parent dies
-    const fs::path final_dir = spec.at("final_dir").get<std::string>();
+    const fs::path final_dir = run.final_dir;
     fs::remove_all(final_dir);
     fs::rename(work, final_dir);
     fs::remove(final_dir.string() + ".episodes.jsonl");  // folded into episodes.json

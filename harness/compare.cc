@@ -23,7 +23,7 @@ namespace {
 struct EvalCell {
   std::string backend;
   std::map<int, double> rewards;  // episode index -> reward (scored episodes)
-  json study_seed;
+  uint64_t study_seed = 0;
 };
 
 using CellId = std::tuple<std::string, std::string, std::string>;  // task, method, setup
@@ -38,8 +38,8 @@ Holdings holdings_of(const ResultsStore& store, const std::map<std::string, std:
     if (c.stage != "eval") continue;
     if (replaced.count(c.method) && !rename.count(c.method)) continue;
     EvalCell e;
-    e.backend = c.spec.contains("backend") ? c.spec["backend"].value("name", "") : "";
-    e.study_seed = c.spec.value("study_seed", json());
+    e.backend = c.spec.backend.name;
+    e.study_seed = c.spec.study_seed;
     for (const auto& ep : store.episodes(c.key))
       if (ep.reward) e.rewards[ep.episode] = *ep.reward;
     auto renamed = rename.find(c.method);
@@ -126,7 +126,7 @@ Comparison compare_stores(const ResultsStore& store_a, const ResultsStore& store
           continue;
         }
         const EvalCell& cell_b = cb->second;
-        c.paired &= !cell_a.study_seed.is_null() && cell_a.study_seed == cell_b.study_seed;
+        c.paired &= cell_a.study_seed == cell_b.study_seed;
         stats::Group xa, xb, d;
         for (const auto& [episode, ra] : cell_a.rewards) {
           xa.push_back(ra);

@@ -9,34 +9,11 @@
 
 namespace equivbench {
 
-const char* stage_name(Stage s) {
-  switch (s) {
-    case Stage::data:
-      return "data";
-    case Stage::pretrain:
-      return "pretrain";
-    case Stage::train:
-      return "train";
-    case Stage::eval:
-      return "eval";
-  }
-  return "?";
-}
-
-bool parse_stage(const std::string& text, Stage* s) {
-  for (Stage st : {Stage::data, Stage::pretrain, Stage::train, Stage::eval})
-    if (text == stage_name(st)) {
-      *s = st;
-      return true;
-    }
-  return false;
-}
-
 std::string Cell::label() const {
   std::string out = std::string(stage_name(stage)) + " " + task;
   const std::string on = backend.empty() || backend == "bullet" ? "" : " on " + backend;
   if (stage == Stage::data) return out + "/" + kind + on;
-  if (stage == Stage::pretrain) return out + "/" + spec.value("recipe", "") + " seed " + std::to_string(seed) + on;
+  if (stage == Stage::pretrain) return out + "/" + spec.recipe + " seed " + std::to_string(seed) + on;
   out += "/" + method;
   if (stage == Stage::eval) out += "/" + setup;
   return out + " seed " + std::to_string(seed) + on;
@@ -57,20 +34,11 @@ static std::string file_fingerprint(const std::string& path) {
   return buf;
 }
 
-std::string content_key(const nlohmann::json& canonical) {
-  // nlohmann::json keeps object keys sorted, so dump() is canonical
-  const std::string text = canonical.dump();
-  char buf[33];
-  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(fnv1a64(text)),
-                static_cast<unsigned long long>(splitmix64(fnv1a64(text + "#equivbench"))));
-  return buf;
-}
-
 namespace {
 
-nlohmann::json plugin_id(const PluginRegistry& reg, PluginKind kind, const std::string& name) {
+PluginRef plugin_ref(const PluginRegistry& reg, PluginKind kind, const std::string& name) {
   const LoadedPlugin* p = reg.find(kind, name);
-  return {{"name", name}, {"version", p ? p->descriptor->version : "?"}};
+  return {name, p ? p->descriptor->version : "?"};
 }
 
 class Builder {
@@ -79,12 +47,9 @@ class Builder {
 
   // Adds a cell (once per key) and returns its key.
   std::string add(Cell cell) {
-    nlohmann::json keyed = cell.spec;
-    keyed["stage"] = stage_name(cell.stage);
-    keyed["inputs"] = cell.inputs;
-    cell.key = content_key(keyed);
-    cell.spec["key"] = cell.key;
-    cell.spec["stage"] = stage_name(cell.stage);
+    cell.spec.stage = cell.stage;
+    cell.spec.inputs = cell.inputs;
+    cell.key = cell.spec.key = cell.spec.content_key();
     const std::string key = cell.key;
     if (!plan_.index.count(key)) {
       plan_.index[key] = plan_.cells.size();
@@ -93,10 +58,15 @@ class Builder {
     return key;
   }
 
-  nlohmann::json task_spec(const std::string& task) const {
-    auto it = study_.task_params.find(task);
-    return {{"task", plugin_id(reg_, PluginKind::task, task)},
-            {"task_params", it == study_.task_params.end() ? ParamMap{} : it->second}};
+  // the task and the world of a data or eval cell
+  CellSpec world_spec(const std::string& task, const std::string& backend) const {
+    CellSpec s;
+    s.task = plugin_ref(reg_, PluginKind::task, task);
+    if (auto it = study_.task_params.find(task); it != study_.task_params.end()) s.task_params = it->second;
+    s.backend = plugin_ref(reg_, PluginKind::backend, backend);
+    if (backend == study_.backend) s.backend_params = study_.backend_params;
+    s.study_seed = study_.seed;
+    return s;
   }
 
   std::string data_cell(const std::string& task, const std::string& kind, const std::string& backend) {
@@ -106,24 +76,25 @@ class Builder {
     c.kind = kind;
     c.backend = backend;
     c.seed = static_cast<int>(study_.seed);
-    c.spec = task_spec(task);
-    c.spec["backend"] = plugin_id(reg_, PluginKind::backend, backend);
-    c.spec["backend_params"] = backend == study_.backend ? study_.backend_params : ParamMap{};
-    c.spec["kind"] = kind;
-    c.spec["study_seed"] = study_.seed;
-    c.spec["count"] = kind == "demos" ? study_.demos_for(task) : study_.pretrain_for(task);
-    // only when set, so that the keys of sketch-length demonstrations stay what they were
-    if (kind == "demos" && study_.demos_to_horizon) c.spec["demo_length"] = "horizon";
-    if (kind == "demos" && study_.demo_noise != kDemoExecutionNoise) c.spec["demo_noise"] = study_.demo_noise;
-    if (auto f = study_.demos_files.find(task); kind == "demos" && f != study_.demos_files.end()) {
-      // imported demonstrations: keyed by the file's content, not by how to generate them
-      c.spec["demos_file"] = f->second;
-      c.spec["demos_file_content"] = file_fingerprint(f->second);
-      c.spec.erase("count");
-      c.spec.erase("demo_noise");
-      c.spec.erase("demo_length");
+    c.spec = world_spec(task, backend);
+    c.spec.kind = kind;
+    c.spec.count = kind == "demos" ? study_.demos_for(task) : study_.pretrain_for(task);
+    if (kind == "demos") {
+      c.spec.demos_to_horizon = study_.demos_to_horizon;
+      c.spec.demo_noise = study_.demo_noise;
+      if (auto f = study_.demos_files.find(task); f != study_.demos_files.end()) {
+        c.spec.demos_file = f->second;
+        c.spec.demos_file_content = file_fingerprint(f->second);
+      }
     }
     return add(std::move(c));
+  }
+
+  // the policy side of a pretrain, train or eval cell
+  void set_policy(const std::string& plugin, const ParamMap& params, int seed, CellSpec* s) const {
+    s->policy = plugin_ref(reg_, PluginKind::policy, plugin);
+    s->params = params;
+    s->seed = seed;
   }
 
   std::string pretrain_cell(const std::string& task, const MethodDef& m, int seed, const std::string& backend) {
@@ -133,11 +104,9 @@ class Builder {
     c.seed = seed;
     c.backend = backend;
     c.inputs = {data_cell(task, "pretrain", pretrain_backend(backend))};
-    c.spec = {{"policy", plugin_id(reg_, PluginKind::policy, m.plugin)},
-              {"recipe", m.recipe},
-              {"params", m.recipe_params},
-              {"seed", seed},
-              {"task", task}};
+    c.spec.task.name = task;
+    c.spec.recipe = m.recipe;
+    set_policy(m.plugin, m.recipe_params, seed, &c.spec);
     return add(std::move(c));
   }
 
@@ -152,10 +121,9 @@ class Builder {
     // methods that use the pre-training data as a count (or to augment) read it too
     c.inputs.push_back(data_cell(task, "pretrain", pretrain_backend(backend)));
     if (!m.recipe.empty()) c.inputs.push_back(pretrain_cell(task, m, seed, backend));
-    c.spec = {{"policy", plugin_id(reg_, PluginKind::policy, m.plugin)},
-              {"params", m.params},
-              {"seed", seed},
-              {"task", task}};
+    c.spec.task.name = task;
+    c.spec.method = m.name;  // for its logs; not keyed (two names of one training share the cell)
+    set_policy(m.plugin, m.params, seed, &c.spec);
     return add(std::move(c));
   }
 
@@ -168,21 +136,15 @@ class Builder {
     c.setup = setup;
     c.seed = seed;
     c.backend = backend;
-    c.spec = task_spec(task);
-    c.spec["backend"] = plugin_id(reg_, PluginKind::backend, backend);
-    c.spec["backend_params"] = backend == study_.backend ? study_.backend_params : ParamMap{};
-    c.spec["setup"] = setup;
-    c.spec["episodes"] = study_.episodes;
-    c.spec["study_seed"] = study_.seed;
-    if (m.oracle) {
-      c.spec["oracle"] = true;
-    } else {
+    c.spec = world_spec(task, backend);
+    c.spec.setup = setup;
+    c.spec.episodes = study_.episodes;
+    c.spec.method = m.name;
+    c.spec.oracle = m.oracle;
+    if (!m.oracle) {
       c.inputs = {train_cell(task, m, seed, backend)};
-      c.spec["policy"] = plugin_id(reg_, PluginKind::policy, m.plugin);
-      c.spec["params"] = m.params;
-      c.spec["seed"] = seed;
+      set_policy(m.plugin, m.params, seed, &c.spec);
     }
-    c.spec["method"] = m.name;  // the method name labels rows; equal work under two names stays two cells
     add(std::move(c));
   }
 

@@ -5,20 +5,15 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "cell_spec.h"
 #include "study.h"
 
 namespace equivbench {
 
 class PluginRegistry;
 
-enum class Stage { data, pretrain, train, eval };
-const char* stage_name(Stage s);
-bool parse_stage(const std::string& text, Stage* s);
-
-// One unit of work. `spec` is everything the child process needs, and the key is a hash of it
-// (plus the keys of its inputs and the plugins' names and versions), so equal work shares a key.
+// One unit of work. `spec` is what it computes, and the key is a hash of it (with the keys of its
+// inputs and the plugins' names and versions), so equal work shares a key. The other fields label it.
 struct Cell {
   std::string key;  // 32 hex digits
   Stage stage = Stage::data;
@@ -26,7 +21,7 @@ struct Cell {
   std::string backend;                    // data and eval cells, and what they feed
   int seed = 0;
   std::vector<std::string> inputs;  // keys of the cells this one reads
-  nlohmann::json spec;
+  CellSpec spec;
   std::string label() const;  // human-readable, e.g. "train cloth_fold/equivact seed 0"
 };
 
@@ -36,9 +31,6 @@ struct Plan {
   const Cell& at(const std::string& key) const { return cells.at(index.at(key)); }
   size_t count(Stage s) const;
 };
-
-// Content key of a canonical JSON document (two FNV-1a-64 hashes: 128 bits).
-std::string content_key(const nlohmann::json& canonical);
 
 Plan make_plan(const Study& study, const PluginRegistry& registry);
 

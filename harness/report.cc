@@ -158,10 +158,8 @@ void collect_curves(const Study& study, const std::vector<CellRow>& cells, Repor
         for (const auto& c : cells) {
           if (c.task != task || !seeds.count(c.seed)) continue;
           const bool train = c.stage == "train" && c.method == m;
-          const bool pretrain = c.stage == "pretrain" && !md.recipe.empty() &&
-                                c.spec.value("recipe", "") == md.recipe &&
-                                c.spec.value("params", json::object()) == json(md.recipe_params) &&
-                                c.spec.contains("policy") && c.spec["policy"].value("name", "") == md.plugin;
+          const bool pretrain = c.stage == "pretrain" && !md.recipe.empty() && c.spec.recipe == md.recipe &&
+                                c.spec.params == md.recipe_params && c.spec.policy.name == md.plugin;
           if (train || pretrain)
             if (auto curve = curve_of(c)) out.push_back(std::move(*curve));
         }
@@ -179,8 +177,7 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
   const std::vector<CellRow> cells = store.cells();
   for (const auto& c : cells) {
     if (c.stage != "eval") continue;
-    const std::string backend = c.spec.contains("backend") ? c.spec["backend"].value("name", "") : "";
-    evals[{backend, c.task, c.method, c.setup, c.seed}] = c;
+    evals[{c.spec.backend.name, c.task, c.method, c.setup, c.seed}] = c;
   }
   std::map<Key, bool> row_done;
   for (const auto& a : study.artefacts) {

@@ -151,33 +151,32 @@ class Scheduler {
   }
 
  private:
-  json input_cells(const Cell& c) const {
-    json out = json::array();
+  std::vector<InputCell> input_cells(const Cell& c) const {
+    std::vector<InputCell> out;
     for (const auto& k : c.inputs) {
       const Cell& in = plan_.at(k);
-      fs::path dir = cell_dir(paths_, in);
-      std::ifstream f(dir / "done.json");
-      json done = json::parse(f, nullptr, false);
-      out.push_back({{"key", k},
-                     {"stage", stage_name(in.stage)},
-                     {"kind", in.kind},
-                     {"dir", dir.string()},
-                     {"outputs", done.is_object() ? done.value("outputs", json::object()) : json::object()}});
+      InputCell ic;
+      ic.key = k;
+      ic.stage = in.stage;
+      ic.kind = in.kind;
+      ic.dir = cell_dir(paths_, in).string();
+      std::ifstream f(fs::path(ic.dir) / "done.json");
+      const json done = json::parse(f, nullptr, false);
+      if (done.is_object()) ic.outputs = done.value("outputs", json::object());
+      out.push_back(std::move(ic));
     }
     return out;
   }
 
-  json plugin_files(const Cell& c) const {
-    json files = json::object();
-    auto add = [&](const char* role, PluginKind kind, const std::string& name) {
-      if (const LoadedPlugin* p = reg_.find(kind, name)) files[role] = p->path;
+  std::map<std::string, std::string> plugin_files(const Cell& c) const {
+    std::map<std::string, std::string> files;
+    auto add = [&](const char* role, PluginKind kind, const PluginRef& ref) {
+      if (ref.empty()) return;
+      if (const LoadedPlugin* p = reg_.find(kind, ref.name)) files[role] = p->path;
     };
-    if (c.spec.contains("task")) {
-      const auto& t = c.spec["task"];
-      add("task", PluginKind::task, t.is_object() ? t.value("name", "") : t.get<std::string>());
-    }
-    if (c.spec.contains("backend")) add("backend", PluginKind::backend, c.spec["backend"].value("name", ""));
-    if (c.spec.contains("policy")) add("policy", PluginKind::policy, c.spec["policy"].value("name", ""));
+    add("task", PluginKind::task, c.spec.task);
+    add("backend", PluginKind::backend, c.spec.backend);
+    add("policy", PluginKind::policy, c.spec.policy);
     return files;
   }
 
@@ -265,7 +264,7 @@ class Scheduler {
     const Cell& c = plan_.cells[i];
     std::vector<EpisodeRow> episodes;
     if (c.stage == Stage::eval) {
-      const int n = c.spec.value("episodes", 0);
+      const int n = c.spec.episodes;
       for (int e = 0; e < n; ++e) {
         EpisodeRow row;
         row.cell_key = c.key;
@@ -331,19 +330,18 @@ class Scheduler {
     const fs::path work = cell_work_dir(paths_, c);
     std::error_code ec;
     fs::remove_all(work, ec);
-    json spec = c.spec;
-    spec["work_dir"] = work.string();
-    spec["final_dir"] = final_dir.string();
-    spec["input_cells"] = input_cells(c);
-    spec["plugin_files"] = plugin_files(c);
-    spec["threads"] = threads_per_cell_;
-    spec["method"] = c.method;
-    // not part of the key: a film of the episodes, not a result
-    if (c.stage == Stage::eval) spec["videos"] = study_.report.videos;
+    CellRun run;
+    run.spec = c.spec;
+    run.work_dir = work.string();
+    run.final_dir = final_dir.string();
+    run.input_cells = input_cells(c);
+    run.plugin_files = plugin_files(c);
+    run.threads = threads_per_cell_;
+    run.videos = study_.report.videos;  // not part of the key: a film of the episodes, not a result
     const std::string spec_path = (work / "cell.json").string();
     try {
       fs::create_directories(work);
-      write_file_atomic(spec_path, spec.dump(1));
+      write_file_atomic(spec_path, to_document(run).dump(1));
     } catch (const std::exception& e) {
       cell_failed(i, e.what(), 0.0);
       return;

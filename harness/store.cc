@@ -178,7 +178,11 @@ void ResultsStore::commit_cell(const CellRow& c, const std::vector<EpisodeRow>& 
                   "INSERT OR REPLACE INTO cells (key, stage, task, method, setup, seed, status, reason, wall_s, spec, "
                   "outputs, run_id, finished) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
     put.text(1, c.key).text(2, c.stage).text(3, c.task).text(4, c.method).text(5, c.setup).integer(6, c.seed);
-    put.text(7, c.status).text(8, c.reason).real(9, c.wall_s).text(10, c.spec.dump()).text(11, c.outputs.dump());
+    put.text(7, c.status)
+        .text(8, c.reason)
+        .real(9, c.wall_s)
+        .text(10, to_document(c.spec).dump())
+        .text(11, c.outputs.dump());
     if (c.run_id > 0) put.integer(12, c.run_id);  // else NULL: a cell committed outside a run (tests, merge)
     put.text(13, now_utc()).step();
     for (const auto& e : episodes) {
@@ -206,7 +210,11 @@ static CellRow read_cell(const Statement& s) {
   c.status = s.col_text(6);
   c.reason = s.col_text(7);
   c.wall_s = s.col_real(8);
-  c.spec = parse_or_empty(s.col_text(9));
+  try {
+    c.spec = spec_from_document(parse_or_empty(s.col_text(9)));
+  } catch (const std::exception&) {  // a row of another schema: its columns still label it
+    parse_stage(c.stage, &c.spec.stage);
+  }
   c.outputs = parse_or_empty(s.col_text(10));
   c.run_id = s.col_int(11);
   return c;

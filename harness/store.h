@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cell_spec.h"
+
 struct sqlite3;
 
 namespace equivbench {
@@ -27,7 +29,8 @@ struct CellRow {
   int seed = 0;
   std::string reason;
   double wall_s = 0;
-  nlohmann::json spec, outputs;
+  CellSpec spec;  // as stored: a row whose spec does not parse keeps only its stage
+  nlohmann::json outputs;
   long long run_id = 0;
 };
 

@@ -29,6 +29,7 @@ set(core_tests
   plugins/loader_test.cc
   plugins/dataset_test.cc
   plugins/random_test.cc
+  harness/cell_spec_test.cc
   harness/study_test.cc
   harness/store_report_test.cc
   harness/stats_test.cc

@@ -339,7 +339,7 @@ TEST_F(Runner, ImportedDemonstrationsAreCheckedAndUsed) {
     ResultsStore store((root_ / "r" / "imported" / "results.sqlite").string());
     bool imported = false;
     for (const auto& c : store.cells())
-      if (c.stage == "data" && c.spec.contains("demos_file")) {
+      if (c.stage == "data" && !c.spec.demos_file.empty()) {
         imported = true;
         EXPECT_EQ(c.outputs.value("demos", 0), 3) << "all three recorded demonstrations, not the study's count of 5";
         EXPECT_EQ(c.outputs.value("imported_from", ""), demos.string());

@@ -61,7 +61,8 @@ struct SyntheticResults {
           c.setup = setup;
           c.seed = seed;
           c.run_id = run;
-          c.spec = {{"k", k}, {"backend", {{"name", "fixture_points"}, {"version", "1.0.0"}}}};
+          c.spec.stage = Stage::eval;
+          c.spec.backend = {"fixture_points", "1.0.0"};
           std::vector<EpisodeRow> eps;
           const bool failed = method == "faulty_ok" && setup == "rot" && seed == 0;
           c.status = failed ? "failed" : "done";
