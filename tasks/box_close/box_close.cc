@@ -148,7 +148,7 @@ class BoxClose final : public Task {
     uint64_t instance_seed = req.seed;  // scale factors and contents of a pre-training member
     if (pretrain) {
       if (Status st = pretrain_instance_seed(req, p.text("pretrain.pairs"), &instance_seed); !st) return st;
-      const bool one_instance = p.text("pretrain.pairs") == "views";
+      const bool one_instance = pretrain_group_is_one_instance(req, p.text("pretrain.pairs"));
       sample.scales = member_scales(req.group_seed, one_instance ? 0 : req.member);
       Rng script(req.group_seed, "script");
       const int members = kPretrainGroupSize;

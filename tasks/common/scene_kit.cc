@@ -138,17 +138,18 @@ ParamMap cloth_material(const ParamMap& values, const std::vector<ParamSpec>& sp
 
 ParamSpec pretrain_pairs_spec() {
   return {"pretrain.pairs", ParamType::text, "instances",
-          "pre-training pairs: instances (two instances, two cameras) or views (one instance, two cameras)"};
+          "pre-training pairs: instances (two instances, two cameras), views (one instance, two cameras) or "
+          "mixed (views in even groups, instances in odd ones)"};
+}
+
+bool pretrain_group_is_one_instance(const EpisodeRequest& req, const std::string& pairs) {
+  return pairs == "views" || (pairs == "mixed" && req.index % 2 == 0);
 }
 
 Status pretrain_instance_seed(const EpisodeRequest& req, const std::string& pairs, uint64_t* seed) {
-  if (pairs == "instances") {
-    *seed = req.seed;
-  } else if (pairs == "views") {
-    *seed = req.group_seed;
-  } else {
-    return Status::error("pretrain.pairs must be instances or views, not '" + pairs + "'");
-  }
+  if (pairs != "instances" && pairs != "views" && pairs != "mixed")
+    return Status::error("pretrain.pairs must be instances, views or mixed, not '" + pairs + "'");
+  *seed = pretrain_group_is_one_instance(req, pairs) ? req.group_seed : req.seed;
   return Status::success();
 }
 

@@ -64,10 +64,12 @@ ParamMap cloth_material(const ParamMap& values, const std::vector<ParamSpec>& sp
 // pretrain.pairs: what the two members of a pre-training group share (docs/design/tasks.md 7).
 // `instances` (default, the paper's pairs): each member is its own instance (scale factors, contents)
 // under its own camera; `views`: the group is one instance, each member sees it through its own camera
-// (PointContrast's multi-view pairs, a diagnostic for view robustness).
+// (PointContrast's multi-view pairs, a diagnostic for view robustness); `mixed`: views in the even
+// groups, instances in the odd ones.
 ParamSpec pretrain_pairs_spec();
+bool pretrain_group_is_one_instance(const EpisodeRequest& req, const std::string& pairs);
 // The seed that draws a pre-training member's instance under that setting: the member's own seed
-// or the group's. Fails on a value other than the two.
+// or the group's. Fails on a value other than the three.
 Status pretrain_instance_seed(const EpisodeRequest& req, const std::string& pairs, uint64_t* seed);
 
 // The camera of a pre-training member (docs/design/tasks.md 7): yaw U(0, 360 deg), pitch U(lo, hi) deg,

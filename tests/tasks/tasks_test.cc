@@ -276,7 +276,7 @@ TEST(Episodes, EvaluationSceneDependsOnlyOnSetupAndIndex) {
 }
 
 // pretrain.pairs: `instances` gives each member of a group its own instance, `views` one instance seen
-// through each member's own camera (the same scale factors and contents, another eye).
+// through each member's own camera (the same scale factors and contents, another eye), `mixed` alternates.
 TEST(Pretraining, ViewPairsShareTheInstanceAndNotTheCamera) {
   for (const std::string name : {"cloth_fold", "object_cover", "box_close"}) {
     auto task = plugin(PluginKind::task, name).create_task();
@@ -300,6 +300,17 @@ TEST(Pretraining, ViewPairsShareTheInstanceAndNotTheCamera) {
     ASSERT_EQ(v0.scene.boxes.size(), v1.scene.boxes.size()) << name;
     for (size_t b = 0; b < v0.scene.boxes.size(); ++b)  // box parts and contents in the same place
       EXPECT_EQ(v0.scene.boxes[b].pose.position, v1.scene.boxes[b].pose.position) << name << " box " << b;
+    // mixed: group 3 is odd, so two instances; group 4 one
+    EXPECT_NE(member(0, "mixed").info.at(scale), member(1, "mixed").info.at(scale)) << name;
+    auto group4 = [&](int m) {
+      EpisodeScene scene;
+      if (Status s =
+              task->make_episode(EpisodeRequest::pretraining(0, name, 4, m, {{"pretrain.pairs", "mixed"}}), &scene);
+          !s)
+        throw std::runtime_error(s.message);
+      return scene;
+    };
+    EXPECT_EQ(group4(0).info.at(scale), group4(1).info.at(scale)) << name;
     EpisodeScene bad;
     const Status s =
         task->make_episode(EpisodeRequest::pretraining(0, name, 3, 0, {{"pretrain.pairs", "views2"}}), &bad);
