@@ -23,6 +23,9 @@ add_library(equivbench_core STATIC
   stats.cc
   store.cc
   study.cc
+  study_artefacts.cc
+  study_methods.cc
+  study_reader.cc
   yaml_file.cc)
 target_include_directories(equivbench_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # the digests of cache entries
