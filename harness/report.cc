@@ -567,15 +567,15 @@ std::vector<std::string> write_report(const Study& study, const ReportData& data
       md << "\n";
     }
   }
-  // the paper's claims, one by one, against this run
+  // the claims the study's artefacts state (the paper's, in the shipped studies), one by one
   json claims = json::array();
   if (!data.claims.empty()) {
     const std::string intro =
-        "Each threshold a claim states is tested one-sided by bootstrap (paired where the methods saw the same "
-        "scenes); the p-values are Holm-corrected over every test below, and a claim is supported when each of its "
-        "tests is, at 0.05.";
-    md << "## The paper's claims against this run\n\n" << intro << "\n\n";
-    html << "<h2>The paper's claims against this run</h2>\n<p>" << html_escape(intro) << "</p>\n<ul>\n";
+        "The claims the study file states (its artefacts' claims blocks). Each threshold a claim states is tested "
+        "one-sided by bootstrap (paired where the methods saw the same scenes); the p-values are Holm-corrected "
+        "over every test below, and a claim is supported when each of its tests is, at 0.05.";
+    md << "## Claims against this run\n\n" << intro << "\n\n";
+    html << "<h2>Claims against this run</h2>\n<p>" << html_escape(intro) << "</p>\n<ul>\n";
     for (const auto& c : data.claims) {
       const std::string text = claim_text(c);
       md << "- " << text << "\n";

@@ -56,8 +56,8 @@ struct EpisodeExport {
   std::map<std::string, std::string> scene;  // sampled values (psi, dx, dy, scale_*); empty for older cells
 };
 
-// One of the paper's claims, checked by one-sided bootstrap tests of its thresholds (Holm-adjusted
-// over every test of the report).
+// One claim of a study's artefact (ClaimSpec), checked by one-sided bootstrap tests of its thresholds
+// (Holm-adjusted over every test of the report).
 struct ClaimTest {
   std::string what;                   // "EquivAct, Rot minus Original, mean over tasks"
   std::string side;                   // "above" or "below"

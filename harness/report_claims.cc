@@ -1,5 +1,6 @@
-// The paper's five claims (section V) as one-sided bootstrap tests of the thresholds each sentence
-// states, Holm-corrected over every test of the report (docs/results.md, "The claims").
+// The claims a study's artefacts state (docs/study-files.md, "Claims"; the paper's five are in
+// studies/fig5-baselines.yaml and fig6-ablations.yaml) as one-sided bootstrap tests of their thresholds,
+// Holm-corrected over every test of the report (docs/results.md, "The claims").
 #include <fmt/format.h>
 
 #include <cmath>
@@ -79,75 +80,80 @@ bool on_claimed_side(const ClaimTest& t) {
   return t.measured && (t.side == "above" ? t.effect > t.threshold : t.effect < t.threshold);
 }
 
+// "Rot", or "over tasks and setups" when the test pools every setup of the artefact
+std::string setups_text(const std::vector<std::string>& setups, const Artefact& a) {
+  if (setups.size() > 1 && setups.size() == a.setups.size()) return "over tasks and setups";
+  std::string out;
+  for (const auto& s : setups) out += (out.empty() ? "" : " and ") + setup_label(s);
+  return setups.size() > 1 ? "over tasks in " + out : out;
+}
+
+std::string default_label(const Study& study, const Artefact& a, const ClaimTestSpec& t) {
+  switch (t.kind) {
+    case ClaimTestSpec::Kind::mean:
+      return label_of(study, t.method) + ", " + setups_text(t.setups, a);
+    case ClaimTestSpec::Kind::change:
+      return label_of(study, t.method) + ", " + setups_text(t.setups, a) + " minus " + setup_label(t.from);
+    case ClaimTestSpec::Kind::paired:
+      return label_of(study, t.method) + " minus " + label_of(study, t.other) + ", " + setups_text(t.setups, a);
+  }
+  return "";
+}
+
+ClaimTest run_test(const Study& study, const Artefact& a, const ReportData& d, const ClaimTestSpec& t) {
+  const std::string what = t.what.empty() ? default_label(study, a, t) : t.what;
+  const char* side = t.above ? "above" : "below";
+  switch (t.kind) {
+    case ClaimTestSpec::Kind::mean:
+      return test(what, stats::bootstrap_mean(sample(d, a.name, t.method, t.setups)), side, t.threshold, false);
+    case ClaimTestSpec::Kind::change:
+      // setups show different scenes, so the change is a difference of independent samples
+      return test(
+          what,
+          stats::bootstrap_difference(sample(d, a.name, t.method, t.setups), sample(d, a.name, t.method, {t.from})),
+          side, t.threshold, false);
+    case ClaimTestSpec::Kind::paired:
+      return test(what, stats::bootstrap_mean(paired(d, a.name, t.method, t.other, t.setups)), side, t.threshold, true);
+  }
+  return {};
+}
+
+// Per task, the setup where `method` falls furthest below `from`: read off the estimates, not tested.
+std::string note_text(const Study& study, const Artefact& a, const ReportData& d, const ClaimNoteSpec& n) {
+  std::string out;
+  for (const auto& task : n.tasks) {
+    std::string worst;
+    double worst_drop = -1e9;
+    for (const auto& s : a.setups) {
+      const CellStats *x = cell(d, a.name, task, n.from, s), *y = cell(d, a.name, task, n.method, s);
+      if (!x || !y || !x->n || !y->n) continue;
+      if (x->mean - y->mean > worst_drop) {
+        worst_drop = x->mean - y->mean;
+        worst = s;
+      }
+    }
+    out += fmt::format("{}{}: {} falls furthest below {} under {} ({})", out.empty() ? "" : "; ", task,
+                       label_of(study, n.method), label_of(study, n.from), worst.empty() ? "—" : setup_label(worst),
+                       worst.empty() ? "—" : num(worst_drop));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<Claim> check_claims(const Study& study, const ReportData& d) {
   std::vector<Claim> out;
-  const std::vector<std::string> original = {"original"}, shifted = {"rot", "scale", "rot_scale"};
-  const std::vector<std::string> all = {"original", "rot", "scale", "rot_scale"};
-  auto name = [&](const std::string& m) { return label_of(study, m); };
-  auto mean_of = [&](const std::string& art, const std::string& m, const std::string& setup) {
-    return stats::bootstrap_mean(sample(d, art, m, {setup}));
-  };
-  auto change = [&](const std::string& art, const std::string& m, const std::string& setup) {
-    // setups show different scenes, so the change from Original is a difference of independent samples
-    return stats::bootstrap_difference(sample(d, art, m, {setup}), sample(d, art, m, original));
-  };
-  if (d.stats.count("fig5")) {
-    Claim a = claim("(a)", "All methods do well in Original (mean over tasks above 0.6 for each)");
-    for (const std::string m :
-         {"equivact", "pointnet_bc", "pointnet_bc_aug", "pointcontrast_bc", "pointcontrast_aug_bc"})
-      a.tests.push_back(test(name(m), mean_of("fig5", m, "original"), "above", 0.6, false));
-    out.push_back(a);
-    Claim b =
-        claim("(b)",
-              "PointNet+BC drops sharply under Rot, Scale and Rot+Scale (each more than 0.2 below its Original), and "
-              "augmentation does not recover it (PointNet+BC_aug more than 0.1 below EquivAct, paired)");
-    for (const auto& s : shifted)
-      b.tests.push_back(test(name("pointnet_bc") + ", " + setup_label(s) + " minus Original",
-                             change("fig5", "pointnet_bc", s), "below", -0.2, false));
-    for (const auto& s : shifted)
-      b.tests.push_back(test(name("pointnet_bc_aug") + " minus " + name("equivact") + ", " + setup_label(s),
-                             stats::bootstrap_mean(paired(d, "fig5", "pointnet_bc_aug", "equivact", {s})), "below",
-                             -0.1, true));
-    out.push_back(b);
-    Claim c = claim("(c)",
-                    "PointContrast+BC holds under Rot (less than 0.1 below Original) but not under Scale (more than "
-                    "0.2 below)");
-    c.tests.push_back(test(name("pointcontrast_bc") + ", Rot minus Original", change("fig5", "pointcontrast_bc", "rot"),
-                           "above", -0.1, false));
-    c.tests.push_back(test(name("pointcontrast_bc") + ", Scale minus Original",
-                           change("fig5", "pointcontrast_bc", "scale"), "below", -0.2, false));
-    out.push_back(c);
-    Claim e = claim("(d)", "EquivAct holds in all setups (each less than 0.1 below its Original)");
-    for (const auto& s : shifted)
-      e.tests.push_back(test(name("equivact") + ", " + setup_label(s) + " minus Original",
-                             change("fig5", "equivact", s), "above", -0.1, false));
-    out.push_back(e);
-  }
-  if (d.stats.count("fig6")) {
-    Claim e = claim("(e)",
-                    "Removing pre-training or equivariance hurts (each ablation below EquivAct over tasks and setups, "
-                    "paired), most under rotation for covering and closing");
-    for (const std::string m : {"equivact_no_pretrain", "equivact_no_equiv", "equivact_no_equiv_aug"})
-      e.tests.push_back(test(name(m) + " minus " + name("equivact") + ", over tasks and setups",
-                             stats::bootstrap_mean(paired(d, "fig6", m, "equivact", all)), "below", 0.0, true));
-    // "most under rotation" is read off the estimates, not tested: it compares drops, not a threshold
-    for (const std::string task : {"object_cover", "box_close"}) {
-      std::string worst;
-      double worst_drop = -1e9;
-      for (const auto& s : all) {
-        const CellStats *x = cell(d, "fig6", task, "equivact", s), *y = cell(d, "fig6", task, "equivact_no_equiv", s);
-        if (!x || !y || !x->n || !y->n) continue;
-        if (x->mean - y->mean > worst_drop) {
-          worst_drop = x->mean - y->mean;
-          worst = s;
-        }
+  for (const auto& a : study.artefacts) {
+    if (!d.stats.count(a.name)) continue;  // the artefact did not run
+    for (const auto& spec : a.claims) {
+      Claim c = claim(spec.id, spec.statement);
+      for (const auto& t : spec.tests) c.tests.push_back(run_test(study, a, d, t));
+      for (const auto& n : spec.notes) {
+        const std::string text = note_text(study, a, d, n);
+        c.note += (c.note.empty() ? "" : "; ") + text;
       }
-      e.note += fmt::format("{}{}: w/o equivariance drops most under {} ({})", e.note.empty() ? "" : "; ", task,
-                            worst.empty() ? "—" : setup_label(worst), worst.empty() ? "—" : num(worst_drop));
+      out.push_back(c);
     }
-    out.push_back(e);
   }
   // Holm over every test of every claim
   std::vector<double> p;

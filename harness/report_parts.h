@@ -50,7 +50,7 @@ std::string svg_chart(const Study& study, const Artefact& a, const std::string& 
 std::string svg_curves(const Study& study, const std::string& task,
                        const std::map<std::string, std::vector<LearningCurve>>& by_method);
 
-// The paper's claims (section V) checked against the artefacts fig5 and fig6, when the study has them.
+// The claims of the study's artefacts (ClaimSpec) checked against the run, Holm-corrected over all tests.
 std::vector<Claim> check_claims(const Study& study, const ReportData& d);
 // A claim as one line of Markdown (**supported** / **not supported**, then each test).
 std::string claim_text(const Claim& c);

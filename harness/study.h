@@ -41,12 +41,39 @@ struct MethodDef {
   bool oracle = false;     // the task's scripted expert (no plugin)
 };
 
+// One test of a claim (docs/study-files.md, "Claims"), over the artefact's tasks:
+//   mean:   the method's mean reward in `setups` is above / below the threshold;
+//   change: the method's mean in setups[0] minus its mean in `from` (independent scenes);
+//   paired: the method minus `other` on the same episodes of `setups` (paired).
+struct ClaimTestSpec {
+  enum class Kind { mean, change, paired };
+  Kind kind = Kind::mean;
+  std::string method, other;        // other: the method subtracted (paired)
+  std::vector<std::string> setups;  // pooled over these (change: exactly one)
+  std::string from = "original";    // change: the reference setup
+  bool above = true;                // the claimed side of the threshold
+  double threshold = 0;
+  std::string what;  // the test's label in the report ("" = made from the fields)
+};
+// An estimate printed with a claim and not tested: per task, the setup where `method` falls furthest
+// below `from`.
+struct ClaimNoteSpec {
+  std::string method, from;
+  std::vector<std::string> tasks;
+};
+struct ClaimSpec {
+  std::string id, statement;
+  std::vector<ClaimTestSpec> tests;
+  std::vector<ClaimNoteSpec> notes;
+};
+
 struct Artefact {
   std::string name;  // "fig5", "fig6", "table1", ...
   std::string title;
   std::string backend;  // resolved: the artefact's own, or the study's (--backend overrides both)
   std::vector<std::string> tasks, methods, setups;
-  nlohmann::json paper;  // method -> task -> setup -> value reported in the paper (optional)
+  nlohmann::json paper;           // method -> task -> setup -> value reported in the paper (optional)
+  std::vector<ClaimSpec> claims;  // what the paper says of it, tested against the run (optional)
 };
 
 struct Limits {

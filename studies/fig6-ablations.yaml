@@ -15,3 +15,16 @@ artefacts:
     tasks: [cloth_fold, object_cover, box_close]
     methods: [equivact, equivact_text, equivact_no_pretrain, equivact_no_equiv, equivact_no_equiv_aug]
     setups: [original, rot, scale, rot_scale]
+    # The paper's claim about Fig. 6 (section V); "most under rotation" compares drops, not a threshold,
+    # so it is printed as an estimate (a note), not tested.
+    claims:
+      - id: "(e)"
+        statement: >-
+          Removing pre-training or equivariance hurts (each ablation below EquivAct over tasks and setups,
+          paired), most under rotation for covering and closing
+        tests:
+          - {paired: equivact_no_pretrain, minus: equivact, setups: [original, rot, scale, rot_scale], below: 0}
+          - {paired: equivact_no_equiv, minus: equivact, setups: [original, rot, scale, rot_scale], below: 0}
+          - {paired: equivact_no_equiv_aug, minus: equivact, setups: [original, rot, scale, rot_scale], below: 0}
+        notes:
+          - {largest_drop: equivact_no_equiv, from: equivact, tasks: [object_cover, box_close]}

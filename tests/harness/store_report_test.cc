@@ -303,8 +303,9 @@ ReportData paper_like_fig5() {
 
 }  // namespace
 
+// The paper's claims as the shipped Fig. 5 study states them, on data shaped like the paper's figure.
 TEST(Report, ClaimsArePairedHolmCorrectedTestsOfTheirStatedThresholds) {
-  Study study;
+  const Study study = load_study((fs::path(PROJECT_SOURCE_DIR) / "studies" / "fig5-baselines.yaml").string(), nullptr);
   ReportData d = paper_like_fig5();
   std::vector<Claim> claims = report::check_claims(study, d);
   ASSERT_EQ(claims.size(), 4u);  // (a)-(d): there is no fig6 here

@@ -125,6 +125,38 @@ TEST_F(StudyFiles, UnknownTaskMethodSetupAndBackendAreEachReported) {
   EXPECT_TRUE(any_contains(p, "'upside_down': task 'fixture_reach' has no evaluation setup")) << all(p);
 }
 
+// A claims block states tests over the artefact's own methods and setups, each with one threshold.
+TEST_F(StudyFiles, ClaimsAreReadAndTheirMistakesNamed) {
+  const std::string artefact =
+      "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original, rot]\n"
+      "    claims:\n      - id: '(x)'\n        statement: kNN holds under Rot\n        tests:\n";
+  Study s = load_study(write(std::string(kHeader) + artefact +
+                             "          - {change: knn, setup: rot, above: -0.1}\n"
+                             "          - {mean: knn, setups: [original, rot], above: 0.5, what: kNN overall}\n"),
+                       registry_);
+  ASSERT_EQ(s.artefacts.at(0).claims.size(), 1u);
+  const ClaimSpec& c = s.artefacts[0].claims[0];
+  EXPECT_EQ(c.id, "(x)");
+  ASSERT_EQ(c.tests.size(), 2u);
+  EXPECT_EQ(c.tests[0].kind, ClaimTestSpec::Kind::change);
+  EXPECT_EQ(c.tests[0].from, "original");
+  EXPECT_TRUE(c.tests[0].above);
+  EXPECT_DOUBLE_EQ(c.tests[0].threshold, -0.1);
+  EXPECT_EQ(c.tests[1].setups, (std::vector<std::string>{"original", "rot"}));
+  EXPECT_EQ(c.tests[1].what, "kNN overall");
+  auto p = problems(std::string(kHeader) + artefact +
+                    "          - {change: pointnet, setup: rot, above: -0.1}\n"  // line 14
+                    "          - {mean: knn, setup: scale, above: 0.5, below: 0.9}\n"
+                    "          - {paired: knn, setup: rot, below: 0}\n"
+                    "          - {mean: knn, setup: rot, above: 0.5, sided: 1}\n");
+  EXPECT_TRUE(any_contains(p, file() + ":14: 'change': 'pointnet' is not one of the artefact's methods (knn)"))
+      << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":15: 'setup': 'scale' is not one of the artefact's setups")) << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":15: 'above': a test states exactly one threshold")) << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":16: 'minus': a paired test names the method it subtracts")) << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":17: 'sided': unknown key")) << all(p);
+}
+
 TEST_F(StudyFiles, TaskTheBackendCannotRunIsRefusedWithTheMissingCapability) {
   auto p = problems(
       std::string(kHeader) +
