@@ -15,6 +15,8 @@ add_library(equivbench_core STATIC
   plan.cc
   report.cc
   report_claims.cc
+  report_data.cc
+  report_export.cc
   report_parts.cc
   results_layout.cc
   run_context.cc

@@ -50,6 +50,13 @@ std::string svg_chart(const Study& study, const Artefact& a, const std::string& 
 std::string svg_curves(const Study& study, const std::string& task,
                        const std::map<std::string, std::vector<LearningCurve>>& by_method);
 
+// A rollout video copied into the report folder, and its path there ("videos/...").
+using CopiedVideo = std::pair<RolloutVideo, std::string>;
+// The machine-readable files (report_export.cc): results.json (schema 2), results.csv, episodes.csv.
+std::string results_json(const Study& study, const ReportData& data, const std::vector<CopiedVideo>& videos);
+std::string results_csv(const ReportData& data);
+std::string episodes_csv(const ReportData& data);
+
 // The claims of the study's artefacts (ClaimSpec) checked against the run, Holm-corrected over all tests.
 std::vector<Claim> check_claims(const Study& study, const ReportData& d);
 // A claim as one line of Markdown (**supported** / **not supported**, then each test).
