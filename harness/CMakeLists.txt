@@ -13,6 +13,7 @@ add_library(equivbench_core STATIC
   fit.cc
   picture.cc
   plan.cc
+  progress_display.cc
   report.cc
   report_claims.cc
   report_data.cc

@@ -147,11 +147,8 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   Study study = load_or_explain(a, reg);
   Plan plan = make_plan(study, reg);
   RunPaths paths = run_paths(study, a.results);
-  Stage stage;
-  parse_stage_option(opt.stage, &stage);  // refuse a bad --stage before any store file is made
   // a shard writes its own store (shared file systems and concurrent SQLite writers do not mix)
-  const bool sharded = !opt.shard.empty();
-  const std::string store_path = sharded ? shard_store_path(paths, opt.stage, parse_shard(opt.shard)) : paths.store;
+  const std::string store_path = opt.shard ? shard_store_path(paths, opt.stage, *opt.shard) : paths.store;
   fs::create_directories(fs::path(store_path).parent_path());
   ResultsStore store(store_path);
   opt.results_root = a.results;
@@ -172,7 +169,7 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   }
   std::cout << fmt::format("{} cells ran, {} imported from the cache, {} already done, {} failed\n",
                            s.done - s.imported, s.imported, s.skipped_cached, s.failed);
-  if (sharded) {
+  if (opt.shard) {
     std::cout << "shard store: " << store_path << "\nfold the shards with: equivbench merge " << a.file << "\n";
   } else {
     write_report(study, collect_report(study, store, &paths), paths.report);
@@ -263,9 +260,26 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
   run->add_option("-j,--jobs", ro.jobs, "cells at once (default: number of cores)");
   run->add_option("--threads", ro.threads, "total thread budget split between cells (default: cores)");
   run->add_flag("--retry-failed", ro.retry_failed, "run failed cells again");
-  run->add_option("--stage", ro.stage, "run only this stage's cells: data, pretrain, train or eval");
-  run->add_option("--shard", ro.shard,
-                  "i/N: run only every N-th cell (of --stage), into its own store (for schedulers)");
+  // --stage and --shard are checked here, at the edge, and reach the runner typed
+  run->add_option_function<std::string>(
+      "--stage",
+      [&ro](const std::string& text) {
+        Stage s;
+        if (!parse_stage(text, &s))
+          throw CLI::ValidationError("--stage '" + text + "': expected data, pretrain, train or eval");
+        ro.stage = s;
+      },
+      "run only this stage's cells: data, pretrain, train or eval");
+  run->add_option_function<std::string>(
+      "--shard",
+      [&ro](const std::string& text) {
+        try {
+          ro.shard = parse_shard(text);
+        } catch (const std::invalid_argument& e) {
+          throw CLI::ValidationError(e.what());
+        }
+      },
+      "i/N: run only every N-th cell (of --stage), into its own store (for schedulers)");
   run->add_flag("--plain", plain, "plain progress lines even on a terminal");
 
   auto* report =

@@ -26,13 +26,6 @@ RunPaths run_paths(const Study& study, const std::string& results_root) {
   return p;
 }
 
-bool parse_stage_option(const std::string& text, Stage* stage) {
-  if (text.empty()) return false;
-  if (!parse_stage(text, stage))
-    throw std::invalid_argument("--stage '" + text + "': expected data, pretrain, train or eval");
-  return true;
-}
-
 Shard parse_shard(const std::string& text) {
   Shard s;
   char tail = 0;
@@ -42,9 +35,9 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-std::string shard_store_path(const RunPaths& paths, const std::string& stage, const Shard& shard) {
+std::string shard_store_path(const RunPaths& paths, std::optional<Stage> stage, const Shard& shard) {
   return (fs::path(paths.run_dir) / "shards" /
-          fmt::format("{}-{}-of-{}.sqlite", stage.empty() ? "all" : stage, shard.index, shard.count))
+          fmt::format("{}-{}-of-{}.sqlite", stage ? stage_name(*stage) : "all", shard.index, shard.count))
       .string();
 }
 

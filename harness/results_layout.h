@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "plan.h"
@@ -17,10 +18,6 @@ struct RunPaths {
 };
 RunPaths run_paths(const Study& study, const std::string& results_root);
 
-// The --stage option: false for "" (every stage), else true with *stage set; throws
-// std::invalid_argument naming the option when the text is not a stage.
-bool parse_stage_option(const std::string& text, Stage* stage);
-
 // A shard "i/N" (0 <= i < N); throws std::invalid_argument naming the problem otherwise.
 struct Shard {
   int index = 0, count = 1;
@@ -29,7 +26,7 @@ Shard parse_shard(const std::string& text);
 
 // Where a shard writes its own results store (docs/cluster.md): <run_dir>/shards/<stage>-<i>-of-<N>.sqlite;
 // `merge` folds these into the study's store.
-std::string shard_store_path(const RunPaths& paths, const std::string& stage, const Shard& shard);
+std::string shard_store_path(const RunPaths& paths, std::optional<Stage> stage, const Shard& shard);
 
 // A cell's folder in the cache: <cache>/<stage>/<key>; written as <folder>.partial, renamed when complete.
 std::filesystem::path cell_dir(const RunPaths& paths, const Cell& cell);

@@ -1,6 +1,6 @@
 // The scheduler of `equivbench run`: which cells are ours (stage, shard), DAG readiness, launching cell
-// processes N at a time, committing their rows, and the progress display. Where results live is
-// results_layout.h, what a run records run_context.h, one child process cell_process.h.
+// processes N at a time, committing their rows. Where results live is results_layout.h, what a run
+// records run_context.h, one child process cell_process.h, the terminal output progress_display.h.
 #include "runner.h"
 
 #include <poll.h>
@@ -22,6 +22,7 @@
 #include "cache_entry.h"
 #include "cell_process.h"
 #include "plugin_loader.h"
+#include "progress_display.h"
 #include "results_layout.h"
 
 namespace fs = std::filesystem;
@@ -51,7 +52,6 @@ enum class State { pending, running, done, failed, elsewhere, waiting };
 struct Running {
   CellLock lock;  // held until the cell's row is committed
   std::unique_ptr<CellProcess> process;
-  Clock::time_point last_plain_print;
 };
 
 double default_limit(Stage s) {
@@ -68,18 +68,16 @@ double default_limit(Stage s) {
   return 3600;
 }
 
-std::string fmt_duration(double s) {
-  if (s < 0) return "?";
-  int total = static_cast<int>(s + 0.5);
-  if (total >= 3600) return fmt::format("{}h{:02d}m", total / 3600, (total % 3600) / 60);
-  if (total >= 60) return fmt::format("{}m{:02d}s", total / 60, total % 60);
-  return fmt::format("{}s", total);
-}
-
 class Scheduler {
  public:
   Scheduler(const Study& study, const Plan& plan, const PluginRegistry& reg, ResultsStore& store, const RunOptions& opt)
-      : study_(study), plan_(plan), reg_(reg), store_(store), opt_(opt), paths_(run_paths(study, opt.results_root)) {
+      : study_(study),
+        plan_(plan),
+        reg_(reg),
+        store_(store),
+        opt_(opt),
+        paths_(run_paths(study, opt.results_root)),
+        display_(opt.progress_tty) {
     jobs_ = opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
     int total_threads = opt.threads > 0 ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
     threads_per_cell_ = std::max(1, total_threads / jobs_);
@@ -87,13 +85,11 @@ class Scheduler {
     for (Stage s : {Stage::data, Stage::pretrain, Stage::train, Stage::eval})
       fs::create_directories(fs::path(paths_.cache) / stage_name(s));
     // ours_: the stage filter, then every N-th cell of what is left (by rank, so shards stay even)
-    Stage only = Stage::data;
-    const bool filter = parse_stage_option(opt.stage, &only);
-    const Shard shard = opt.shard.empty() ? Shard{} : parse_shard(opt.shard);
+    const Shard shard = opt.shard.value_or(Shard{});
     int rank = 0;
     ours_.assign(plan_.cells.size(), false);
     for (size_t i = 0; i < plan_.cells.size(); ++i) {
-      if (filter && plan_.cells[i].stage != only) continue;
+      if (opt.stage && plan_.cells[i].stage != *opt.stage) continue;
       ours_[i] = rank++ % shard.count == shard.index;
     }
   }
@@ -121,7 +117,6 @@ class Scheduler {
         import_cached(i);
       }
     }
-    start_ = Clock::now();
     try {
       while (true) {
         if (g_stop_requested) {
@@ -142,7 +137,7 @@ class Scheduler {
       stop_all("stopping: running cells stopped");
       throw;
     }
-    if (opt_.progress_tty) std::cout << std::endl;
+    display_.finish();
     store_.end_run(run_id_, summary_.interrupted             ? "interrupted"
                             : !summary_.out_of_space.empty() ? "stopped: no space left on device"
                             : summary_.failed                ? "finished with failures"
@@ -361,10 +356,10 @@ class Scheduler {
       cell_failed(i, e.what(), 0.0);
       return;
     }
-    r.last_plain_print = Clock::now();
+    display_.started(i);
     state_[i] = State::running;
     running_[i] = std::move(r);
-    if (!opt_.progress_tty) print_line(fmt::format("start  {} [{}]", c.label(), c.key.substr(0, 8)));
+    if (!display_.tty()) print_line(fmt::format("start  {} [{}]", c.label(), c.key.substr(0, 8)));
   }
 
   void wait_some() {
@@ -389,7 +384,7 @@ class Scheduler {
       } else if (finish_success(i, done.value("outputs", json::object()), elapsed)) {
         stage_time_[c.stage].first += elapsed;
         stage_time_[c.stage].second += 1;
-        print_line(fmt::format("done   {} in {}", c.label(), fmt_duration(elapsed)));
+        print_line(fmt::format("done   {} in {}", c.label(), format_duration(elapsed)));
       }
     }
     for (size_t i : finished) running_.erase(i);
@@ -453,40 +448,16 @@ class Scheduler {
     return n;
   }
 
-  void print_line(const std::string& text) {
-    if (opt_.progress_tty && drawn_lines_ > 0) {
-      std::cout << "\x1b[" << drawn_lines_ << "F\x1b[J";
-      drawn_lines_ = 0;
-    }
-    std::cout << fmt::format("[{:>4}/{}] ", settled(), total_) << text << std::endl;
-  }
+  void print_line(const std::string& text) { display_.line(settled(), total_, text); }
 
   void display() {
-    const auto now = Clock::now();
-    if (opt_.progress_tty) {
-      if (drawn_lines_ > 0) std::cout << "\x1b[" << drawn_lines_ << "F\x1b[J";
-      std::string stage = running_.empty() ? "-" : stage_name(plan_.cells[running_.begin()->first].stage);
-      std::cout << fmt::format("stage {:<8} cells {}/{}  failed {}  elapsed {}  ETA {}\n", stage, settled(), total_,
-                               summary_.failed, fmt_duration(std::chrono::duration<double>(now - start_).count()),
-                               fmt_duration(eta()));
-      drawn_lines_ = 1;
-      for (const auto& [i, r] : running_) {
-        const CellProcess& p = *r.process;
-        std::string loss = p.loss >= 0 ? fmt::format(" loss {:.4g}", p.loss) : "";
-        std::cout << fmt::format("  {:<48} {:5.1f}%{} {}\n", plan_.cells[i].label(), 100 * p.fraction, loss, p.message);
-        ++drawn_lines_;
-      }
-      std::cout << std::flush;
-      return;
+    std::vector<ProgressDisplay::Running> rows;
+    for (const auto& [i, r] : running_) {
+      const CellProcess& p = *r.process;
+      rows.push_back({i, plan_.cells[i].label(), p.message, p.fraction, p.loss});
     }
-    for (auto& [i, r] : running_)
-      if (now - r.last_plain_print > std::chrono::seconds(30)) {
-        r.last_plain_print = now;
-        const CellProcess& p = *r.process;
-        std::string loss = p.loss >= 0 ? fmt::format(" loss {:.4g}", p.loss) : "";
-        print_line(fmt::format("       {} {:.0f}%{} {} (ETA {})", plan_.cells[i].label(), 100 * p.fraction, loss,
-                               p.message, fmt_duration(eta())));
-      }
+    const std::string stage = running_.empty() ? "-" : stage_name(plan_.cells[running_.begin()->first].stage);
+    display_.update(stage, settled(), total_, summary_.failed, eta(), rows);
   }
 
   const Study& study_;
@@ -505,8 +476,7 @@ class Scheduler {
   std::map<Stage, std::pair<double, int>> stage_time_;
   RunSummary summary_;
   int total_ = 0;
-  int drawn_lines_ = 0;
-  Clock::time_point start_;
+  ProgressDisplay display_;
 };
 
 }  // namespace

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <atomic>
+#include <optional>
 #include <string>
 
 #include "plan.h"
@@ -18,8 +19,8 @@ struct RunOptions {
   int jobs = 0;                          // cells at once; 0 = number of cores
   int threads = 0;                       // total thread budget; 0 = number of cores
   bool retry_failed = false;
-  std::string stage;  // "": every stage; else only this stage's cells
-  std::string shard;  // "i/N": only the cells whose rank (within `stage`) % N == i
+  std::optional<Stage> stage;  // only this stage's cells (default: every stage)
+  std::optional<Shard> shard;  // only the cells whose rank (within `stage`) % N == i; into its own store
   std::string command_line;
   bool progress_tty = false;  // redraw a status block instead of printing lines
 };
