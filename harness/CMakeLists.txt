@@ -52,7 +52,7 @@ if(EQUIVBENCH_WITH_REMOTE)  # `equivbench robot-server`
   target_compile_definitions(equivbench_core PUBLIC EQUIVBENCH_WITH_REMOTE=1)
 endif()
 
-add_executable(equivbench main.cc cli.cc cli_study.cc cli_tools.cc)
+add_executable(equivbench main.cc cli.cc cli_study.cc cli_tools.cc cli_episode_tools.cc)
 if(EQUIVBENCH_WITH_REMOTE)
   target_sources(equivbench PRIVATE cli_robot.cc)
 endif()
