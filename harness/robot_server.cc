@@ -1,3 +1,6 @@
+// The robot server (robot_server.h). One file because the session, the watchdog and the message handlers
+// share the simulated robot's state under one lock; the protocol's messages and framing are
+// backends/remote/robot_protocol.h.
 #include "robot_server.h"
 
 #include <signal.h>

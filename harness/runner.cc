@@ -1,6 +1,8 @@
 // The scheduler of `equivbench run`: which cells are ours (stage, shard), DAG readiness, launching cell
 // processes N at a time, committing their rows. Where results live is results_layout.h, what a run
 // records run_context.h, one child process cell_process.h, the terminal output progress_display.h.
+// Longer than most files here because the scheduler is one class: every step reads and writes the same
+// per-cell state (state_, ours_, running_, the locks); what has state of its own lives beside it.
 #include "runner.h"
 
 #include <poll.h>
