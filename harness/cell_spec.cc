@@ -70,14 +70,22 @@ json CellSpec::keyed_document() const {
   json d;
   d["stage"] = stage_name(stage);
   d["inputs"] = inputs;
+  auto world = [&] {  // data and eval: the task with its version and parameters, the backend, the scenes
+    d["task"] = plugin_json(task);
+    d["task_params"] = task_params;
+    d["backend"] = plugin_json(backend);
+    d["backend_params"] = backend_params;
+    d["study_seed"] = study_seed;
+  };
+  auto learner = [&] {  // pretrain, train and (not oracle) eval: the policy, its parameters and seed
+    d["policy"] = plugin_json(policy);
+    d["params"] = params;
+    d["seed"] = seed;
+  };
   switch (stage) {
     case Stage::data:
-      d["task"] = plugin_json(task);
-      d["task_params"] = task_params;
-      d["backend"] = plugin_json(backend);
-      d["backend_params"] = backend_params;
+      world();
       d["kind"] = kind;
-      d["study_seed"] = study_seed;
       if (!demos_file.empty()) {  // imported demonstrations: keyed by the file's content, not how to make them
         d["demos_file"] = demos_file;
         d["demos_file_content"] = demos_file_content;
@@ -89,33 +97,19 @@ json CellSpec::keyed_document() const {
       if (kind == "demos" && demo_noise != kDemoExecutionNoise) d["demo_noise"] = demo_noise;
       break;
     case Stage::pretrain:
-      d["policy"] = plugin_json(policy);
-      d["recipe"] = recipe;
-      d["params"] = params;
-      d["seed"] = seed;
-      d["task"] = task.name;
-      break;
     case Stage::train:
-      d["policy"] = plugin_json(policy);
-      d["params"] = params;
-      d["seed"] = seed;
+      learner();
       d["task"] = task.name;
+      if (stage == Stage::pretrain) d["recipe"] = recipe;
       break;
     case Stage::eval:
-      d["task"] = plugin_json(task);
-      d["task_params"] = task_params;
-      d["backend"] = plugin_json(backend);
-      d["backend_params"] = backend_params;
+      world();
       d["setup"] = setup;
       d["episodes"] = episodes;
-      d["study_seed"] = study_seed;
-      if (oracle) {
+      if (oracle)
         d["oracle"] = true;
-      } else {
-        d["policy"] = plugin_json(policy);
-        d["params"] = params;
-        d["seed"] = seed;
-      }
+      else
+        learner();
       d["method"] = method;  // the method name labels rows; equal work under two names stays two cells
       break;
   }
