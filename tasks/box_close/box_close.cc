@@ -139,15 +139,15 @@ class BoxClose final : public Task {
  public:
   Status make_episode(const EpisodeRequest& req, EpisodeScene* out) const override {
     EpisodeScene& e = *out;
-    e = EpisodeScene();
-    if (Status s = apply_observation_and_physics(req.params, param_specs(), &e); !s) return s;
+    SetupSample sample;
+    uint64_t instance_seed = 0;  // draws the contents of a pre-training member
+    if (Status s = begin_scene(req, param_specs(), 3, &e, &sample, &instance_seed); !s) return s;
     Params p(req.params, param_specs());
     const bool pretrain = req.kind == EpisodeKind::pretrain;
-    SetupSample sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", 3, req.seed);
     std::array<double, 3> q0{0, 0, 0};
-    uint64_t instance_seed = req.seed;  // scale factors and contents of a pre-training member
     if (pretrain) {
-      if (Status st = pretrain_instance_seed(req, p.text("pretrain.pairs"), &instance_seed); !st) return st;
+      // members draw their scale factors from the group seed instead, so that each can check the group's
+      // flap angles against every member's geometry
       const bool one_instance = pretrain_group_is_one_instance(req, p.text("pretrain.pairs"));
       sample.scales = member_scales(req.group_seed, one_instance ? 0 : req.member);
       Rng script(req.group_seed, "script");

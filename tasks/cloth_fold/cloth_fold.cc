@@ -31,17 +31,11 @@ class ClothFold final : public Task {
  public:
   Status make_episode(const EpisodeRequest& req, EpisodeScene* out) const override {
     EpisodeScene& e = *out;
-    e = EpisodeScene();
-    if (Status s = apply_observation_and_physics(req.params, param_specs(), &e); !s) return s;
+    SetupSample sample;
+    uint64_t instance_seed = 0;
+    if (Status s = begin_scene(req, param_specs(), 2, &e, &sample, &instance_seed); !s) return s;
     Params p(req.params, param_specs());
     const bool pretrain = req.kind == EpisodeKind::pretrain;
-    SetupSample sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", 2, req.seed);
-    if (pretrain) {  // own scale factors, canonical pose; the camera supplies the rotation
-      uint64_t instance_seed = 0;
-      if (Status st = pretrain_instance_seed(req, p.text("pretrain.pairs"), &instance_seed); !st) return st;
-      Rng rng(instance_seed, "scene");
-      sample.scales = sample_scales(rng, 2);
-    }
     const double sx = sample.scales[0], sy = sample.scales[1];
     const double ax = kClothHalfSide * sx, ay = kClothHalfSide * sy;
     const Placement& pl = sample.placement;

@@ -153,6 +153,21 @@ Status pretrain_instance_seed(const EpisodeRequest& req, const std::string& pair
   return Status::success();
 }
 
+Status begin_scene(const EpisodeRequest& req, const std::vector<ParamSpec>& specs, int k, EpisodeScene* scene,
+                   SetupSample* sample, uint64_t* instance_seed) {
+  *scene = EpisodeScene();
+  if (Status s = apply_observation_and_physics(req.params, specs, scene); !s) return s;
+  *sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", k, req.seed);
+  *instance_seed = req.seed;
+  if (req.kind != EpisodeKind::pretrain) return Status::success();
+  // own scale factors (or the group's), canonical pose; the member's camera supplies the rotation
+  const Params p(req.params, specs);
+  if (Status s = pretrain_instance_seed(req, p.text("pretrain.pairs"), instance_seed); !s) return s;
+  Rng rng(*instance_seed, "scene");
+  sample->scales = sample_scales(rng, k);
+  return Status::success();
+}
+
 Camera pretrain_camera(uint64_t member_seed, double pitch_lo, double pitch_hi, double distance,
                        const std::array<double, 3>& target) {
   Rng rng(member_seed, "camera");

@@ -72,6 +72,13 @@ bool pretrain_group_is_one_instance(const EpisodeRequest& req, const std::string
 // or the group's. Fails on a value other than the three.
 Status pretrain_instance_seed(const EpisodeRequest& req, const std::string& pairs, uint64_t* seed);
 
+// The start of every task's make_episode: a fresh scene with the observation and physics settings
+// applied, and its sample with k scale factors: the setup's for an evaluation, Original's for a
+// demonstration or a pre-training member, whose scale factors are its instance's (pretrain.pairs) and
+// whose instance seed is returned for whatever else the instance draws (contents).
+Status begin_scene(const EpisodeRequest& req, const std::vector<ParamSpec>& specs, int k, EpisodeScene* scene,
+                   SetupSample* sample, uint64_t* instance_seed);
+
 // The camera of a pre-training member (docs/design/tasks.md 7): yaw U(0, 360 deg), pitch U(lo, hi) deg,
 // distance x U(0.85, 1.15), drawn from the member's `camera` stream.
 Camera pretrain_camera(uint64_t member_seed, double pitch_lo_deg, double pitch_hi_deg, double distance,

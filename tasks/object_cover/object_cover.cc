@@ -112,17 +112,11 @@ class ObjectCover final : public Task {
  public:
   Status make_episode(const EpisodeRequest& req, EpisodeScene* out) const override {
     EpisodeScene& e = *out;
-    e = EpisodeScene();
-    if (Status s = apply_observation_and_physics(req.params, param_specs(), &e); !s) return s;
+    SetupSample sample;
+    uint64_t instance_seed = 0;
+    if (Status s = begin_scene(req, param_specs(), 5, &e, &sample, &instance_seed); !s) return s;
     Params p(req.params, param_specs());
     const bool pretrain = req.kind == EpisodeKind::pretrain;
-    SetupSample sample = sample_setup(req.kind == EpisodeKind::eval ? req.setup : "original", 5, req.seed);
-    if (pretrain) {
-      uint64_t instance_seed = 0;
-      if (Status st = pretrain_instance_seed(req, p.text("pretrain.pairs"), &instance_seed); !st) return st;
-      Rng rng(instance_seed, "scene");
-      sample.scales = sample_scales(rng, 5);
-    }
     const auto& s = sample.scales;  // box x, y, z, cloth x, y
     const Placement& pl = sample.placement;
     const double ax = kClothHalfSide * s[3], ay = kClothHalfSide * s[4];
