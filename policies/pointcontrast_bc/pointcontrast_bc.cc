@@ -94,8 +94,10 @@ void nearest_points(const torch::Tensor& cloud, const torch::Tensor& verts, torc
   *dist = value / radius;
 }
 
-class PointContrastBc final : public Policy {
+class PointContrastBc final : public BcPolicy<PolicyNet> {
  public:
+  PointContrastBc() : BcPolicy("pointcontrast_bc") {}
+
   Status pretrain(const TrainContext& ctx, std::string* checkpoint) override try {
     Params p(ctx.params, recipe_specs());
     if (ctx.recipe != "twin_point" && ctx.recipe != "twin_point_aug")
@@ -276,43 +278,14 @@ class PointContrastBc final : public Policy {
     return Status::error(std::string("pointcontrast_bc training: ") + e.what());
   }
 
-  Status load(const std::string& checkpoint, const ParamMap&, int threads) override {
-    json cfg;
-    if (Status s = read_checkpoint_of_kind(checkpoint, "pointcontrast_bc", &cfg); !s) return s;
-    try {
-      net_ = std::make_shared<PolicyNet>(cfg.at("width"), cfg.at("blocks"), cfg.at("knn"), cfg["head"]["h1"],
-                                         cfg["head"]["h2"], cfg.at("effectors"));
-      v_ref_ = cfg.at("v_ref");
-    } catch (const std::exception& e) {
-      return Status::error(checkpoint + ": incomplete configuration: " + e.what());
-    }
-    if (Status s = load_checkpoint(checkpoint, *net_); !s) return s;
-    config_ = cfg;
-    net_->eval();
-    set_threads(threads);
-    return Status::success();
-  }
-
-  void reset(uint64_t seed) override { rng_ = Rng(seed); }
-
-  Status act(const Observation& obs, Action* action) override try {
-    if (!net_) return Status::error("pointcontrast_bc: act before load or train");
-    if (obs.num_points() == 0) return Status::error("pointcontrast_bc: empty observation cloud");
-    torch::NoGradGuard no_grad;
-    torch::Tensor cloud, ee;
-    observation_tensors(obs, config_.at("points").get<int64_t>(), rng_, &cloud, &ee);
-    const auto pred = net_->head->forward(torch::cat({net_->pooled(cloud), proprio(ee)}, 1));
-    write_bc_action(pred, v_ref_, action);
-    return Status::success();
-  } catch (const std::exception& e) {
-    return Status::error(std::string("pointcontrast_bc act: ") + e.what());
-  }
-
  private:
-  std::shared_ptr<PolicyNet> net_;
-  json config_;
-  double v_ref_ = 1.0;
-  Rng rng_{0};
+  std::shared_ptr<PolicyNet> make_net(const json& cfg) const override {
+    return std::make_shared<PolicyNet>(cfg.at("width"), cfg.at("blocks"), cfg.at("knn"), cfg["head"]["h1"],
+                                       cfg["head"]["h2"], cfg.at("effectors"));
+  }
+  torch::Tensor predict(const torch::Tensor& cloud, const torch::Tensor& ee) override {
+    return net_->head->forward(torch::cat({net_->pooled(cloud), proprio(ee)}, 1));
+  }
 };
 
 PluginDescriptor describe() {

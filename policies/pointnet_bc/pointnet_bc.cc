@@ -57,8 +57,10 @@ PointNetConfig pointnet_config(const json& j) {
   return c;
 }
 
-class PointNetBc final : public Policy {
+class PointNetBc final : public BcPolicy<Net> {
  public:
+  PointNetBc() : BcPolicy("pointnet_bc") {}
+
   Status train(const TrainContext& ctx, std::string* checkpoint) override try {
     Params p(ctx.params, specs());
     set_threads(ctx.threads);
@@ -137,43 +139,14 @@ class PointNetBc final : public Policy {
     return Status::error(std::string("pointnet_bc training: ") + e.what());
   }
 
-  Status load(const std::string& checkpoint, const ParamMap&, int threads) override {
-    json cfg;
-    if (Status s = read_checkpoint_of_kind(checkpoint, "pointnet_bc", &cfg); !s) return s;
-    try {
-      net_ = std::make_shared<Net>(pointnet_config(cfg.at("pointnet")), cfg["head"]["h1"], cfg["head"]["h2"],
-                                   cfg.at("effectors"));
-      v_ref_ = cfg.at("v_ref");
-    } catch (const std::exception& e) {
-      return Status::error(checkpoint + ": incomplete configuration: " + e.what());
-    }
-    if (Status s = load_checkpoint(checkpoint, *net_); !s) return s;
-    config_ = cfg;
-    net_->eval();
-    set_threads(threads);
-    return Status::success();
-  }
-
-  void reset(uint64_t seed) override { rng_ = Rng(seed); }
-
-  Status act(const Observation& obs, Action* action) override try {
-    if (!net_) return Status::error("pointnet_bc: act before load or train");
-    if (obs.num_points() == 0) return Status::error("pointnet_bc: empty observation cloud");
-    torch::NoGradGuard no_grad;
-    torch::Tensor cloud, ee;
-    observation_tensors(obs, config_.at("points").get<int64_t>(), rng_, &cloud, &ee);
-    const auto pred = net_->forward(cloud, ee, nullptr);
-    write_bc_action(pred, v_ref_, action);
-    return Status::success();
-  } catch (const std::exception& e) {
-    return Status::error(std::string("pointnet_bc act: ") + e.what());
-  }
-
  private:
-  std::shared_ptr<Net> net_;
-  json config_;
-  double v_ref_ = 1.0;
-  Rng rng_{0};
+  std::shared_ptr<Net> make_net(const json& cfg) const override {
+    return std::make_shared<Net>(pointnet_config(cfg.at("pointnet")), cfg["head"]["h1"], cfg["head"]["h2"],
+                                 cfg.at("effectors"));
+  }
+  torch::Tensor predict(const torch::Tensor& cloud, const torch::Tensor& ee) override {
+    return net_->forward(cloud, ee, nullptr);
+  }
 };
 
 PluginDescriptor describe() {
