@@ -171,21 +171,15 @@ TrainContext train_context(const CellRun& run, const fs::path& work, ProgressPip
   return ctx;
 }
 
-json run_pretrain(const CellRun& run, const fs::path& work, ProgressPipe& progress) {
+// A pretrain or train cell: the policy plugin learns from the input datasets (and the pre-trained
+// checkpoint) and names the checkpoint it wrote.
+json run_learning(const CellRun& run, const fs::path& work, ProgressPipe& progress) {
   const PluginDescriptor& d = load_one(run, "policy", PluginKind::policy);
   auto policy = d.create_policy();
   std::string ckpt;
   Curve curve;
-  check(policy->pretrain(train_context(run, work, progress, curve), &ckpt));
-  return {{"checkpoint", fs::relative(ckpt, work).string()}, {"curve", curve.finish(work)}};
-}
-
-json run_train(const CellRun& run, const fs::path& work, ProgressPipe& progress) {
-  const PluginDescriptor& d = load_one(run, "policy", PluginKind::policy);
-  auto policy = d.create_policy();
-  std::string ckpt;
-  Curve curve;
-  check(policy->train(train_context(run, work, progress, curve), &ckpt));
+  const TrainContext ctx = train_context(run, work, progress, curve);
+  check(run.spec.stage == Stage::pretrain ? policy->pretrain(ctx, &ckpt) : policy->train(ctx, &ckpt));
   if (!fs::exists(ckpt)) throw CellFailure("the policy reported checkpoint " + ckpt + " but did not write it");
   return {{"checkpoint", fs::relative(ckpt, work).string()}, {"curve", curve.finish(work)}};
 }
@@ -366,10 +360,8 @@ int exec_cell(const std::string& spec_path) {
         outputs = run_data(run, work, progress);
         break;
       case Stage::pretrain:
-        outputs = run_pretrain(run, work, progress);
-        break;
       case Stage::train:
-        outputs = run_train(run, work, progress);
+        outputs = run_learning(run, work, progress);
         break;
       case Stage::eval:
         outputs = run_eval(run, work, progress);
