@@ -60,8 +60,9 @@ struct EpisodeOutcome {
   WorldState final_state;
 };
 
-constexpr double kDemoMinReward = 0.9;        // a demonstration is kept when it scores at least this (tasks.md 6.2)
-constexpr double kDemoExecutionNoise = 0.02;  // m/s: the default scale of execution_noise (tasks.md 2.7)
+// a demonstration is kept when it scores at least this (docs/design/tasks.md 6.2)
+constexpr double kDemoMinReward = 0.9;
+constexpr double kDemoExecutionNoise = 0.02;  // m/s: the default scale of execution_noise (docs/design/tasks.md 2.7)
 constexpr double kGraspRadius = 0.15;         // metres, fixed (docs/design/tasks.md 2.2)
 constexpr float kVelocityClip = 1.0f;         // m/s per component
 constexpr int kMinCloudPoints = 16;
