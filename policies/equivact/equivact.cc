@@ -615,17 +615,13 @@ class EquivAct final : public Policy {
 
   Status load(const std::string& checkpoint, const ParamMap& params, int threads) override {
     if (Status s = use_kernels(Params(params, policy_specs()).text("nn.kernels")); !s) return s;
-    json cfg;
-    if (Status s = read_checkpoint_of_kind(checkpoint, "equivact_policy", &cfg); !s) return s;
-    try {
-      net_ = std::make_shared<PolicyNet>(cfg.at("encoder"), HeadConfig::from_json(cfg.at("head")));
+    auto configure = [this](const json& cfg) {
       v_ref_ = cfg.at("v_ref");
       sigma_ = cfg.at("sigma");
-    } catch (const std::exception& e) {
-      return Status::error(checkpoint + ": incomplete configuration: " + e.what());
-    }
-    if (Status s = load_checkpoint(checkpoint, *net_); !s) return s;
-    config_ = cfg;
+      return std::make_shared<PolicyNet>(cfg.at("encoder"), HeadConfig::from_json(cfg.at("head")));
+    };
+    if (Status s = load_policy_checkpoint<PolicyNet>(checkpoint, "equivact_policy", configure, &net_, &config_); !s)
+      return s;
     net_->eval();
     set_threads(threads);
     return Status::success();

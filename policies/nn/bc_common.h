@@ -29,16 +29,11 @@ template <typename Net>
 class BcPolicy : public Policy {
  public:
   Status load(const std::string& checkpoint, const ParamMap&, int threads) override {
-    nlohmann::json cfg;
-    if (Status s = read_checkpoint_of_kind(checkpoint, kind_, &cfg); !s) return s;
-    try {
-      net_ = make_net(cfg);
+    auto configure = [this](const nlohmann::json& cfg) {
       v_ref_ = cfg.at("v_ref");
-    } catch (const std::exception& e) {
-      return Status::error(checkpoint + ": incomplete configuration: " + e.what());
-    }
-    if (Status s = load_checkpoint(checkpoint, *net_); !s) return s;
-    config_ = cfg;
+      return make_net(cfg);
+    };
+    if (Status s = load_policy_checkpoint<Net>(checkpoint, kind_, configure, &net_, &config_); !s) return s;
     net_->eval();
     set_threads(threads);
     return Status::success();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,28 @@ Status read_checkpoint_config(const std::string& path, nlohmann::json* config);
 Status load_checkpoint(const std::string& path, torch::nn::Module& module);
 // read_checkpoint_config, refusing a checkpoint whose "kind" is not `kind` (another plugin's).
 Status read_checkpoint_of_kind(const std::string& path, const std::string& kind, nlohmann::json* config);
+
+// A policy's checkpoint of `kind`, loaded: `configure` builds the network from the configuration (and
+// reads whatever else the policy keeps from it; a missing field throws, reported as an incomplete
+// configuration naming the file), then the weights are loaded into it. *net and *config are set only
+// on success.
+template <typename Module>
+Status load_policy_checkpoint(const std::string& path, const std::string& kind,
+                              const std::function<std::shared_ptr<Module>(const nlohmann::json&)>& configure,
+                              std::shared_ptr<Module>* net, nlohmann::json* config) {
+  nlohmann::json cfg;
+  if (Status s = read_checkpoint_of_kind(path, kind, &cfg); !s) return s;
+  std::shared_ptr<Module> built;
+  try {
+    built = configure(cfg);
+  } catch (const std::exception& e) {
+    return Status::error(path + ": incomplete configuration: " + e.what());
+  }
+  if (Status s = load_checkpoint(path, *built); !s) return s;
+  *net = std::move(built);
+  *config = std::move(cfg);
+  return Status::success();
+}
 
 // Copies parameters and buffers (BN statistics) of one module into another of the same shape.
 void copy_module_state(torch::nn::Module& from, torch::nn::Module& to);
