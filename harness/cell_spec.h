@@ -1,6 +1,6 @@
 // What one cell computes, typed: written by the plan, keyed by its content, stored with the cell's row,
 // and handed to the cell's child process with what the runner adds for one execution
-// (docs/architecture.md, "The cell spec").
+// (docs/architecture.md, sections 3 and 5).
 #pragma once
 
 #include <map>

@@ -1,5 +1,5 @@
-// The machine-readable files of a report (docs/results.md, "Files"): results.json, results.csv and
-// episodes.csv, all built from the same ReportData as report.md and report.html.
+// The machine-readable files of a report, results.json, results.csv and episodes.csv (docs/results.md,
+// section of that name), all built from the same ReportData as report.md and report.html.
 #include <fmt/format.h>
 
 #include <set>

@@ -1,5 +1,5 @@
 // The artefacts of a study (tasks x methods x setups, with the paper's numbers), read from the study
-// file and the files it includes (docs/study-files.md, "Artefacts").
+// file and the files it includes (docs/study-files.md: the `artefacts` keys and "Claims").
 #include <algorithm>
 #include <filesystem>
 

@@ -1,5 +1,5 @@
 // The methods section of a study: catalogue methods from the methods file, the study's variants of them,
-// method_overrides, and the oracle row (docs/study-files.md, "Methods").
+// method_overrides, and the oracle row (docs/study-files.md: `variants`, `method_overrides`).
 #include <algorithm>
 #include <filesystem>
 
