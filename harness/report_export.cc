@@ -209,7 +209,10 @@ std::string episodes_csv(const ReportData& data) {
   for (const auto& e : data.episodes)
     for (const auto& kv : e.scene) scene_keys.insert(kv.first);
   std::string ecsv = "backend,task,method,setup,seed,episode,episode_seed,reward,steps,wall_s,failure,cell";
-  for (const auto& k : scene_keys) ecsv += "," + csv_field("scene_" + k);
+  for (const auto& k : scene_keys) {
+    ecsv += ',';
+    ecsv += csv_field("scene_" + k);
+  }
   ecsv += "\r\n";
   for (const auto& e : data.episodes) {
     ecsv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", csv_field(e.backend), csv_field(e.task),
@@ -217,8 +220,8 @@ std::string episodes_csv(const ReportData& data) {
                         e.reward ? fmt::format("{:.17g}", *e.reward) : "", e.steps ? std::to_string(*e.steps) : "",
                         e.wall_s ? fmt::format("{:.6g}", *e.wall_s) : "", csv_field(e.failure), e.cell_key);
     for (const auto& k : scene_keys) {
-      auto it = e.scene.find(k);
-      ecsv += "," + (it == e.scene.end() ? std::string() : csv_field(it->second));
+      ecsv += ',';  // appended in two steps: GCC 12 misreads "," + string here (a -Wrestrict false positive)
+      if (auto it = e.scene.find(k); it != e.scene.end()) ecsv += csv_field(it->second);
     }
     ecsv += "\r\n";
   }
