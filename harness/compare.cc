@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -22,8 +23,8 @@ namespace {
 // What a store holds for one evaluation cell: its episode rewards and the study seed that chose the scenes.
 struct EvalCell {
   std::string backend;
-  std::map<int, double> rewards;  // episode index -> reward (scored episodes)
-  uint64_t study_seed = 0;
+  std::map<int, double> rewards;       // episode index -> reward (scored episodes)
+  std::optional<uint64_t> study_seed;  // none for a row whose stored spec did not parse: never paired
 };
 
 using CellId = std::tuple<std::string, std::string, std::string>;  // task, method, setup
@@ -39,7 +40,7 @@ Holdings holdings_of(const ResultsStore& store, const std::map<std::string, std:
     if (replaced.count(c.method) && !rename.count(c.method)) continue;
     EvalCell e;
     e.backend = c.spec.backend.name;
-    e.study_seed = c.spec.study_seed;
+    if (!c.spec.key.empty()) e.study_seed = c.spec.study_seed;
     for (const auto& ep : store.episodes(c.key))
       if (ep.reward) e.rewards[ep.episode] = *ep.reward;
     auto renamed = rename.find(c.method);
@@ -126,7 +127,7 @@ Comparison compare_stores(const ResultsStore& store_a, const ResultsStore& store
           continue;
         }
         const EvalCell& cell_b = cb->second;
-        c.paired &= cell_a.study_seed == cell_b.study_seed;
+        c.paired &= cell_a.study_seed && cell_a.study_seed == cell_b.study_seed;
         stats::Group xa, xb, d;
         for (const auto& [episode, ra] : cell_a.rewards) {
           xa.push_back(ra);
