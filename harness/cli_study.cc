@@ -111,10 +111,10 @@ int cmd_plan(const StudyArgs& a) {
     std::string state = "pending";
     if (store)
       state = cell_state(c, *store, paths);
-    else if (fs::exists(fs::path(paths.cache) / stage_name(c.stage) / c.key / "done.json"))
+    else if (fs::exists(cell_dir(paths, c) / "done.json"))
       state = "cached";
     ++counts[state];
-    std::cout << fmt::format("  {}  {:<8} {:<56} {}\n", c.key, stage_name(c.stage), c.label(), state);
+    std::cout << fmt::format("  {}  {:<8} {:<56} {}\n", c.spec.key, stage_name(c.spec.stage), c.label(), state);
   }
   std::cout << "summary:";
   for (const auto& [s, n] : counts) std::cout << " " << n << " " << s;

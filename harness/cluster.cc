@@ -116,7 +116,7 @@ std::vector<SlurmJob> submit_slurm(const Study& study, const Plan& plan, const R
   for (Stage s : {Stage::data, Stage::pretrain, Stage::train, Stage::eval}) {
     int total = 0, pending = 0;
     for (const Cell& c : plan.cells)
-      if (c.stage == s) {
+      if (c.spec.stage == s) {
         ++total;
         pending += !store || cell_state(c, *store, paths) != "done";
       }

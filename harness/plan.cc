@@ -10,6 +10,7 @@
 namespace equivbench {
 
 std::string Cell::label() const {
+  const Stage stage = spec.stage;
   std::string out = std::string(stage_name(stage)) + " " + task;
   const std::string on = backend.empty() || backend == "bullet" ? "" : " on " + backend;
   if (stage == Stage::data) return out + "/" + kind + on;
@@ -21,7 +22,7 @@ std::string Cell::label() const {
 
 size_t Plan::count(Stage s) const {
   size_t n = 0;
-  for (const auto& c : cells) n += c.stage == s;
+  for (const auto& c : cells) n += c.spec.stage == s;
   return n;
 }
 
@@ -47,10 +48,7 @@ class Builder {
 
   // Adds a cell (once per key) and returns its key.
   std::string add(Cell cell) {
-    cell.spec.stage = cell.stage;
-    cell.spec.inputs = cell.inputs;
-    cell.key = cell.spec.key = cell.spec.content_key();
-    const std::string key = cell.key;
+    const std::string key = cell.spec.key = cell.spec.content_key();
     if (!plan_.index.count(key)) {
       plan_.index[key] = plan_.cells.size();
       plan_.cells.push_back(std::move(cell));
@@ -58,9 +56,10 @@ class Builder {
     return key;
   }
 
-  // the task and the world of a data or eval cell
-  CellSpec world_spec(const std::string& task, const std::string& backend) const {
+  // a data or eval cell's stage, task and world
+  CellSpec world_spec(Stage stage, const std::string& task, const std::string& backend) const {
     CellSpec s;
+    s.stage = stage;
     s.task = plugin_ref(reg_, PluginKind::task, task);
     if (auto it = study_.task_params.find(task); it != study_.task_params.end()) s.task_params = it->second;
     s.backend = plugin_ref(reg_, PluginKind::backend, backend);
@@ -71,12 +70,11 @@ class Builder {
 
   std::string data_cell(const std::string& task, const std::string& kind, const std::string& backend) {
     Cell c;
-    c.stage = Stage::data;
+    c.spec = world_spec(Stage::data, task, backend);
     c.task = task;
     c.kind = kind;
     c.backend = backend;
     c.seed = static_cast<int>(study_.seed);
-    c.spec = world_spec(task, backend);
     c.spec.kind = kind;
     c.spec.count = kind == "demos" ? study_.demos_for(task) : study_.pretrain_for(task);
     if (kind == "demos") {
@@ -99,11 +97,11 @@ class Builder {
 
   std::string pretrain_cell(const std::string& task, const MethodDef& m, int seed, const std::string& backend) {
     Cell c;
-    c.stage = Stage::pretrain;
+    c.spec.stage = Stage::pretrain;
     c.task = task;
     c.seed = seed;
     c.backend = backend;
-    c.inputs = {data_cell(task, "pretrain", pretrain_backend(backend))};
+    c.spec.inputs = {data_cell(task, "pretrain", pretrain_backend(backend))};
     c.spec.task.name = task;
     c.spec.recipe = m.recipe;
     set_policy(m.plugin, m.recipe_params, seed, &c.spec);
@@ -112,15 +110,15 @@ class Builder {
 
   std::string train_cell(const std::string& task, const MethodDef& m, int seed, const std::string& backend) {
     Cell c;
-    c.stage = Stage::train;
+    c.spec.stage = Stage::train;
     c.task = task;
     c.method = m.name;
     c.seed = seed;
     c.backend = backend;
-    c.inputs = {data_cell(task, "demos", backend)};
+    c.spec.inputs = {data_cell(task, "demos", backend)};
     // methods that use the pre-training data as a count (or to augment) read it too
-    c.inputs.push_back(data_cell(task, "pretrain", pretrain_backend(backend)));
-    if (!m.recipe.empty()) c.inputs.push_back(pretrain_cell(task, m, seed, backend));
+    c.spec.inputs.push_back(data_cell(task, "pretrain", pretrain_backend(backend)));
+    if (!m.recipe.empty()) c.spec.inputs.push_back(pretrain_cell(task, m, seed, backend));
     c.spec.task.name = task;
     c.spec.method = m.name;  // for its logs; not keyed (two names of one training share the cell)
     set_policy(m.plugin, m.params, seed, &c.spec);
@@ -130,19 +128,18 @@ class Builder {
   void eval_cell(const std::string& task, const MethodDef& m, const std::string& setup, int seed,
                  const std::string& backend) {
     Cell c;
-    c.stage = Stage::eval;
+    c.spec = world_spec(Stage::eval, task, backend);
     c.task = task;
     c.method = m.name;
     c.setup = setup;
     c.seed = seed;
     c.backend = backend;
-    c.spec = world_spec(task, backend);
     c.spec.setup = setup;
     c.spec.episodes = study_.episodes;
     c.spec.method = m.name;
     c.spec.oracle = m.oracle;
     if (!m.oracle) {
-      c.inputs = {train_cell(task, m, seed, backend)};
+      c.spec.inputs = {train_cell(task, m, seed, backend)};
       set_policy(m.plugin, m.params, seed, &c.spec);
     }
     add(std::move(c));
@@ -180,10 +177,11 @@ Plan make_plan(const Study& study, const PluginRegistry& registry) {
   Plan plan = b.finish();
   // order by stage (inputs are created before readers within a builder call; stage order keeps the
   // scheduler's view simple and the plan listing readable)
-  std::stable_sort(plan.cells.begin(), plan.cells.end(),
-                   [](const Cell& x, const Cell& y) { return static_cast<int>(x.stage) < static_cast<int>(y.stage); });
+  std::stable_sort(plan.cells.begin(), plan.cells.end(), [](const Cell& x, const Cell& y) {
+    return static_cast<int>(x.spec.stage) < static_cast<int>(y.spec.stage);
+  });
   plan.index.clear();
-  for (size_t i = 0; i < plan.cells.size(); ++i) plan.index[plan.cells[i].key] = i;
+  for (size_t i = 0; i < plan.cells.size(); ++i) plan.index[plan.cells[i].spec.key] = i;
   return plan;
 }
 

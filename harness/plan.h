@@ -12,16 +12,13 @@ namespace equivbench {
 
 class PluginRegistry;
 
-// One unit of work. `spec` is what it computes, and the key is a hash of it (with the keys of its
-// inputs and the plugins' names and versions), so equal work shares a key. The other fields label it.
+// One unit of work. `spec` is what it computes (its stage, its inputs' keys and its own key, a hash of
+// the rest with the plugins' names and versions), so equal work shares a key. The other fields label it.
 struct Cell {
-  std::string key;  // 32 hex digits
-  Stage stage = Stage::data;
+  CellSpec spec;
   std::string task, method, setup, kind;  // kind: demos | pretrain (data cells)
   std::string backend;                    // data and eval cells, and what they feed
   int seed = 0;
-  std::vector<std::string> inputs;  // keys of the cells this one reads
-  CellSpec spec;
   std::string label() const;  // human-readable, e.g. "train cloth_fold/equivact seed 0"
 };
 

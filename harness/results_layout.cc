@@ -44,13 +44,15 @@ std::string shard_store_path(const RunPaths& paths, std::optional<Stage> stage, 
 fs::path cell_dir(const RunPaths& paths, const std::string& stage, const std::string& key) {
   return fs::path(paths.cache) / stage / key;
 }
-fs::path cell_dir(const RunPaths& paths, const Cell& c) { return cell_dir(paths, stage_name(c.stage), c.key); }
+fs::path cell_dir(const RunPaths& paths, const Cell& c) {
+  return cell_dir(paths, stage_name(c.spec.stage), c.spec.key);
+}
 fs::path cell_work_dir(const RunPaths& paths, const Cell& c) { return cell_dir(paths, c).string() + ".partial"; }
 
 std::string cell_state(const Cell& cell, const ResultsStore& store, const RunPaths& paths) {
-  auto row = store.cell(cell.key);
+  auto row = store.cell(cell.spec.key);
   const bool outputs = fs::exists(cell_dir(paths, cell) / "done.json");
-  if (row && row->status == "done" && (outputs || cell.stage == Stage::eval)) return "done";
+  if (row && row->status == "done" && (outputs || cell.spec.stage == Stage::eval)) return "done";
   if (row && row->status == "failed") return "failed";
   if (outputs) return "cached";
   return "pending";

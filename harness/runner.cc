@@ -91,7 +91,7 @@ class Scheduler {
     int rank = 0;
     ours_.assign(plan_.cells.size(), false);
     for (size_t i = 0; i < plan_.cells.size(); ++i) {
-      if (opt.stage && plan_.cells[i].stage != *opt.stage) continue;
+      if (opt.stage && plan_.cells[i].spec.stage != *opt.stage) continue;
       ours_[i] = rank++ % shard.count == shard.index;
     }
   }
@@ -150,11 +150,11 @@ class Scheduler {
  private:
   std::vector<InputCell> input_cells(const Cell& c) const {
     std::vector<InputCell> out;
-    for (const auto& k : c.inputs) {
+    for (const auto& k : c.spec.inputs) {
       const Cell& in = plan_.at(k);
       InputCell ic;
       ic.key = k;
-      ic.stage = in.stage;
+      ic.stage = in.spec.stage;
       ic.kind = in.kind;
       ic.dir = cell_dir(paths_, in).string();
       std::ifstream f(fs::path(ic.dir) / "done.json");
@@ -180,8 +180,8 @@ class Scheduler {
   CellRow row_for(const Cell& c, const std::string& status, const std::string& reason, double wall,
                   const json& outputs) {
     CellRow r;
-    r.key = c.key;
-    r.stage = stage_name(c.stage);
+    r.key = c.spec.key;
+    r.stage = stage_name(c.spec.stage);
     r.task = c.task;
     r.method = c.method;
     r.setup = c.setup;
@@ -232,7 +232,7 @@ class Scheduler {
   bool finish_success(size_t i, const json& outputs, double wall) {
     const Cell& c = plan_.cells[i];
     std::vector<EpisodeRow> episodes;
-    if (c.stage == Stage::eval) {
+    if (c.spec.stage == Stage::eval) {
       std::ifstream f(cell_dir(paths_, c) / outputs.value("episodes", "episodes.json"));
       json rows = json::parse(f, nullptr, false);
       if (!rows.is_array()) {
@@ -241,7 +241,7 @@ class Scheduler {
       }
       for (const auto& r : rows) {
         EpisodeRow e;
-        e.cell_key = c.key;
+        e.cell_key = c.spec.key;
         e.episode = r.at("episode");
         e.reward = r.at("reward").get<double>();
         e.steps = r.at("steps").get<int>();
@@ -260,11 +260,11 @@ class Scheduler {
   void finish_failure(size_t i, const std::string& reason, double wall) {
     const Cell& c = plan_.cells[i];
     std::vector<EpisodeRow> episodes;
-    if (c.stage == Stage::eval) {
+    if (c.spec.stage == Stage::eval) {
       const int n = c.spec.episodes;
       for (int e = 0; e < n; ++e) {
         EpisodeRow row;
-        row.cell_key = c.key;
+        row.cell_key = c.spec.key;
         row.episode = e;
         row.failure = "cell failed: " + reason;
         episodes.push_back(row);  // NULL reward: missing, never dropped
@@ -284,7 +284,7 @@ class Scheduler {
       const Cell& c = plan_.cells[i];
       bool ready = true;
       std::string failed_input, missing_input;
-      for (const auto& k : c.inputs) {
+      for (const auto& k : c.spec.inputs) {
         const size_t in = plan_.index.at(k);
         if (state_[in] == State::done && !intact(in)) ready = false;  // redone first, then this one
         State s = state_[in];
@@ -345,9 +345,9 @@ class Scheduler {
     }
     CellLaunch launch;
     launch.spec_path = spec_path;
-    launch.log = (fs::path(paths_.logs) / fmt::format("{}-{}.log", stage_name(c.stage), c.key)).string();
-    auto it = study_.limits.cell_seconds.find(stage_name(c.stage));
-    launch.limit_s = it != study_.limits.cell_seconds.end() ? it->second : default_limit(c.stage);
+    launch.log = (fs::path(paths_.logs) / fmt::format("{}-{}.log", stage_name(c.spec.stage), c.spec.key)).string();
+    auto it = study_.limits.cell_seconds.find(stage_name(c.spec.stage));
+    launch.limit_s = it != study_.limits.cell_seconds.end() ? it->second : default_limit(c.spec.stage);
     launch.memory_mb = study_.limits.cell_memory_mb;
     launch.threads = threads_per_cell_;
     Running r;
@@ -361,7 +361,7 @@ class Scheduler {
     display_.started(i);
     state_[i] = State::running;
     running_[i] = std::move(r);
-    if (!display_.tty()) print_line(fmt::format("start  {} [{}]", c.label(), c.key.substr(0, 8)));
+    if (!display_.tty()) print_line(fmt::format("start  {} [{}]", c.label(), c.spec.key.substr(0, 8)));
   }
 
   void wait_some() {
@@ -384,8 +384,8 @@ class Scheduler {
       if (!done.is_object()) {
         finish_failure(i, "the cell exited cleanly but left no done.json (log: " + r.process->log() + ")", elapsed);
       } else if (finish_success(i, done.value("outputs", json::object()), elapsed)) {
-        stage_time_[c.stage].first += elapsed;
-        stage_time_[c.stage].second += 1;
+        stage_time_[c.spec.stage].first += elapsed;
+        stage_time_[c.spec.stage].second += 1;
         print_line(fmt::format("done   {} in {}", c.label(), format_duration(elapsed)));
       }
     }
@@ -430,7 +430,7 @@ class Scheduler {
     double remaining = 0;
     for (size_t i = 0; i < plan_.cells.size(); ++i) {
       if (state_[i] != State::pending && state_[i] != State::running) continue;
-      const Stage s = plan_.cells[i].stage;
+      const Stage s = plan_.cells[i].spec.stage;
       auto it = stage_time_.find(s);
       if (it == stage_time_.end() || it->second.second == 0) return -1;
       double mean = it->second.first / it->second.second;
@@ -458,7 +458,7 @@ class Scheduler {
       const CellProcess& p = *r.process;
       rows.push_back({i, plan_.cells[i].label(), p.message, p.fraction, p.loss});
     }
-    const std::string stage = running_.empty() ? "-" : stage_name(plan_.cells[running_.begin()->first].stage);
+    const std::string stage = running_.empty() ? "-" : stage_name(plan_.cells[running_.begin()->first].spec.stage);
     display_.update(stage, settled(), total_, summary_.failed, eta(), rows);
   }
 

@@ -224,12 +224,12 @@ TEST_F(StudyFiles, PlanKeysAreStableAndSharedWorkSharesAKey) {
   Study s = load_study(path, registry_);
   Plan p1 = make_plan(s, *registry_), p2 = make_plan(s, *registry_);
   ASSERT_EQ(p1.cells.size(), p2.cells.size());
-  for (size_t i = 0; i < p1.cells.size(); ++i) EXPECT_EQ(p1.cells[i].key, p2.cells[i].key);
+  for (size_t i = 0; i < p1.cells.size(); ++i) EXPECT_EQ(p1.cells[i].spec.key, p2.cells[i].spec.key);
   // two artefacts share data, training and the 'original' evaluations
   EXPECT_EQ(p1.count(Stage::train), 1u);
   EXPECT_EQ(p1.count(Stage::eval), 4u);  // knn x {original, rot} + oracle x {original, rot}
   for (const auto& c : p1.cells)
-    for (const auto& in : c.inputs) EXPECT_LT(p1.index.at(in), p1.index.at(c.key)) << "inputs come first";
+    for (const auto& in : c.spec.inputs) EXPECT_LT(p1.index.at(in), p1.index.at(c.spec.key)) << "inputs come first";
 }
 
 // A study's variant is its base method with changed parameters: its own training cell, the base's
@@ -273,7 +273,8 @@ TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
   auto keys = [&](const std::string& data) {
     Study s = load_study(write(std::string(kHeader) + data + art), registry_);
     std::map<std::string, std::string> k;
-    for (const auto& c : make_plan(s, *registry_).cells) k[std::string(stage_name(c.stage)) + "/" + c.kind] = c.key;
+    for (const auto& c : make_plan(s, *registry_).cells)
+      k[std::string(stage_name(c.spec.stage)) + "/" + c.kind] = c.spec.key;
     return k;
   };
   const auto shipped = keys("");
