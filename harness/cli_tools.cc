@@ -1,14 +1,11 @@
 // The tools: data, record, act and fit here, expert, views and rollout in cli_episode_tools.cc; all seven
 // registered with their options in add_tool_commands.
 #include <signal.h>
-#include <unistd.h>
 
 #include <fmt/format.h>
 
 #include <atomic>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "camera.h"
@@ -17,14 +14,7 @@
 #include "datagen.h"
 #include "episode.h"
 #include "equivbench/params.h"
-#include "equivbench/random.h"
 #include "fit.h"
-#include "picture.h"
-#ifdef EQUIVBENCH_WITH_VIDEO
-#include "video.h"
-#endif
-
-namespace fs = std::filesystem;
 
 namespace equivbench {
 namespace {

@@ -94,8 +94,9 @@ void parse_claims(Checker& c, const YAML::Node& list, Artefact* a) {
     else
       for (const auto& t : node["tests"])
         if (c.expect_map(t, "tests", kClaimTestKeys)) claim.tests.push_back(parse_claim_test(c, t, *a));
-    if (const auto notes = node["notes"]) {
-      if (!notes.IsSequence()) c.fail(notes, "notes", "expected a list");
+    if (const auto notes = node["notes"]; notes && !notes.IsSequence()) {
+      c.fail(notes, "notes", "expected a list");
+    } else if (notes) {
       for (const auto& n : notes) {
         if (!n.IsMap() || !c.expect_map(n, "notes", kClaimNoteKeys)) continue;
         ClaimNoteSpec note;
