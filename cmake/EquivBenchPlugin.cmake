@@ -19,7 +19,11 @@ function(equivbench_add_plugin target)
     OUTPUT_NAME "${ARG_KIND}_${target}"
     CXX_VISIBILITY_PRESET hidden
     VISIBILITY_INLINES_HIDDEN ON)
-  target_link_options(${target} PRIVATE "LINKER:-z,defs")
+  # every symbol resolved at link time, except in sanitizer builds (the fuzz preset), whose runtime the
+  # executable that loads the plugin provides
+  if(NOT EQUIVBENCH_FUZZ)
+    target_link_options(${target} PRIVATE "LINKER:-z,defs")
+  endif()
   if(ARG_OUTPUT_DIR)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIR})
   elseif(DEFINED EQUIVBENCH_PLUGIN_OUTPUT_DIR)

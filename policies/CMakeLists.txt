@@ -11,4 +11,9 @@ if(EQUIVBENCH_WITH_TORCH)
     equivbench_add_plugin(${plugin} KIND policy SOURCES ${plugin}/${plugin}.cc)
     target_link_libraries(${plugin} PRIVATE equivbench_nn)
   endforeach()
+  # LibTorch 1.13's headers do not compile as C++20 under clang (std::vector<c10::IValue> of an incomplete
+  # type in ATen/core/List.h); the torch code is C++17-clean, so clang builds (the fuzz preset) use that
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    set_target_properties(equivbench_nn equivact pointnet_bc pointcontrast_bc PROPERTIES CXX_STANDARD 17)
+  endif()
 endif()

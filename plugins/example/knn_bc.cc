@@ -96,12 +96,20 @@ class KnnBc final : public Policy {
     int64_t k = 0, count = 0;
     std::memcpy(&k, at, sizeof(k));
     std::memcpy(&count, at + 8, sizeof(count));
-    std::memcpy(&time_weight_, at + 16, sizeof(double));
-    std::memcpy(&horizon_, at + 24, sizeof(double));
-    const size_t payload = static_cast<size_t>(count) * (kFeature + kTarget) * sizeof(float);
-    if (count <= 0 || bytes.size() != header + payload + sizeof(uint64_t))
+    double time_weight = 0, horizon = 0;  // members change only once the whole file is accepted
+    std::memcpy(&time_weight, at + 16, sizeof(double));
+    std::memcpy(&horizon, at + 24, sizeof(double));
+    // count is checked against the size before it is multiplied: a damaged count must not wrap around
+    const size_t per_sample = (kFeature + kTarget) * sizeof(float);
+    const size_t room = bytes.size() - header - sizeof(uint64_t);
+    if (count <= 0 || static_cast<uint64_t>(count) != room / per_sample || room % per_sample != 0)
       return Status::error(checkpoint + ": sample count does not match the file size");
-    k_ = static_cast<int>(k);
+    if (k < 1 || !std::isfinite(time_weight) || time_weight < 0 || !std::isfinite(horizon) || horizon <= 0)
+      return Status::error(checkpoint +
+                           ": k, time_weight or horizon out of range (k >= 1, time_weight >= 0, horizon > 0)");
+    k_ = static_cast<int>(std::min<int64_t>(k, count));
+    time_weight_ = time_weight;
+    horizon_ = horizon;
     features_.resize(static_cast<size_t>(count) * kFeature);
     targets_.resize(static_cast<size_t>(count) * kTarget);
     std::memcpy(features_.data(), bytes.data() + header, features_.size() * sizeof(float));

@@ -116,17 +116,24 @@ json encoder_config(const Params& p) {
 
 // The encoder of either variant behind one interface.
 struct Encoder : torch::nn::Module {
-  explicit Encoder(const json& cfg) : scalar(cfg.at("variant") == "scalar") {
+  explicit Encoder(const json& cfg) : scalar(variant(cfg) == "scalar") {
+    const int64_t blocks = config_size(cfg, "blocks", 1, kMaxBlocks), knn = config_size(cfg, "knn", 1, kMaxKnn);
+    config_size(cfg, "points", kMinPoints, kMaxPoints);
     if (scalar) {
-      twin = register_module("twin", ScalarEncoder(cfg.at("twin_width"), cfg.at("blocks"), cfg.at("knn")));
+      twin = register_module("twin", ScalarEncoder(config_size(cfg, "twin_width", 1, kMaxWidth), blocks, knn));
     } else {
       EncoderConfig c;
-      c.hidden = cfg.at("hidden");
-      c.out_channels = cfg.at("out_channels");
-      c.blocks = cfg.at("blocks");
-      c.knn = cfg.at("knn");
+      c.hidden = config_size(cfg, "hidden", 1, kMaxWidth);
+      c.out_channels = config_size(cfg, "out_channels", 1, kMaxWidth);
+      c.blocks = blocks;
+      c.knn = knn;
       vn = register_module("vn", VNEncoder(c));
     }
+  }
+  static std::string variant(const json& cfg) {
+    const std::string v = cfg.at("variant");
+    if (v != "vn" && v != "scalar") throw std::invalid_argument("variant is '" + v + "', not vn or scalar");
+    return v;
   }
   int64_t channels() const { return scalar ? twin->width : vn->cfg.out_channels; }
   bool scalar;
@@ -173,9 +180,9 @@ struct HeadConfig {
   }
   static HeadConfig from_json(const json& j) {
     HeadConfig h;
-    h.velocity_hidden = j.at("velocity_hidden");
-    h.gripper_hidden = j.at("gripper_hidden");
-    h.effectors = j.value("effectors", int64_t{2});
+    h.velocity_hidden = config_size(j, "velocity_hidden", 1, kMaxWidth);
+    h.gripper_hidden = config_size(j, "gripper_hidden", 1, kMaxWidth);
+    h.effectors = j.contains("effectors") ? config_size(j, "effectors", 1, kMaxEffectors) : 2;
     h.velocity_eef = j.value("velocity_input", std::string("local")) == "local_eef";
     h.velocity_global = j.value("velocity_global", false);
     h.velocity_position = j.value("velocity_eef_position", true);
@@ -616,8 +623,8 @@ class EquivAct final : public Policy {
   Status load(const std::string& checkpoint, const ParamMap& params, int threads) override {
     if (Status s = use_kernels(Params(params, policy_specs()).text("nn.kernels")); !s) return s;
     auto configure = [this](const json& cfg) {
-      v_ref_ = cfg.at("v_ref");
-      sigma_ = cfg.at("sigma");
+      v_ref_ = config_scale(cfg, "v_ref");
+      sigma_ = config_scale(cfg, "sigma");
       return std::make_shared<PolicyNet>(cfg.at("encoder"), HeadConfig::from_json(cfg.at("head")));
     };
     if (Status s = load_policy_checkpoint<PolicyNet>(checkpoint, "equivact_policy", configure, &net_, &config_); !s)

@@ -30,7 +30,8 @@ class BcPolicy : public Policy {
  public:
   Status load(const std::string& checkpoint, const ParamMap&, int threads) override {
     auto configure = [this](const nlohmann::json& cfg) {
-      v_ref_ = cfg.at("v_ref");
+      v_ref_ = config_scale(cfg, "v_ref");
+      config_size(cfg, "points", kMinPoints, kMaxPoints);
       return make_net(cfg);
     };
     if (Status s = load_policy_checkpoint<Net>(checkpoint, kind_, configure, &net_, &config_); !s) return s;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 
 #include "equivbench/dataset.h"
 
@@ -207,6 +208,45 @@ Status load_checkpoint(const std::string& path, torch::nn::Module& module) {
     what = what.substr(0, what.find('\n'));
     return Status::error(path + ": cannot load the network from the checkpoint: " + what);
   }
+  return Status::success();
+}
+
+int64_t config_size(const nlohmann::json& cfg, const std::string& key, int64_t lo, int64_t hi) {
+  const nlohmann::json& v = cfg.at(key);
+  if (!v.is_number_integer()) throw std::invalid_argument(key + " is " + v.dump() + ", not an integer");
+  const int64_t n = v.get<int64_t>();
+  if (n < lo || n > hi)
+    throw std::invalid_argument(key + " = " + std::to_string(n) + " is outside [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "]");
+  return n;
+}
+
+double config_scale(const nlohmann::json& cfg, const std::string& key) {
+  const nlohmann::json& v = cfg.at(key);
+  if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() <= 0)
+    throw std::invalid_argument(key + " is " + v.dump() + ", not a positive number");
+  return v.get<double>();
+}
+
+TensorShapes tensor_shapes(torch::nn::Module& module) {
+  TensorShapes shapes;
+  for (const auto& named : {module.named_parameters(), module.named_buffers()})
+    for (const auto& kv : named) shapes.emplace_back(kv.key(), kv.value().sizes().vec());
+  return shapes;
+}
+
+Status check_loaded_weights(const std::string& path, const TensorShapes& built, torch::nn::Module& loaded) {
+  const TensorShapes now = tensor_shapes(loaded);
+  for (size_t i = 0; i < built.size() && i < now.size(); ++i)
+    if (now[i].second != built[i].second)
+      return Status::error(path + ": the stored weights do not match the configuration: " + built[i].first + " is " +
+                           c10::str(c10::IntArrayRef(now[i].second)) + ", the configuration builds " +
+                           c10::str(c10::IntArrayRef(built[i].second)));
+  torch::NoGradGuard no_grad;
+  for (const auto& named : {loaded.named_parameters(), loaded.named_buffers()})
+    for (const auto& kv : named)
+      if (kv.value().is_floating_point() && !torch::isfinite(kv.value()).all().item<bool>())
+        return Status::error(path + ": non-finite values in the stored weights (" + kv.key() + ")");
   return Status::success();
 }
 

@@ -83,10 +83,28 @@ Status load_checkpoint(const std::string& path, torch::nn::Module& module);
 // read_checkpoint_config, refusing a checkpoint whose "kind" is not `kind` (another plugin's).
 Status read_checkpoint_of_kind(const std::string& path, const std::string& kind, nlohmann::json* config);
 
+// Sizes and scales read from a checkpoint's configuration: outside [lo, hi] (or, for config_scale, not a
+// positive finite number) they throw std::invalid_argument naming the key. A damaged or hand-edited
+// configuration must not build a network of absurd size, nor one that computes garbage (no neighbours,
+// no points, a zero velocity scale).
+int64_t config_size(const nlohmann::json& cfg, const std::string& key, int64_t lo, int64_t hi);
+double config_scale(const nlohmann::json& cfg, const std::string& key);
+// The bounds the networks of this tree use for their configurations.
+inline constexpr int64_t kMaxWidth = 4096, kMaxBlocks = 64, kMaxKnn = 64, kMinPoints = 16, kMaxPoints = 1 << 16,
+                         kMaxEffectors = 8;
+
+// The name and shape of every parameter and buffer of a module.
+using TensorShapes = std::vector<std::pair<std::string, std::vector<int64_t>>>;
+TensorShapes tensor_shapes(torch::nn::Module& module);
+// Every parameter and buffer of `loaded` has the shape it was built with (`built`) and finite values; else
+// an error naming the first that does not. LibTorch's module load replaces tensors whole, whatever their
+// shape, so a configuration that does not describe the stored weights would otherwise go unnoticed.
+Status check_loaded_weights(const std::string& path, const TensorShapes& built, torch::nn::Module& loaded);
+
 // A policy's checkpoint of `kind`, loaded: `configure` builds the network from the configuration (and
-// reads whatever else the policy keeps from it; a missing field throws, reported as an incomplete
-// configuration naming the file), then the weights are loaded into it. *net and *config are set only
-// on success.
+// reads whatever else the policy keeps from it; a missing or out-of-range field throws, reported as an
+// invalid configuration naming the file), then the weights are loaded into it and checked against the
+// shapes it was built with. *net and *config are set only on success.
 template <typename Module>
 Status load_policy_checkpoint(const std::string& path, const std::string& kind,
                               const std::function<std::shared_ptr<Module>(const nlohmann::json&)>& configure,
@@ -97,9 +115,12 @@ Status load_policy_checkpoint(const std::string& path, const std::string& kind,
   try {
     built = configure(cfg);
   } catch (const std::exception& e) {
-    return Status::error(path + ": incomplete configuration: " + e.what());
+    std::string what = e.what();
+    return Status::error(path + ": invalid configuration: " + what.substr(0, what.find('\n')));
   }
+  const TensorShapes built_shapes = tensor_shapes(*built);
   if (Status s = load_checkpoint(path, *built); !s) return s;
+  if (Status s = check_loaded_weights(path, built_shapes, *built); !s) return s;
   *net = std::move(built);
   *config = std::move(cfg);
   return Status::success();

@@ -280,8 +280,11 @@ class PointContrastBc final : public BcPolicy<PolicyNet> {
 
  private:
   std::shared_ptr<PolicyNet> make_net(const json& cfg) const override {
-    return std::make_shared<PolicyNet>(cfg.at("width"), cfg.at("blocks"), cfg.at("knn"), cfg["head"]["h1"],
-                                       cfg["head"]["h2"], cfg.at("effectors"));
+    const json& head = cfg.at("head");
+    return std::make_shared<PolicyNet>(config_size(cfg, "width", 1, kMaxWidth),
+                                       config_size(cfg, "blocks", 1, kMaxBlocks), config_size(cfg, "knn", 1, kMaxKnn),
+                                       config_size(head, "h1", 1, kMaxWidth), config_size(head, "h2", 1, kMaxWidth),
+                                       config_size(cfg, "effectors", 1, kMaxEffectors));
   }
   torch::Tensor predict(const torch::Tensor& cloud, const torch::Tensor& ee) override {
     return net_->head->forward(torch::cat({net_->pooled(cloud), proprio(ee)}, 1));

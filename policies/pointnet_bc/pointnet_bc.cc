@@ -50,9 +50,9 @@ struct Net : torch::nn::Module {
 
 PointNetConfig pointnet_config(const json& j) {
   PointNetConfig c;
-  c.a = j.at("a");
-  c.b = j.at("b");
-  c.global = j.at("global");
+  c.a = config_size(j, "a", 1, kMaxWidth);
+  c.b = config_size(j, "b", 1, kMaxWidth);
+  c.global = config_size(j, "global", 1, kMaxWidth);
   c.tnets = j.at("tnets");
   return c;
 }
@@ -141,8 +141,10 @@ class PointNetBc final : public BcPolicy<Net> {
 
  private:
   std::shared_ptr<Net> make_net(const json& cfg) const override {
-    return std::make_shared<Net>(pointnet_config(cfg.at("pointnet")), cfg["head"]["h1"], cfg["head"]["h2"],
-                                 cfg.at("effectors"));
+    const json& head = cfg.at("head");
+    return std::make_shared<Net>(pointnet_config(cfg.at("pointnet")), config_size(head, "h1", 1, kMaxWidth),
+                                 config_size(head, "h2", 1, kMaxWidth),
+                                 config_size(cfg, "effectors", 1, kMaxEffectors));
   }
   torch::Tensor predict(const torch::Tensor& cloud, const torch::Tensor& ee) override {
     return net_->forward(cloud, ee, nullptr);
