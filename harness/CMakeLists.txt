@@ -14,6 +14,7 @@ add_library(equivbench_core STATIC
   picture.cc
   plan.cc
   progress_display.cc
+  eta.cc
   report.cc
   report_claims.cc
   report_data.cc

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -342,6 +343,7 @@ json run_eval(const CellRun& run, const fs::path& work, ProgressPipe& progress) 
 }  // namespace
 
 int exec_cell(const std::string& spec_path) {
+  const auto started = std::chrono::steady_clock::now();
   ProgressPipe progress;
   try {
     std::ifstream in(spec_path);
@@ -368,8 +370,14 @@ int exec_cell(const std::string& spec_path) {
         break;
     }
     // done.json last: its presence is what marks the outputs complete
-    write_file_atomic((work / "done.json").string(),
-                      json{{"key", run.spec.key}, {"outputs", outputs}, {"files", file_manifest(work)}}.dump(1));
+    // compute_s: what the cell took, so that a later run's ETA knows the stage's cost before it runs one
+    write_file_atomic(
+        (work / "done.json").string(),
+        json{{"key", run.spec.key},
+             {"outputs", outputs},
+             {"files", file_manifest(work)},
+             {"compute_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()}}
+            .dump(1));
     // move the finished outputs into place; from here on the cell exists even if the parent dies
     const fs::path final_dir = run.final_dir;
     fs::remove_all(final_dir);

@@ -24,15 +24,14 @@ void ProgressDisplay::line(int settled, int total, const std::string& text) {
   std::cout << fmt::format("[{:>4}/{}] ", settled, total) << text << std::endl;
 }
 
-void ProgressDisplay::update(const std::string& stage, int settled, int total, int failed, double eta_s,
+void ProgressDisplay::update(const std::string& stage, int settled, int total, int failed, const std::string& eta,
                              const std::vector<Running>& running) {
   const auto now = Clock::now();
   auto loss_text = [](double loss) { return loss >= 0 ? fmt::format(" loss {:.4g}", loss) : std::string(); };
   if (tty_) {
     erase_block();
     std::cout << fmt::format("stage {:<8} cells {}/{}  failed {}  elapsed {}  ETA {}\n", stage, settled, total, failed,
-                             format_duration(std::chrono::duration<double>(now - start_).count()),
-                             format_duration(eta_s));
+                             format_duration(std::chrono::duration<double>(now - start_).count()), eta);
     drawn_lines_ = 1;
     for (const auto& r : running) {
       std::cout << fmt::format("  {:<48} {:5.1f}%{} {}\n", r.label, 100 * r.fraction, loss_text(r.loss), r.message);
@@ -46,8 +45,7 @@ void ProgressDisplay::update(const std::string& stage, int settled, int total, i
     if (now - last <= std::chrono::seconds(30)) continue;
     last = now;
     line(settled, total,
-         fmt::format("       {} {:.0f}%{} {} (ETA {})", r.label, 100 * r.fraction, loss_text(r.loss), r.message,
-                     format_duration(eta_s)));
+         fmt::format("       {} {:.0f}%{} {} (ETA {})", r.label, 100 * r.fraction, loss_text(r.loss), r.message, eta));
   }
 }
 

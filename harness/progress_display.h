@@ -31,7 +31,7 @@ class ProgressDisplay {
     double fraction = 0, loss = -1;
   };
   void started(size_t cell) { last_plain_[cell] = Clock::now(); }
-  void update(const std::string& stage, int settled, int total, int failed, double eta_s,
+  void update(const std::string& stage, int settled, int total, int failed, const std::string& eta,
               const std::vector<Running>& running);
   // After the last update: leaves the block on screen.
   void finish();

@@ -23,6 +23,7 @@
 #include "atomic_file.h"
 #include "cache_entry.h"
 #include "cell_process.h"
+#include "eta.h"
 #include "plugin_loader.h"
 #include "progress_display.h"
 #include "results_layout.h"
@@ -113,10 +114,12 @@ class Scheduler {
       if (st == "done") {
         state_[i] = State::done;
         ++summary_.skipped_cached;
+        note_earlier_time(i);
       } else if (st == "failed" && !opt_.retry_failed) {
         state_[i] = State::failed;
       } else if (st == "cached") {
         import_cached(i);
+        note_earlier_time(i);
       }
     }
     try {
@@ -384,8 +387,7 @@ class Scheduler {
       if (!done.is_object()) {
         finish_failure(i, "the cell exited cleanly but left no done.json (log: " + r.process->log() + ")", elapsed);
       } else if (finish_success(i, done.value("outputs", json::object()), elapsed)) {
-        stage_time_[c.spec.stage].first += elapsed;
-        stage_time_[c.spec.stage].second += 1;
+        eta_.finished(c.spec.stage, elapsed);
         print_line(fmt::format("done   {} in {}", c.label(), format_duration(elapsed)));
       }
     }
@@ -426,21 +428,22 @@ class Scheduler {
     print_line(message);
   }
 
-  double eta() const {
-    double remaining = 0;
-    for (size_t i = 0; i < plan_.cells.size(); ++i) {
-      if (state_[i] != State::pending && state_[i] != State::running) continue;
-      const Stage s = plan_.cells[i].spec.stage;
-      auto it = stage_time_.find(s);
-      if (it == stage_time_.end() || it->second.second == 0) return -1;
-      double mean = it->second.first / it->second.second;
-      if (state_[i] == State::running) {
-        remaining += std::max(0.0, mean - running_.at(i).process->elapsed_s());
-      } else {
-        remaining += mean;
-      }
-    }
-    return remaining / jobs_;
+  EtaEstimator::Estimate eta() const {
+    std::vector<Stage> pending;
+    std::vector<EtaEstimator::RunningCell> running;
+    for (size_t i = 0; i < plan_.cells.size(); ++i)
+      if (state_[i] == State::pending) pending.push_back(plan_.cells[i].spec.stage);
+    for (const auto& [i, r] : running_)
+      running.push_back({plan_.cells[i].spec.stage, r.process->elapsed_s(), r.process->fraction});
+    return eta_.remaining(pending, running, jobs_);
+  }
+
+  // The compute time an earlier run recorded in a finished cell's done.json, for the ETA.
+  void note_earlier_time(size_t i) {
+    std::ifstream f(cell_dir(paths_, plan_.cells[i]) / "done.json");
+    const json done = json::parse(f, nullptr, false);
+    if (done.is_object() && done.value("compute_s", 0.0) > 0)
+      eta_.computed_earlier(plan_.cells[i].spec.stage, done["compute_s"].get<double>());
   }
 
   int settled() const {
@@ -459,7 +462,7 @@ class Scheduler {
       rows.push_back({i, plan_.cells[i].label(), p.message, p.fraction, p.loss});
     }
     const std::string stage = running_.empty() ? "-" : stage_name(plan_.cells[running_.begin()->first].spec.stage);
-    display_.update(stage, settled(), total_, summary_.failed, eta(), rows);
+    display_.update(stage, settled(), total_, summary_.failed, eta().text(), rows);
   }
 
   const Study& study_;
@@ -475,7 +478,7 @@ class Scheduler {
   std::map<size_t, Running> running_;
   std::set<size_t> held_elsewhere_;  // ready cells another run holds the lock of
   std::set<size_t> verified_;        // cells whose outputs were checked against their done.json this run
-  std::map<Stage, std::pair<double, int>> stage_time_;
+  EtaEstimator eta_;
   RunSummary summary_;
   int total_ = 0;
   ProgressDisplay display_;

@@ -33,6 +33,7 @@ set(core_tests
   harness/study_test.cc
   harness/store_report_test.cc
   harness/stats_test.cc
+  harness/eta_test.cc
   harness/picture_test.cc
   harness/episode_test.cc
   harness/runner_test.cc

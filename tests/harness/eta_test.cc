@@ -1,0 +1,58 @@
+// The run's ETA (harness/eta.h): each source of a stage's cell time in its order of trust, and the lower
+// bound, naming the untimed stages, where nothing times a stage yet.
+#include <gtest/gtest.h>
+
+#include "eta.h"
+
+using namespace equivbench;
+
+namespace {
+
+TEST(Eta, FinishedCellsOfThisRunTimeTheirStage) {
+  EtaEstimator eta;
+  eta.finished(Stage::train, 100);
+  eta.finished(Stage::train, 300);
+  eta.computed_earlier(Stage::train, 10);  // this run's own cells are trusted first
+  const auto e = eta.remaining({Stage::train, Stage::train, Stage::train}, {}, 2);
+  EXPECT_DOUBLE_EQ(e.seconds, 3 * 200.0 / 2);
+  EXPECT_TRUE(e.untimed.empty());
+  EXPECT_EQ(e.text(), "5m00s");
+}
+
+TEST(Eta, EarlierRunsTimeAStageThisRunHasNotFinished) {
+  EtaEstimator eta;
+  eta.computed_earlier(Stage::eval, 12);
+  eta.computed_earlier(Stage::eval, 8);
+  EXPECT_DOUBLE_EQ(eta.remaining({Stage::eval, Stage::eval}, {}, 1).seconds, 20.0);
+}
+
+TEST(Eta, ARunningCellIsTimedByItsOwnProgress) {
+  EtaEstimator eta;
+  eta.finished(Stage::train, 1000);  // the stage's mean says 1000 s, the cell's pace says 400 s in all
+  const auto e = eta.remaining({}, {{Stage::train, 100, 0.25}}, 1);
+  EXPECT_DOUBLE_EQ(e.seconds, 300.0);
+  // below 5 % a cell's own progress says too little: the stage's mean is used
+  EXPECT_DOUBLE_EQ(eta.remaining({}, {{Stage::train, 10, 0.01}}, 1).seconds, 990.0);
+}
+
+TEST(Eta, RunningCellsTimeTheirStageBeforeAnyFinishes) {
+  EtaEstimator eta;
+  // two train cells at 50 % after 60 s and 25 % after 30 s: 120 s each at that pace
+  const std::vector<EtaEstimator::RunningCell> running = {{Stage::train, 60, 0.5}, {Stage::train, 30, 0.25}};
+  const auto e = eta.remaining({Stage::train}, running, 1);
+  EXPECT_DOUBLE_EQ(e.seconds, 60 + 90 + 120.0);
+  EXPECT_TRUE(e.untimed.empty());
+}
+
+TEST(Eta, UntimedStagesMakeALowerBoundThatNamesThem) {
+  EtaEstimator eta;
+  eta.finished(Stage::pretrain, 60);
+  const auto e = eta.remaining({Stage::pretrain, Stage::eval, Stage::train, Stage::eval}, {}, 1);
+  EXPECT_DOUBLE_EQ(e.seconds, 60.0);
+  EXPECT_EQ(e.untimed, (std::vector<Stage>{Stage::train, Stage::eval}));
+  EXPECT_EQ(e.text(), "> 1m00s (train, eval untimed)");
+  EXPECT_EQ(EtaEstimator().remaining({Stage::data}, {}, 2).text(), "? (data untimed)");
+  EXPECT_EQ(EtaEstimator().remaining({}, {}, 2).text(), "0s");
+}
+
+}  // namespace
