@@ -322,6 +322,7 @@ json run_eval(const CellRun& run, const fs::path& work, ProgressPipe& progress) 
     row["info"]["scene"] = scene.info;  // the sampled pose, scales and offsets, for the per-episode export
     if (!o.scored_by.empty()) row["info"]["scored_by"] = o.scored_by;  // a robot or an operator scored it
     if (o.dropped_points > 0) row["info"]["dropped_points"] = o.dropped_points;
+    for (const TaskMetric& m : o.metrics) row["info"]["metrics"][m.name] = m.value;
     for (size_t j = 0; j < o.final_state.joint_angles.size(); ++j)
       row["info"]["joint_" + std::to_string(j)] = o.final_state.joint_angles[j];
     rows.push_back(row);

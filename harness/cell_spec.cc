@@ -106,6 +106,9 @@ json CellSpec::keyed_document() const {
       world();
       d["setup"] = setup;
       d["episodes"] = episodes;
+      // what an evaluation cell records per episode; 2: also Task::metrics (ABI 5), which older entries
+      // lack, so they are computed again rather than imported without them
+      d["episode_record"] = kEpisodeRecordVersion;
       if (oracle)
         d["oracle"] = true;
       else

@@ -18,6 +18,10 @@ enum class Stage { data, pretrain, train, eval };
 const char* stage_name(Stage s);
 bool parse_stage(const std::string& text, Stage* s);
 
+// The version of what an evaluation cell records per episode, part of its key: raised when a record
+// gains a field that cached entries lack (2: the task's metrics beside the reward).
+inline constexpr int kEpisodeRecordVersion = 2;
+
 // A plugin by name and version: the version is part of every key that names the plugin.
 struct PluginRef {
   std::string name, version;

@@ -218,6 +218,7 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
   }
   rec.steps = out.steps;
   out.final_state = state;
+  if (state_is_complete(scene.scene, state)) out.metrics = task.metrics(scene, state);
   finish(out);  // ends the episode: a robot or its operator may score it
   if (end.scored && out.failure.empty()) {
     out.reward = end.score;

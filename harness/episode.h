@@ -56,6 +56,7 @@ struct EpisodeOutcome {
   int nonfinite_actions = 0;
   int dropped_points = 0;  // observed points with a non-finite coordinate, over the episode
   double noise_u = 0.0;
+  std::vector<TaskMetric> metrics;  // Task::metrics of the final state; none for a failed episode
   DemoRecord record;
   WorldState final_state;
 };

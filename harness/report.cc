@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include "atomic_file.h"
@@ -106,8 +107,47 @@ void write_head(const Study& study, const ReportData& data, Page& page) {
             << html_escape(reading) << "</p>\n";
 }
 
-// One artefact: its results and success tables, the aggregates, the cost, the paper's numbers and a
-// bar chart per task.
+// One table per task metric the artefact's cells recorded (Task::metrics: Table I's flaps_closed and
+// top_covered), over the tasks that have it.
+void write_task_metrics(const Study& study, const Artefact& a,
+                        const std::map<std::string, std::map<std::string, std::map<std::string, CellStats>>>& by_task,
+                        const std::vector<std::string>& rows, Page& page) {
+  std::map<std::string, std::vector<std::string>> tasks_of;  // metric -> tasks with it
+  for (const auto& task : a.tasks) {
+    std::set<std::string> names;
+    for (const auto& [m, by_setup] : by_task.at(task))
+      for (const auto& [setup, st] : by_setup)
+        for (const auto& [name, ms] : st.metrics) names.insert(name);
+    for (const auto& name : names) tasks_of[name].push_back(task);
+  }
+  for (const auto& [name, tasks] : tasks_of) {
+    Table t;
+    t.caption = fmt::format(
+        "Task metric `{}` (docs/tasks.md): mean and 95% bootstrap interval, failed episodes counted 0.", name);
+    t.head = {"method"};
+    for (const auto& task : tasks) {
+      t.groups.push_back({task, static_cast<int>(a.setups.size())});
+      for (const auto& s : a.setups) t.head.push_back(setup_label(s));
+    }
+    for (const auto& m : rows) {
+      std::vector<Entry> row{Entry(label_of(study, m))};
+      for (const auto& task : tasks)
+        for (const auto& s : a.setups) {
+          const auto& metrics = by_task.at(task).at(m).at(s).metrics;
+          auto it = metrics.find(name);
+          row.push_back(it == metrics.end() || it->second.episodes == 0
+                            ? Entry("—")
+                            : Entry(num(it->second.mean) + " " + interval(it->second.ci_lo, it->second.ci_hi)));
+        }
+      t.rows.push_back(row);
+      t.row_colors.push_back(color_of(study, m));
+    }
+    page.emit(t);
+  }
+}
+
+// One artefact: its results and success tables, the task metrics, the aggregates, the cost, the paper's
+// numbers and a bar chart per task.
 void write_artefact(const Study& study, const ReportData& data, const Artefact& a, Page& page, Files& files) {
   const auto rows = rows_of(study, a);
   const auto& by_task = data.stats.at(a.name);
@@ -150,6 +190,7 @@ void write_artefact(const Study& study, const ReportData& data, const Artefact& 
   }
   page.emit(results);
   page.emit(success);
+  write_task_metrics(study, a, by_task, rows, page);
   // across tasks and setups: IQM and the probability of improvement over EquivAct
   if (data.aggregates.count(a.name)) {
     const auto& agg = data.aggregates.at(a.name);
@@ -195,18 +236,21 @@ void write_artefact(const Study& study, const ReportData& data, const Artefact& 
   if (a.paper.is_object() && !a.paper.empty()) {
     Table paper;
     paper.caption = "The paper's values beside ours (mean and 95% interval):";
-    paper.head = {"method", "task", "setup", "paper", "ours"};
+    paper.head = {"method", "task", "setup", "paper", "ours", "ours, task metric"};
     for (auto m = a.paper.begin(); m != a.paper.end(); ++m)
       for (auto t = m.value().begin(); t != m.value().end(); ++t)
         for (auto s = t.value().begin(); s != t.value().end(); ++s) {
-          std::string ours = "—";
+          std::string ours = "—", metric = "—";
           if (by_task.count(t.key()) && by_task.at(t.key()).count(m.key()) &&
               by_task.at(t.key()).at(m.key()).count(s.key())) {
             const CellStats& st = by_task.at(t.key()).at(m.key()).at(s.key());
             if (st.n) ours = num(st.mean) + " " + interval(st.ci_lo, st.ci_hi);
+            for (const auto& [name, ms] : st.metrics)
+              metric =
+                  (metric == "—" ? "" : metric + "; ") + name + " " + num(ms.mean) + " " + interval(ms.ci_lo, ms.ci_hi);
           }
           paper.rows.push_back({Entry(label_of(study, m.key())), Entry(t.key()), Entry(setup_label(s.key())),
-                                Entry(num(s.value().get<double>(), 2)), Entry(ours)});
+                                Entry(num(s.value().get<double>(), 2)), Entry(ours), Entry(metric)});
         }
     page.emit(paper);
   }

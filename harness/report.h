@@ -17,6 +17,15 @@ namespace equivbench {
 class ResultsStore;
 
 // Statistics of one (task, method, setup) over seeds (docs/results.md, "Statistics").
+// A task metric of a cell (Task::metrics, e.g. Table I's flaps_closed), summarised as the reward is:
+// failed episodes score 0, the mean is over seeds when there are several, the bootstrap interval over
+// seeds, then episodes. Kept only when every scored episode that did not fail recorded it.
+struct MetricStats {
+  std::map<int, std::map<int, double>> values;  // seed -> episode -> value
+  double mean = 0, ci_lo = 0, ci_hi = 0;
+  int episodes = 0;
+};
+
 struct CellStats {
   int n = 0;                              // seeds with at least one scored episode (or episodes, when one seed)
   std::string unit;                       // "seeds" or "episodes"
@@ -31,6 +40,7 @@ struct CellStats {
   std::vector<double> seed_means;                // per seed, in seed order
   std::map<int, std::map<int, double>> rewards;  // seed -> episode index -> reward, scored episodes only
   double wall_s = 0;                             // mean wall time per scored episode
+  std::map<std::string, MetricStats> metrics;    // by metric name; empty for tasks without metrics
 };
 
 // One row per (task, method, setup, seed): what results.csv holds.
@@ -54,6 +64,7 @@ struct EpisodeExport {
   std::optional<double> wall_s;
   std::string failure, cell_key;
   std::map<std::string, std::string> scene;  // sampled values (psi, dx, dy, scale_*); empty for older cells
+  std::map<std::string, double> metrics;     // Task::metrics of the final state; empty when failed or older
 };
 
 // One claim of a study's artefact (ClaimSpec), checked by one-sided bootstrap tests of its thresholds

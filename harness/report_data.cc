@@ -54,6 +54,30 @@ stats::Group runs_of(const CellStats& s) {
   return g;
 }
 
+// Mean (of seed means with several seeds, of the episodes with one) and bootstrap interval of a metric.
+MetricStats summarise_metric(MetricStats ms) {
+  stats::Stratum groups;
+  std::vector<double> seed_means, pooled;
+  for (const auto& [seed, by_episode] : ms.values) {
+    stats::Group g;
+    for (const auto& [episode, v] : by_episode) g.push_back(v);
+    if (g.empty()) continue;
+    double mean, sd;
+    mean_std(g, &mean, &sd);
+    seed_means.push_back(mean);
+    pooled.insert(pooled.end(), g.begin(), g.end());
+    groups.push_back(std::move(g));
+  }
+  ms.episodes = static_cast<int>(pooled.size());
+  if (pooled.empty()) return ms;
+  double sd;
+  mean_std(seed_means.size() > 1 ? seed_means : pooled, &ms.mean, &sd);
+  const stats::Interval ci = stats::bootstrap_mean({groups}).percentile();
+  ms.ci_lo = ci.lo;
+  ms.ci_hi = ci.hi;
+  return ms;
+}
+
 void aggregate(const Study& study, ReportData* d) {
   for (const auto& a : study.artefacts) {
     const auto& by_task = d->stats.at(a.name);
@@ -150,7 +174,10 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
         const std::vector<int> seeds = oracle ? std::vector<int>{0} : study.seeds;
         for (const auto& setup : a.setups) {
           CellStats st;
-          std::vector<double> pooled;  // all scored episodes (the sample when there is one seed)
+          std::map<std::string, MetricStats> metrics;
+          std::vector<std::pair<int, int>> failed_scored;  // (seed, episode) scored 0 for a failure
+          int recorded = 0;                                // scored episodes that did not fail
+          std::vector<double> pooled;                      // all scored episodes (the sample when there is one seed)
           double wall_sum = 0;
           int wall_n = 0;
           for (int seed : seeds) {
@@ -186,6 +213,14 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
                   rewards.push_back(*e.reward);
                   st.rewards[seed][e.episode] = *e.reward;
                   st.successes += *e.reward >= study.report.success_threshold;
+                  if (!e.failure.empty()) {
+                    failed_scored.push_back({seed, e.episode});
+                  } else {
+                    ++recorded;
+                    if (e.info.contains("metrics") && e.info["metrics"].is_object())
+                      for (const auto& [name, v] : e.info["metrics"].items())
+                        if (v.is_number()) metrics[name].values[seed][e.episode] = v.get<double>();
+                  }
                 }
                 if (e.reward && e.wall_s) {
                   seed_wall += *e.wall_s;
@@ -206,6 +241,9 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
                 x.wall_s = e.wall_s;
                 x.failure = e.failure;
                 x.cell_key = it->second.key;
+                if (e.info.contains("metrics") && e.info["metrics"].is_object())
+                  for (const auto& [name, v] : e.info["metrics"].items())
+                    if (v.is_number()) x.metrics[name] = v.get<double>();
                 if (e.info.contains("scene") && e.info["scene"].is_object())
                   for (const auto& [k, v] : e.info["scene"].items())
                     x.scene[k] = v.is_string() ? v.get<std::string>() : v.dump();
@@ -244,6 +282,13 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
           const stats::Interval w = stats::wilson(st.successes, st.episodes);
           st.success_lo = w.lo;
           st.success_hi = w.hi;
+          for (auto& [name, ms] : metrics) {
+            int n = 0;
+            for (const auto& [seed, by_episode] : ms.values) n += static_cast<int>(by_episode.size());
+            if (n != recorded) continue;  // some episodes (an older cell's) did not record it
+            for (const auto& [seed, episode] : failed_scored) ms.values[seed][episode] = 0.0;
+            st.metrics[name] = summarise_metric(std::move(ms));
+          }
           data.stats[a.name][task][m][setup] = st;
         }
       }

@@ -30,6 +30,9 @@ json scene_value(const std::string& text) {
 
 json cell_json(const Study& study, const Artefact& a, const std::string& task, const std::string& m,
                const std::string& s, const CellStats& st) {
+  json metrics = json::object();
+  for (const auto& [name, ms] : st.metrics)
+    metrics[name] = {{"mean", ms.mean}, {"ci", json::array({ms.ci_lo, ms.ci_hi})}, {"episodes", ms.episodes}};
   return {{"artefact", a.name},
           {"backend", a.backend},
           {"task", task},
@@ -50,7 +53,8 @@ json cell_json(const Study& study, const Artefact& a, const std::string& task, c
           {"failed", st.failed},
           {"expected", st.expected},
           {"seed_means", st.seed_means},
-          {"wall_s", st.wall_s}};
+          {"wall_s", st.wall_s},
+          {"metrics", metrics}};
 }
 
 // every cell of every artefact, in the order of the report's tables
@@ -160,7 +164,8 @@ std::string results_json(const Study& study, const ReportData& data, const std::
                         {"wall_s", e.wall_s ? json(*e.wall_s) : json(nullptr)},
                         {"failure", e.failure},
                         {"cell", e.cell_key},
-                        {"scene", scene}});
+                        {"scene", scene},
+                        {"metrics", e.metrics}});
   }
   json video_list = json::array();
   for (const auto& [v, file] : videos)
@@ -203,15 +208,22 @@ std::string results_csv(const ReportData& data) {
   return csv;
 }
 
-// one row per stored episode; a column per sampled scene value (empty where a task has no such value)
+// one row per stored episode; a column per sampled scene value and per task metric (empty where a task
+// has no such value, or the episode failed)
 std::string episodes_csv(const ReportData& data) {
-  std::set<std::string> scene_keys;
-  for (const auto& e : data.episodes)
+  std::set<std::string> scene_keys, metric_keys;
+  for (const auto& e : data.episodes) {
     for (const auto& kv : e.scene) scene_keys.insert(kv.first);
+    for (const auto& kv : e.metrics) metric_keys.insert(kv.first);
+  }
   std::string ecsv = "backend,task,method,setup,seed,episode,episode_seed,reward,steps,wall_s,failure,cell";
   for (const auto& k : scene_keys) {
     ecsv += ',';
     ecsv += csv_field("scene_" + k);
+  }
+  for (const auto& k : metric_keys) {
+    ecsv += ',';
+    ecsv += csv_field("metric_" + k);
   }
   ecsv += "\r\n";
   for (const auto& e : data.episodes) {
@@ -222,6 +234,10 @@ std::string episodes_csv(const ReportData& data) {
     for (const auto& k : scene_keys) {
       ecsv += ',';  // appended in two steps: GCC 12 misreads "," + string here (a -Wrestrict false positive)
       if (auto it = e.scene.find(k); it != e.scene.end()) ecsv += csv_field(it->second);
+    }
+    for (const auto& k : metric_keys) {
+      ecsv += ',';
+      if (auto it = e.metrics.find(k); it != e.metrics.end()) ecsv += fmt::format("{:.17g}", it->second);
     }
     ecsv += "\r\n";
   }

@@ -15,6 +15,8 @@ using geo::Vec3;
 constexpr int kHorizon = 100;
 constexpr double kWall = 0.005;  // T_w, fixed
 constexpr int kParts = 8;        // bottom, 4 walls, left flap, right flap, lid
+// a flap counts as fully closed within 10 degrees of flat [ours; the paper counts closed flaps by eye]
+constexpr double kClosedWithin = 10 * geo::kPi / 180;
 enum Part { kBottom = 0, kLeftWall, kRightWall, kFrontWall, kBackWall, kLeftFlap, kRightFlap, kLid };
 
 std::vector<ParamSpec> specs() {
@@ -253,6 +255,14 @@ class BoxClose final : public Task {
     double sum = 0;
     for (int f = 0; f < 3; ++f) sum += std::clamp(s.joint_angles[f], 0.0, geo::kPi);
     return sum / (3 * geo::kPi);
+  }
+
+  // Table I's real-robot measure: the flaps fully closed (within kClosedWithin of pi), over three.
+  std::vector<TaskMetric> metrics(const EpisodeScene&, const WorldState& s) const override {
+    if (s.joint_angles.size() < 3) return {};
+    int closed = 0;
+    for (int f = 0; f < 3; ++f) closed += s.joint_angles[f] >= geo::kPi - kClosedWithin;
+    return {{"flaps_closed", closed / 3.0}};
   }
 
   void mesh_vertices(const EpisodeScene& e, const WorldState& s, std::vector<float>* xyz) const override {

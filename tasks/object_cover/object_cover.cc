@@ -104,6 +104,35 @@ double cover_fraction(const std::vector<double>& nodes, double rest_gap, const P
   return static_cast<double>(inside) / (n * n * n);
 }
 
+// Table I's real-robot measure: the fraction of an n x n grid over the box's top face (cell centres, in
+// the box's frame) that some cloth triangle covers seen from above, i.e. lies over in the vertical
+// projection, not lower than the face less the cloth's resting gap.
+double top_covered_fraction(const std::vector<double>& nodes, const std::vector<int32_t>& triangles, double rest_gap,
+                            const Pose& box_pose, const Vec3& box_half, int n) {
+  int covered = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const Vec3 p = geo::transform(
+          box_pose, {(2.0 * (i + 0.5) / n - 1) * box_half[0], (2.0 * (j + 0.5) / n - 1) * box_half[1], box_half[2]});
+      bool over = false;
+      for (size_t t = 0; t + 2 < triangles.size() && !over; t += 3) {
+        const double* a = &nodes[3 * triangles[t]];
+        const double* b = &nodes[3 * triangles[t + 1]];
+        const double* c = &nodes[3 * triangles[t + 2]];
+        // barycentric coordinates of p in the triangle's xy projection
+        const double det = (b[1] - c[1]) * (a[0] - c[0]) + (c[0] - b[0]) * (a[1] - c[1]);
+        if (std::abs(det) < 1e-14) continue;  // a triangle seen edge-on covers nothing
+        const double u = ((b[1] - c[1]) * (p[0] - c[0]) + (c[0] - b[0]) * (p[1] - c[1])) / det;
+        const double v = ((c[1] - a[1]) * (p[0] - c[0]) + (a[0] - c[0]) * (p[1] - c[1])) / det;
+        const double w = 1 - u - v;
+        if (u < 0 || v < 0 || w < 0) continue;
+        over = u * a[2] + v * b[2] + w * c[2] >= p[2] - rest_gap;
+      }
+      covered += over;
+    }
+  return static_cast<double>(covered) / (n * n);
+}
+
 }  // namespace equivbench
 
 namespace {
@@ -179,6 +208,14 @@ class ObjectCover final : public Task {
     if (s.cloth_nodes.empty()) return 0.0;
     const BoxBody& box = e.scene.boxes[0];
     return cover_fraction(s.cloth_nodes[0], std::stod(e.info.at("rest_gap")), box.pose, box.half_extents, kGrid);
+  }
+
+  std::vector<TaskMetric> metrics(const EpisodeScene& e, const WorldState& s) const override {
+    if (s.cloth_nodes.empty() || e.scene.cloths.empty()) return {};
+    const BoxBody& box = e.scene.boxes[0];
+    const Pose& pose = s.box_poses.empty() ? box.pose : s.box_poses[0];  // where the box ended up
+    return {{"top_covered", top_covered_fraction(s.cloth_nodes[0], e.scene.cloths[0].triangles,
+                                                 std::stod(e.info.at("rest_gap")), pose, box.half_extents, kGrid)}};
   }
 
   void mesh_vertices(const EpisodeScene& e, const WorldState& s, std::vector<float>* xyz) const override {

@@ -27,7 +27,7 @@ CellSpec eval_spec() {
 TEST(CellSpec, KeyedDocumentsKeepTheirShapeAndTheirKeys) {
   const CellSpec eval = eval_spec();
   EXPECT_EQ(eval.keyed_document().dump(),
-            R"({"backend":{"name":"bullet","version":"1.1.0"},"backend_params":{},"episodes":10,)"
+            R"({"backend":{"name":"bullet","version":"1.1.0"},"backend_params":{},"episode_record":2,"episodes":10,)"
             R"("inputs":["0123456789abcdef0123456789abcdef"],"method":"equivact","params":{"policy.steps":"3000"},)"
             R"("policy":{"name":"equivact","version":"2.0.0"},"seed":2,"setup":"rot","stage":"eval","study_seed":7,)"
             R"("task":{"name":"cloth_fold","version":"1.0.0"},"task_params":{}})");

@@ -77,9 +77,11 @@ struct SyntheticResults {
               r.reward = v;
               r.steps = 12;
               r.wall_s = 0.5;
+              if (method == "knn") r.info["metrics"]["fixture_measure"] = v / 2;  // a task metric (Task::metrics)
               if (method == "knn" && setup == "scale" && e == 2) {
                 r.reward = 0.0;
                 r.failure = "physics_failure: fixture";
+                r.info.erase("metrics");  // a failed episode measures nothing
               }
               rewards[{method, setup, seed}].push_back(*r.reward);
             }
@@ -227,6 +229,39 @@ TEST(Report, StatisticsUseSeedsWhenThereAreSeveral) {
   EXPECT_EQ(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
   EXPECT_DOUBLE_EQ(t95(1), 12.706);
   EXPECT_DOUBLE_EQ(t95(1000), 1.96);
+}
+
+TEST(Report, TaskMetricsAreSummarisedAsTheRewardIsWithFailuresCountedZero) {
+  SyntheticResults r;
+  ReportData d = collect_report(r.study, *r.store);
+  const auto& knn = d.stats.at("fig_fixture").at("fixture_reach").at("knn");
+  // two seeds: the mean of the seed means of reward / 2
+  const MetricStats& m = knn.at("original").metrics.at("fixture_measure");
+  double m0 = 0, m1 = 0;
+  for (double v : r.rewards.at({"knn", "original", 0})) m0 += v / 2 / 3;
+  for (double v : r.rewards.at({"knn", "original", 1})) m1 += v / 2 / 3;
+  EXPECT_NEAR(m.mean, (m0 + m1) / 2, 1e-12);
+  EXPECT_EQ(m.episodes, 6);
+  EXPECT_LE(m.ci_lo, m.mean);
+  EXPECT_GE(m.ci_hi, m.mean);
+  // the physics failure of episode 2 counts 0, as its reward does
+  const MetricStats& f = knn.at("scale").metrics.at("fixture_measure");
+  EXPECT_EQ(f.values.at(0).at(2), 0.0);
+  EXPECT_EQ(f.episodes, 6);
+  // methods whose episodes recorded none have none
+  EXPECT_TRUE(d.stats.at("fig_fixture").at("fixture_reach").at("oracle").at("original").metrics.empty());
+  // exported per episode, and as a table of the report
+  const fs::path out = r.dir / "report";
+  write_report(r.study, d, out.string());
+  const std::string csv = slurp(out / "episodes.csv");
+  EXPECT_NE(csv.find(",metric_fixture_measure\r\n"), std::string::npos) << csv.substr(0, 300);
+  const std::string md = slurp(out / "report.md");
+  EXPECT_NE(md.find("Task metric `fixture_measure`"), std::string::npos);
+  const json results = json::parse(slurp(out / "results.json"));
+  bool found = false;
+  for (const auto& e : results.at("episodes"))
+    found |= e.at("method") == "knn" && e.at("metrics").contains("fixture_measure");
+  EXPECT_TRUE(found);
 }
 
 TEST(Report, IntervalsStayInsideTheRewardRangeAndSuccessesAreCounted) {

@@ -248,6 +248,58 @@ TEST(CloseReward, FlapsAtKnownAnglesGiveTheMeanAngleOverPi) {
   EXPECT_DOUBLE_EQ(task->reward(scene, s), 1.0);
 }
 
+// Table I's real-robot measures (Task::metrics): flaps fully closed over three, and the box's top covered
+// seen from above.
+double metric(const Task& task, const EpisodeScene& scene, const WorldState& s, const std::string& name) {
+  for (const TaskMetric& m : task.metrics(scene, s))
+    if (m.name == name) return m.value;
+  ADD_FAILURE() << "no metric " << name;
+  return -1;
+}
+
+TEST(CloseMetric, CountsFlapsWithinTenDegreesOfClosed) {
+  auto task = plugin(PluginKind::task, "box_close").create_task();
+  const EpisodeScene scene = episode(*task, "original", 0);
+  WorldState s;
+  s.joint_angles = {geo::kPi, geo::kPi / 2, 0.0};
+  EXPECT_NEAR(metric(*task, scene, s, "flaps_closed"), 1.0 / 3.0, 1e-12);
+  const double deg = geo::kPi / 180;
+  s.joint_angles = {geo::kPi - 9 * deg, geo::kPi - 11 * deg, geo::kPi + 0.1};  // the second is not closed
+  EXPECT_NEAR(metric(*task, scene, s, "flaps_closed"), 2.0 / 3.0, 1e-12);
+  s.joint_angles = {geo::kPi, geo::kPi, geo::kPi};
+  EXPECT_DOUBLE_EQ(metric(*task, scene, s, "flaps_closed"), 1.0);
+  EXPECT_TRUE(task->metrics(scene, WorldState{}).empty()) << "no flap state, no measure";
+}
+
+// The scene's own cloth grid, laid flat at height z over [x0, x1] x [y0, y1].
+WorldState flat_cloth(const EpisodeScene& scene, double x0, double x1, double y0, double y1, double z) {
+  const ClothPatch& c = scene.scene.cloths[0];
+  WorldState s;
+  std::vector<double> nodes;
+  for (int j = 0; j < c.ny; ++j)
+    for (int i = 0; i < c.nx; ++i)
+      nodes.insert(nodes.end(), {x0 + (x1 - x0) * i / (c.nx - 1), y0 + (y1 - y0) * j / (c.ny - 1), z});
+  s.cloth_nodes = {nodes};
+  return s;
+}
+
+TEST(CoverMetric, TopCoveredSeenFromAboveMatchesHandComputedValues) {
+  auto task = plugin(PluginKind::task, "object_cover").create_task();
+  const EpisodeScene scene = episode(*task, "original", 0);  // box 0.10 x 0.07 x 0.05 at the origin
+  const BoxBody& box = scene.scene.boxes[0];
+  const double top = box.pose.position[2] + box.half_extents[2];
+  const double hx = box.half_extents[0];
+  // a cloth over the whole top, just above it: all covered
+  EXPECT_DOUBLE_EQ(metric(*task, scene, flat_cloth(scene, -0.2, 0.2, -0.2, 0.2, top + 0.002), "top_covered"), 1.0);
+  // over the half x < 0 only: the 20 x 20 grid's cell centres split exactly in half
+  EXPECT_DOUBLE_EQ(metric(*task, scene, flat_cloth(scene, -0.2, 0.0, -0.2, 0.2, top + 0.002), "top_covered"), 0.5);
+  // over a quarter of the top (x < -hx/2): 5 of 20 columns
+  EXPECT_DOUBLE_EQ(metric(*task, scene, flat_cloth(scene, -0.2, -hx / 2, -0.2, 0.2, top + 0.002), "top_covered"), 0.25);
+  // beside the box, and under its top (on the floor around it), nothing is covered seen from above
+  EXPECT_DOUBLE_EQ(metric(*task, scene, flat_cloth(scene, hx + 0.01, 0.3, -0.2, 0.2, top), "top_covered"), 0.0);
+  EXPECT_DOUBLE_EQ(metric(*task, scene, flat_cloth(scene, -0.2, 0.2, -0.2, 0.2, 0.0), "top_covered"), 0.0);
+}
+
 // --- determinism ---
 
 TEST(Episodes, SameSeedGivesBitIdenticalCloudsAndRewardsAndEpisodesDiffer) {

@@ -286,6 +286,12 @@ struct EpisodeRequest {
   }
 };
 
+// A measure of a final state other than the reward (Task::metrics).
+struct TaskMetric {
+  std::string name;  // a stable identifier: the column and key it is stored under, e.g. "flaps_closed"
+  double value = 0;
+};
+
 // A scripted expert for one episode: also evaluated as the oracle row.
 class Expert {
  public:
@@ -309,6 +315,15 @@ class Task {
     xyz->clear();
   }
   virtual std::vector<int32_t> mesh_triangles() const { return {}; }
+  // Further measures of a final state beside the reward, each in [0, 1] under a name of its own, e.g. the
+  // paper's real-robot metrics of Table I (the fraction of flaps fully closed; the fraction of the box's
+  // top covered as seen from above). Recorded with every evaluation episode and reported beside the
+  // reward. Default: none.
+  virtual std::vector<TaskMetric> metrics(const EpisodeScene& scene, const WorldState& state) const {
+    (void)scene;
+    (void)state;
+    return {};
+  }
 };
 
 // ---------------------------------------------------------------------------------------------
