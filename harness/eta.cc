@@ -54,7 +54,7 @@ std::string EtaEstimator::Estimate::text() const {
   if (untimed.empty()) return format_duration(seconds);
   std::string stages;
   for (Stage s : untimed) stages += (stages.empty() ? "" : ", ") + std::string(stage_name(s));
-  return (seconds > 0 ? "> " + format_duration(seconds) : std::string("?")) + " (" + stages + " untimed)";
+  return (seconds > 0 ? "> " + format_duration(seconds) : std::string("?")) + ", untimed: " + stages;
 }
 
 }  // namespace equivbench

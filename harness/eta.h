@@ -25,7 +25,7 @@ class EtaEstimator {
   struct Estimate {
     double seconds = 0;          // of wall time with `jobs` cells at once
     std::vector<Stage> untimed;  // stages whose cells are not in `seconds`
-    std::string text() const;    // "12m05s", "> 12m05s (eval untimed)", "? (train, eval untimed)"
+    std::string text() const;    // "12m05s", "> 12m05s, untimed: eval", "?, untimed: train, eval"
   };
   // Cells still to run, by stage (one entry per cell), and the running ones.
   Estimate remaining(const std::vector<Stage>& pending, const std::vector<RunningCell>& running, int jobs) const;

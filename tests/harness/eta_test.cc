@@ -50,8 +50,8 @@ TEST(Eta, UntimedStagesMakeALowerBoundThatNamesThem) {
   const auto e = eta.remaining({Stage::pretrain, Stage::eval, Stage::train, Stage::eval}, {}, 1);
   EXPECT_DOUBLE_EQ(e.seconds, 60.0);
   EXPECT_EQ(e.untimed, (std::vector<Stage>{Stage::train, Stage::eval}));
-  EXPECT_EQ(e.text(), "> 1m00s (train, eval untimed)");
-  EXPECT_EQ(EtaEstimator().remaining({Stage::data}, {}, 2).text(), "? (data untimed)");
+  EXPECT_EQ(e.text(), "> 1m00s, untimed: train, eval");
+  EXPECT_EQ(EtaEstimator().remaining({Stage::data}, {}, 2).text(), "?, untimed: data");
   EXPECT_EQ(EtaEstimator().remaining({}, {}, 2).text(), "0s");
 }
 
