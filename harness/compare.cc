@@ -89,7 +89,15 @@ Comparison compare_stores(const ResultsStore& store_a, const ResultsStore& store
   out.tolerance = tolerance;
   std::map<std::string, std::string> b_as_a;  // B's name -> A's
   for (const auto& [name_a, name_b] : same_method) b_as_a[name_b] = name_a;
-  const Holdings a = holdings_of(store_a), b = holdings_of(store_b, b_as_a);
+  Holdings a = holdings_of(store_a), b = holdings_of(store_b, b_as_a);
+  // Two methods of one study: a cell compared with itself says nothing and would only dilute Holm's
+  // correction, so only the matched methods are compared.
+  std::error_code ec;
+  if (!same_method.empty() && fs::equivalent(store_a.path(), store_b.path(), ec)) {
+    const auto unmatched = [&](const auto& kv) { return !same_method.count(std::get<1>(kv.first)); };
+    std::erase_if(a, unmatched);
+    std::erase_if(b, unmatched);
+  }
   const auto ba = backends_of(a), bb = backends_of(b);
   // two engines: each store ran one backend, and the cells are matched across them
   out.match_backends = ba == bb || ba.size() != 1 || bb.size() != 1;

@@ -63,6 +63,8 @@ set +e
 "$exe" compare "$work/a/fixture" "$work/nowhere" > /dev/null 2> missing.txt; missing=$?
 # two methods of different names: B's kNN compared as A's do-nothing policy must differ where kNN reaches
 "$exe" compare "$work/a/fixture" "$work/b/fixture" --match faulty_ok=knn --json matched.json > matched.txt; matched=$?
+# two methods of one study: one store given twice compares the matched pair and nothing else
+"$exe" compare "$work/a/fixture" "$work/a/fixture" --match faulty_ok=knn --json within.json > within.txt; within=$?
 set -e
 cat same.txt changed.txt
 [ "$same" -eq 0 ] || { echo "identical runs: exit $same, expected 0" >&2; exit 1; }
@@ -77,6 +79,14 @@ c = json.load(open(sys.argv[1]))
 pairs = {(x["method"], x["setup"]): x for x in c["cells"]}
 assert ("faulty_ok", "original") in pairs and not any(m == "knn" for m, _ in pairs), sorted(pairs)
 assert pairs[("faulty_ok", "original")]["significant"], pairs[("faulty_ok", "original")]
+PY
+[ "$within" -eq 1 ] || { cat within.txt; echo "one store, --match faulty_ok=knn: exit $within, expected 1" >&2; exit 1; }
+python3 - within.json matched.json <<'PY'
+import json, sys
+within, across = (json.load(open(f)) for f in sys.argv[1:])
+assert {x["method"] for x in within["cells"]} == {"faulty_ok"}, within["cells"]  # no cell against itself
+assert not within["only_a"] and not within["only_b"], (within["only_a"], within["only_b"])
+assert len(within["cells"]) == sum(x["method"] == "faulty_ok" for x in across["cells"]), within["cells"]
 PY
 python3 - changed.json <<'PY'
 import json, sys
