@@ -4,9 +4,11 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "malloc_tunables.h"
 
@@ -185,15 +187,24 @@ void BM_Act(benchmark::State& state) {
   torch::NoGradGuard no_grad;
   const auto x = torch::randn({1, 1024, 3});
   const auto ch = torch::randn({2, 66, 3});
+  // A controller cares about the slow calls, so each call is timed and the median and p99 reported.
+  std::vector<double> call_ms;
+  call_ms.reserve(state.max_iterations);
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     const auto z = enc->forward(x);
     benchmark::DoNotOptimize(vel->forward(z.V).data_ptr());
     benchmark::DoNotOptimize(grip->forward(ch).data_ptr());
+    call_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
+  std::sort(call_ms.begin(), call_ms.end());
+  const auto quantile = [&](double q) { return call_ms[static_cast<size_t>(q * (call_ms.size() - 1))]; };
+  state.counters["median_ms"] = quantile(0.5);
+  state.counters["p99_ms"] = quantile(0.99);
   state.counters["fwd_GMAC"] = encoder_macs(ec, 1024) / 1e9;
   set_vn_kernels(VNKernels::reference);
 }
-BENCHMARK(BM_Act)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Act)->Arg(0)->Arg(1)->Iterations(1000)->Unit(benchmark::kMillisecond);
 
 // The baselines: a PointNet+BC step (small widths, batch 32, 1024 points) and its act.
 // range(0): 0 = small widths (quick), 1 = full widths with T-Nets (paper); range(1): points
