@@ -194,7 +194,7 @@ Status read_checkpoint_config(const std::string& path, nlohmann::json* config) {
 Status read_checkpoint_of_kind(const std::string& path, const std::string& kind, nlohmann::json* config) {
   if (Status s = read_checkpoint_config(path, config); !s) return s;
   if (config->value("kind", "") != kind)
-    return Status::error(path + ": not a " + kind + " checkpoint (it holds '" + config->value("kind", "?") + "')");
+    return Status::error(path + ": a checkpoint of kind '" + config->value("kind", "?") + "', expected '" + kind + "'");
   return Status::success();
 }
 

@@ -94,7 +94,7 @@ TEST_F(Checkpoint, NonFiniteWeightsAreRefused) {
 
 TEST_F(Checkpoint, AnotherKindIsRefused) {
   const Status s = load(write("other.pt", {{"kind", "other"}, {"width", 4}, {"v_ref", 0.1}}));
-  EXPECT_NE(s.message.find("not a toy checkpoint (it holds 'other')"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find(": a checkpoint of kind 'other', expected 'toy'"), std::string::npos) << s.message;
 }
 
 }  // namespace
