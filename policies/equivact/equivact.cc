@@ -59,6 +59,9 @@ std::vector<ParamSpec> policy_specs() {
       {"policy.batch", ParamType::integer, "32", "frames per step"},
       {"policy.lr", ParamType::number, "0.001", "policy learning rate"},
       {"policy.train_encoder", ParamType::boolean, "false", "train the encoder end to end (Ours w/o pre-training)"},
+      {"policy.encoder_lr_scale", ParamType::number, "1",
+       "with policy.train_encoder: the encoder's learning rate as a fraction of policy.lr (a pre-trained encoder "
+       "fine-tuned gently beside heads trained from scratch)"},
       {"policy.cache_features", ParamType::boolean, "true", "compute a frozen encoder's features once per frame"},
       {"policy.cache_draws", ParamType::integer, "1",
        "point draws cached per frame; each training step picks one at random (deployment draws afresh every step)"},
@@ -553,12 +556,21 @@ class EquivAct final : public Policy {
     const auto grip_target =
         (demos.actions.index({torch::indexing::Slice(), torch::indexing::Slice(), 3}) >= 0.5).to(torch::kFloat);
 
-    std::vector<torch::Tensor> params;
-    for (auto& kv : net_->named_parameters())
-      if (end_to_end || kv.key().rfind("encoder.", 0) != 0) params.push_back(kv.value());
+    const double encoder_lr_scale = p.number("policy.encoder_lr_scale");
+    if (!(encoder_lr_scale > 0 && encoder_lr_scale <= 1))
+      return Status::error("equivact: policy.encoder_lr_scale must lie in (0, 1]");
+    ParamGroup head_params, encoder_params{{}, encoder_lr_scale};
+    for (auto& kv : net_->named_parameters()) {
+      const bool of_encoder = kv.key().rfind("encoder.", 0) == 0;
+      if (!of_encoder || end_to_end)
+        (of_encoder && encoder_lr_scale != 1 ? encoder_params : head_params).params.push_back(kv.value());
+    }
     if (end_to_end) net_->encoder->train();
     const int64_t steps = p.integer("policy.steps"), batch = p.integer("policy.batch");
-    Trainer trainer(params, p.number("policy.lr"), steps);
+    // at scale 1 one group, so that training is exactly what it was before the option existed
+    std::vector<ParamGroup> groups{head_params};
+    if (!encoder_params.params.empty()) groups.push_back(encoder_params);
+    Trainer trainer(groups, p.number("policy.lr"), steps);
     double first = -1, last = 0;
     for (int64_t step = 0; step < steps; ++step) {
       std::vector<int64_t> idx(batch), drawn(batch);

@@ -120,10 +120,30 @@ torch::Tensor sample_rows(const torch::Tensor& x, int64_t n, Rng& rng) {
 
 Trainer::Trainer(std::vector<torch::Tensor> params, double lr, int64_t steps, double clip)
     : params_(params),
+      lr_scales_{1.0},
       adam_(params, torch::optim::AdamOptions(lr).betas({0.9, 0.999})),
       lr_(lr),
       steps_(std::max<int64_t>(1, steps)),
       clip_(clip) {}
+
+namespace {
+std::vector<torch::optim::OptimizerParamGroup> adam_groups(const std::vector<ParamGroup>& groups) {
+  std::vector<torch::optim::OptimizerParamGroup> out;
+  for (const auto& g : groups) out.emplace_back(g.params);
+  return out;
+}
+}  // namespace
+
+Trainer::Trainer(std::vector<ParamGroup> groups, double lr, int64_t steps, double clip)
+    : adam_(adam_groups(groups), torch::optim::AdamOptions(lr).betas({0.9, 0.999})),
+      lr_(lr),
+      steps_(std::max<int64_t>(1, steps)),
+      clip_(clip) {
+  for (const auto& g : groups) {
+    params_.insert(params_.end(), g.params.begin(), g.params.end());
+    lr_scales_.push_back(g.lr_scale);
+  }
+}
 
 double Trainer::lr_at(int64_t step) const {
   const double warm = std::max(1.0, 0.02 * steps_);
@@ -144,7 +164,9 @@ bool Trainer::step(const torch::Tensor& loss) {
   adam_.zero_grad();
   loss.backward();
   torch::nn::utils::clip_grad_norm_(params_, clip_);
-  for (auto& group : adam_.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr_at(step_));
+  auto& groups = adam_.param_groups();
+  for (size_t g = 0; g < groups.size(); ++g)
+    static_cast<torch::optim::AdamOptions&>(groups[g].options()).lr(lr_at(step_) * lr_scales_[g]);
   adam_.step();
   ++step_;
   return true;

@@ -57,9 +57,18 @@ torch::Tensor sample_indices(int64_t total, int64_t n, Rng& rng);
 
 // Adam with 2% linear warm-up then cosine decay to 1% of lr, global gradient-norm clip, and
 // non-finite losses skipped (10 in a row abort with a message).
+// Parameters trained at a fraction of the schedule's learning rate (a pre-trained encoder fine-tuned
+// gently beside heads trained from scratch).
+struct ParamGroup {
+  std::vector<torch::Tensor> params;
+  double lr_scale = 1.0;
+};
+
 class Trainer {
  public:
   Trainer(std::vector<torch::Tensor> params, double lr, int64_t steps, double clip = 4.0);
+  // Adam over several groups, each at lr_scale times the schedule; the gradient is clipped over all.
+  Trainer(std::vector<ParamGroup> groups, double lr, int64_t steps, double clip = 4.0);
   // One step on `loss`; returns false (and counts) when the loss is not finite.
   bool step(const torch::Tensor& loss);
   double lr_at(int64_t step) const;
@@ -68,6 +77,7 @@ class Trainer {
 
  private:
   std::vector<torch::Tensor> params_;
+  std::vector<double> lr_scales_;  // per Adam parameter group
   torch::optim::Adam adam_;
   double lr_;
   int64_t steps_, step_ = 0, skipped_ = 0, skipped_in_row_ = 0;
