@@ -119,12 +119,7 @@ torch::Tensor sample_rows(const torch::Tensor& x, int64_t n, Rng& rng) {
 }
 
 Trainer::Trainer(std::vector<torch::Tensor> params, double lr, int64_t steps, double clip)
-    : params_(params),
-      lr_scales_{1.0},
-      adam_(params, torch::optim::AdamOptions(lr).betas({0.9, 0.999})),
-      lr_(lr),
-      steps_(std::max<int64_t>(1, steps)),
-      clip_(clip) {}
+    : Trainer(std::vector<ParamGroup>{{std::move(params), 1.0}}, lr, steps, clip) {}
 
 namespace {
 std::vector<torch::optim::OptimizerParamGroup> adam_groups(const std::vector<ParamGroup>& groups) {

@@ -1,8 +1,6 @@
 // The Trainer every LibTorch policy trains with: a parameter group at a fraction of the learning rate
-// moves by that fraction, and one group at scale 1 trains exactly as the flat constructor does.
+// moves by that fraction, and groups at scale 1 train exactly as one group does.
 #include <gtest/gtest.h>
-
-#include <memory>
 
 #include "train.h"
 
@@ -20,15 +18,21 @@ TEST(Trainer, AGroupAtAFractionOfTheLearningRateMovesByThatFraction) {
   EXPECT_TRUE(torch::allclose(slow.detach(), torch::full({4}, -0.1 * lr0), 1e-5, 1e-10)) << slow;
 }
 
-TEST(Trainer, OneGroupAtScaleOneTrainsAsTheFlatConstructor) {
+// Adam's update is per parameter, so splitting parameters into groups at scale 1 changes nothing: each
+// group's rate is the schedule's, applied to its own parameters.
+TEST(Trainer, GroupsAtScaleOneTrainAsOneGroup) {
   torch::manual_seed(3);
   const auto x = torch::randn({16, 5}), y = torch::randn({16, 2});
-  auto run = [&](bool grouped) {
+  auto run = [&](bool split) {
     torch::manual_seed(7);
     torch::nn::Linear net(5, 2);
-    auto trainer = grouped ? std::make_unique<Trainer>(std::vector<ParamGroup>{{net->parameters(), 1.0}}, 1e-2, 50)
-                           : std::make_unique<Trainer>(net->parameters(), 1e-2, 50);
-    for (int i = 0; i < 50; ++i) trainer->step((net(x) - y).pow(2).mean());
+    std::vector<ParamGroup> groups;
+    if (split)
+      groups = {{{net->weight}, 1.0}, {{net->bias}, 1.0}};
+    else
+      groups = {{{net->weight, net->bias}, 1.0}};
+    Trainer trainer(groups, 1e-2, 50);
+    for (int i = 0; i < 50; ++i) trainer.step((net(x) - y).pow(2).mean());
     return torch::cat({net->weight.detach().flatten(), net->bias.detach()});
   };
   EXPECT_TRUE(torch::equal(run(true), run(false)));
