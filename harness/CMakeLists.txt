@@ -15,6 +15,7 @@ add_library(equivbench_core STATIC
   plan.cc
   progress_display.cc
   eta.cc
+  estimate.cc
   report.cc
   report_claims.cc
   report_data.cc

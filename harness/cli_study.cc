@@ -7,11 +7,13 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <thread>
 
 #include "cli.h"
 #include "cluster.h"
 #include "compare.h"
 #include "equivbench/params.h"
+#include "estimate.h"
 #include "exit_status.h"
 #include "plan.h"
 #include "report.h"
@@ -96,12 +98,40 @@ Study load_or_explain(const StudyArgs& a, const PluginRegistry& reg) {
   return load_study(a.file, &reg, a.backend, a.profile);
 }
 
-int cmd_plan(const StudyArgs& a) {
+struct EstimateArgs {
+  bool estimate = false, fresh = false;
+  int jobs = 0;
+  std::string json;
+};
+
+// The predicted cost of what is left to run, measured on a miniature of the study (estimate.h).
+int cmd_estimate(const Study& study, const Plan& plan, const PluginRegistry& reg, const RunPaths& paths,
+                 const EstimateArgs& ea) {
+  EstimateOptions eo;
+  eo.jobs = ea.jobs > 0 ? ea.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  eo.probe_root = (fs::path(paths.run_dir) / "estimate").string();
+  eo.progress_tty = isatty(STDOUT_FILENO);
+  if (ea.fresh) fs::remove_all(eo.probe_root);
+  install_stop_handlers();
+  std::cout << fmt::format("measuring a miniature of study {} in {} ({} cells at once)\n", study.name, eo.probe_root,
+                           eo.jobs);
+  const StudyEstimate e = estimate_study(study, plan, reg, paths, eo);
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::cout << "\n" << estimate_text(study, e, cores);
+  if (!ea.json.empty()) {
+    std::ofstream out(ea.json);
+    if (!(out << estimate_json(study, e, cores).dump(1) << "\n")) throw std::runtime_error(ea.json + ": cannot write");
+  }
+  return e.probe_cells_failed ? kExitCellsFailed : kExitOk;
+}
+
+int cmd_plan(const StudyArgs& a, const EstimateArgs& ea) {
   PluginRegistry reg;
   reg.scan_default();
   Study study = load_or_explain(a, reg);
   Plan plan = make_plan(study, reg);
   RunPaths paths = run_paths(study, a.results);
+  if (ea.estimate) return cmd_estimate(study, plan, reg, paths, ea);
   std::unique_ptr<ResultsStore> store;
   if (fs::exists(paths.store)) store = std::make_unique<ResultsStore>(paths.store);
   std::cout << fmt::format("study {} ({}), profile {}, backend {}: {} cells\n", study.name, study.file,
@@ -253,6 +283,13 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
   };
   auto* plan = app.add_subcommand("plan", "print the matrix: every cell, its key, stage and state");
   add_study(plan);
+  auto ea = std::make_shared<EstimateArgs>();
+  plan->add_flag("--estimate", ea->estimate,
+                 "instead, predict the core-hours per stage of what is left to run, from a miniature of the study "
+                 "run here (cached in <study folder>/estimate)");
+  plan->add_flag("--fresh", ea->fresh, "with --estimate: measure the miniature again instead of reusing its cache");
+  plan->add_option("--json", ea->json, "with --estimate: also write the estimate as JSON to this file");
+  plan->add_option("-j,--jobs", ea->jobs, "with --estimate: miniature cells at once (default: number of cores)");
 
   ro.command_line = command_line;
   auto* run = app.add_subcommand("run", "run what is not done, then write the report");
@@ -327,7 +364,7 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
   submit->add_flag("--dry-run", so.dry_run, "write the job scripts and print them; submit nothing");
 
   plugins->callback([o, chosen] { *chosen = [o] { return cmd_plugins(o->verbose); }; });
-  plan->callback([o, chosen] { *chosen = [o] { return cmd_plan(o->sa); }; });
+  plan->callback([o, ea, chosen] { *chosen = [o, ea] { return cmd_plan(o->sa, *ea); }; });
   run->callback([o, chosen] {
     *chosen = [o] {
       o->ro.progress_tty = !o->plain && isatty(STDOUT_FILENO);

@@ -362,3 +362,57 @@ TEST_F(Runner, ImportedDemonstrationsAreCheckedAndUsed) {
 }
 
 }  // namespace
+
+// `plan --estimate` runs a miniature of the study and prices the plan from it: the fixture's timed
+// method sleeps 20 ms a step, so the fitted cost per step must come out near 20 ms, and the prediction
+// must be near what the full study then takes.
+TEST_F(Runner, EstimateRecoversAKnownCostPerStepAndPredictsTheRun) {
+  const fs::path results = root_ / "results";
+  const std::string study = std::string(FIXTURE_DIR) + "/studies/estimate.yaml";
+  const fs::path json_file = root_ / "estimate.json", log = root_ / "estimate.log";
+  ASSERT_EQ(
+      wait_exit(spawn({"plan", study, "--estimate", "--json", json_file.string(), "--results", results.string()}, log)),
+      0)
+      << slurp(log);
+  const auto e = nlohmann::json::parse(slurp(json_file));
+  EXPECT_EQ(e["miniature"]["failed"], 0);
+  double timed_train_s = 0;
+  for (const auto& k : e["kinds"]) {
+    const std::string kind = k["kind"];
+    EXPECT_TRUE(k["measured"].get<bool>()) << kind;
+    if (kind == "train fixture_reach/timed on fixture_points" ||
+        kind == "pretrain fixture_reach/fixture_recipe on fixture_points") {
+      EXPECT_GE(k["per_unit_s"].get<double>(), 0.019) << kind;  // a sleep is never shorter
+      EXPECT_LE(k["per_unit_s"].get<double>(), 0.035) << kind;
+      EXPECT_EQ(k["to_run"], 2) << kind;  // two seeds
+      EXPECT_EQ(k["units_to_run"].get<double>(), kind[0] == 't' ? 80 : 60) << kind;
+    }
+    if (kind == "train fixture_reach/knn on fixture_points") {
+      EXPECT_EQ(k["per_unit_s"].get<double>(), 0) << kind;  // priced per cell
+    }
+    if (kind == "train fixture_reach/timed on fixture_points") timed_train_s = k["core_s"];
+  }
+  for (const auto& s : e["stages"]) EXPECT_GT(s["core_hours"].get<double>(), 0) << s["stage"];
+  const std::string text = slurp(log);
+  EXPECT_NE(text.find("the costliest kinds of cell"), std::string::npos) << text;
+
+  // the full study: its timed training cells take what was predicted
+  ASSERT_EQ(run("estimate.yaml", results, root_ / "run.log"), 0) << slurp(root_ / "run.log");
+  double actual_s = 0;
+  for (const auto& d : fs::directory_iterator(results / "cache" / "train")) {
+    if (!fs::exists(d.path() / "done.json")) continue;
+    const auto spec = nlohmann::json::parse(slurp(d.path() / "cell.json"), nullptr, false);
+    if (spec.dump().find("\"timed\"") == std::string::npos) continue;
+    actual_s += nlohmann::json::parse(slurp(d.path() / "done.json"))["compute_s"].get<double>();
+  }
+  EXPECT_GT(actual_s, 1.6);  // 2 cells x 40 steps x 20 ms
+  EXPECT_NEAR(timed_train_s, actual_s, 0.35 * actual_s);
+
+  // a second estimate reuses the miniature, and prices nothing once the study is done
+  ASSERT_EQ(
+      wait_exit(spawn({"plan", study, "--estimate", "--json", json_file.string(), "--results", results.string()}, log)),
+      0);
+  const auto again = nlohmann::json::parse(slurp(json_file));
+  EXPECT_EQ(again["miniature"]["ran"], 0);
+  EXPECT_EQ(again["core_hours"].get<double>(), 0);
+}
