@@ -37,16 +37,27 @@ using nlohmann::json;
 namespace equivbench {
 namespace {
 
-// Progress lines to the parent: "progress <fraction> <loss> <message>".
+// Progress lines to the parent: "progress <fraction> <loss> <message>". It also keeps when the first and
+// the last report came: the span between them is the cell's loop without its set-up, which
+// `plan --estimate` prices per step or episode (done.json "progress_span").
 class ProgressPipe {
  public:
-  ProgressPipe() {
+  explicit ProgressPipe(std::chrono::steady_clock::time_point started) : started_(started) {
     if (const char* fd = std::getenv("EQUIVBENCH_PROGRESS_FD")) out_ = fdopen(std::atoi(fd), "w");
   }
   ~ProgressPipe() {
     if (out_) std::fclose(out_);
   }
+  json span() const {
+    if (reports_ < 2) return nullptr;
+    return {{"first_fraction", first_.first},
+            {"first_s", first_.second},
+            {"last_fraction", last_.first},
+            {"last_s", last_.second}};
+  }
   void send(const Progress& p) {
+    last_ = {p.fraction, std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()};
+    if (reports_++ == 0) first_ = last_;
     if (!out_) return;
     std::string msg = p.message;
     for (char& c : msg)
@@ -57,6 +68,9 @@ class ProgressPipe {
 
  private:
   FILE* out_ = nullptr;
+  std::chrono::steady_clock::time_point started_;
+  std::pair<double, double> first_, last_;  // fraction, seconds since the cell started
+  int reports_ = 0;
 };
 
 struct CellFailure : std::runtime_error {
@@ -345,7 +359,7 @@ json run_eval(const CellRun& run, const fs::path& work, ProgressPipe& progress) 
 
 int exec_cell(const std::string& spec_path) {
   const auto started = std::chrono::steady_clock::now();
-  ProgressPipe progress;
+  ProgressPipe progress(started);
   try {
     std::ifstream in(spec_path);
     if (!in) throw CellFailure(spec_path + ": cannot read cell spec");
@@ -377,7 +391,8 @@ int exec_cell(const std::string& spec_path) {
         json{{"key", run.spec.key},
              {"outputs", outputs},
              {"files", file_manifest(work)},
-             {"compute_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()}}
+             {"compute_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()},
+             {"progress_span", progress.span()}}
             .dump(1));
     // move the finished outputs into place; from here on the cell exists even if the parent dies
     const fs::path final_dir = run.final_dir;

@@ -30,10 +30,12 @@ constexpr const char* kPretrainSteps = "pretrain.steps";
 constexpr const char* kPolicySteps = "policy.steps";
 
 // The miniature's two sizes. The large one is several times the small one so that the difference, the
-// cost of the extra units, stands well above the noise of a process start.
-constexpr int kPretrainStepsProbe[2] = {2, 10};
-constexpr int kPolicyStepsProbe[2] = {5, 25};
-constexpr int kEpisodesProbe[2] = {1, 3};
+// cost of the extra units, stands well above the noise of a process start. Pre-training measures its
+// held-out accuracy ten times a run (every steps/10, at least every step): 10 and 20 steps both measure
+// it ten times, so that its cost stays in the fixed part, as in a full run.
+constexpr int kPretrainStepsProbe[2] = {10, 20};
+constexpr int kPolicyStepsProbe[2] = {10, 30};
+constexpr int kEpisodesProbe[2] = {2, 4};  // two at least: the loop's span needs two reports
 // Data cells: a two-hundredth of the study's count (the paper's 20,000 box snapshots give 100), at least
 // two (pre-training pairs two instances), and three times that.
 int data_probe_count(int count, int size) {
@@ -95,32 +97,82 @@ std::string cost_kind(const Cell& c) {
   return k.dump();
 }
 
+// What a cell reads that grows its fixed cost: the items of the datasets among its direct inputs (the
+// demonstrations a training cell caches features of, the episodes a pre-training cell loads).
+double data_units(const Cell& c, const Plan& plan) {
+  double n = 0;
+  for (const auto& key : c.spec.inputs)
+    if (auto it = plan.index.find(key); it != plan.index.end() && plan.cells[it->second].spec.stage == Stage::data)
+      n += plan.cells[it->second].spec.count;
+  return n;
+}
+
 std::string kind_label(const Cell& c) {
   std::string out = std::string(stage_name(c.spec.stage)) + " " + c.task + "/";
   out += c.spec.stage == Stage::data ? c.kind : c.spec.stage == Stage::pretrain ? c.spec.recipe : c.method;
   return c.backend.empty() || c.backend == "bullet" ? out : out + " on " + c.backend;
 }
 
-// Least squares of seconds on units; one distinct unit count gives a fixed cost only.
-CostFit fit(const std::vector<std::pair<double, double>>& samples) {
+// A miniature cell's measurement: which size it ran at, its units, its data and its compute time.
+struct Sample {
+  int data_size = 0, work_size = 0;
+  double units = 0, data_units = 0, seconds = 0;
+  // the cell's loop between its first and last progress report: the units it covered and their seconds
+  // (-1 when it reported fewer than twice)
+  double span_units = -1, span_s = -1;
+};
+
+// Cost per unit from two cells of one kind that ran different numbers of units: the difference of their
+// loops' spans when both have one (no set-up in it, so no set-up noise), else of their whole times.
+std::optional<double> per_unit(const Sample& a, const Sample& b) {
+  if (a.span_s >= 0 && b.span_s >= 0 && a.span_units != b.span_units)
+    return std::max(0.0, (b.span_s - a.span_s) / (b.span_units - a.span_units));
+  if (a.units != b.units) return std::max(0.0, (b.seconds - a.seconds) / (b.units - a.units));
+  return std::nullopt;
+}
+
+// fixed + per_unit x units + per_data_unit x data units, from the small cell and one change at a time:
+// more units at the same data (the large steps or episodes, or a data cell's larger count), and more data
+// at the same steps. A kind measured once has a fixed cost only.
+CostFit fit(const std::vector<Sample>& samples) {
   CostFit f;
-  if (samples.empty()) return f;
+  const Sample *small = nullptr, *more_work = nullptr, *more_data = nullptr;
+  for (const auto& s : samples) {
+    if (s.data_size == 0 && s.work_size == 0) small = &s;
+    if (s.data_size == 0 && s.work_size == 1) more_work = &s;
+    if (s.data_size == 1 && s.work_size == 0) more_data = &s;
+  }
+  if (!small) {
+    if (samples.empty()) return f;
+    f.measured = true;
+    for (const auto& s : samples) f.fixed_s += s.seconds / samples.size();
+    return f;
+  }
   f.measured = true;
-  double mu = 0, mt = 0;
-  for (const auto& [u, t] : samples) mu += u, mt += t;
-  mu /= samples.size(), mt /= samples.size();
-  double suu = 0, sut = 0;
-  for (const auto& [u, t] : samples) suu += (u - mu) * (u - mu), sut += (u - mu) * (t - mt);
-  f.per_unit_s = suu > 0 ? std::max(0.0, sut / suu) : 0;
-  f.fixed_s = std::max(0.0, mt - f.per_unit_s * mu);
+  std::optional<double> u;
+  if (more_work) u = per_unit(*small, *more_work);
+  if (!u && more_data && more_data->data_units == small->data_units) u = per_unit(*small, *more_data);
+  f.per_unit_s = u.value_or(0);
+  if (more_data && more_data->data_units != small->data_units)
+    f.per_data_unit_s =
+        std::max(0.0, (more_data->seconds - small->seconds - f.per_unit_s * (more_data->units - small->units)) /
+                          (more_data->data_units - small->data_units));
+  f.fixed_s = std::max(0.0, small->seconds - f.per_unit_s * small->units - f.per_data_unit_s * small->data_units);
   return f;
 }
 
-double compute_seconds(const RunPaths& paths, const Cell& cell) {
+// A finished miniature cell's measurement from its done.json; false when it did not finish.
+bool read_sample(const RunPaths& paths, const Cell& cell, Sample* s) {
   std::ifstream in(cell_dir(paths, cell) / "done.json");
-  if (!in) return -1;
+  if (!in) return false;
   const json done = json::parse(in, nullptr, false);
-  return done.is_object() ? done.value("compute_s", -1.0) : -1;
+  if (!done.is_object() || done.value("compute_s", -1.0) < 0) return false;
+  s->seconds = done["compute_s"];
+  if (const auto it = done.find("progress_span"); it != done.end() && it->is_object()) {
+    s->span_units = (it->value("last_fraction", 0.0) - it->value("first_fraction", 0.0)) * s->units;
+    s->span_s = it->value("last_s", 0.0) - it->value("first_s", 0.0);
+  }
+  return true;
 }
 
 const char* unit_name(Stage s) {
@@ -205,11 +257,10 @@ StudyEstimate estimate_study(const Study& study, const Plan& plan, const PluginR
   // cells are measured at two data sizes.
   struct Size {
     int data, work;
-    std::optional<Stage> only;
   };
-  std::map<std::string, std::vector<std::pair<double, double>>> samples;  // kind -> (units, seconds)
+  std::map<std::string, std::vector<Sample>> samples;  // by cost_kind
   std::set<std::string> seen;
-  for (const Size z : {Size{0, 0, {}}, Size{0, 1, {}}, Size{1, 0, Stage::data}}) {
+  for (const Size z : {Size{0, 0}, Size{0, 1}, Size{1, 0}}) {
     const Study m = miniature_study(study, registry, z.data, z.work);
     const Plan p = make_plan(m, registry);
     const RunPaths rp = run_paths(m, e.probe_root);
@@ -218,19 +269,24 @@ StudyEstimate estimate_study(const Study& study, const Plan& plan, const PluginR
     RunOptions ro;
     ro.results_root = e.probe_root;
     ro.jobs = ro.threads = jobs;  // one thread per cell: the cost is in core-seconds
-    ro.stage = z.only;
     ro.progress_tty = options.progress_tty;
     ro.command_line = "plan --estimate " + study.file;
-    const RunSummary s = run_plan(m, p, registry, store, ro);
-    if (s.interrupted) throw std::runtime_error("the estimate was interrupted; its finished cells are kept");
-    if (!s.out_of_space.empty()) throw std::runtime_error("no space left on device: " + s.out_of_space);
-    e.probe_cells_failed += s.failed;
-    e.probe_cells_ran += s.done - s.imported;
+    // more data changes what evaluation costs in nothing: that size stops after training
+    std::vector<std::optional<Stage>> stages = {std::nullopt};
+    if (z.data == 1) stages = {Stage::data, Stage::pretrain, Stage::train};
+    for (const auto& only : stages) {
+      ro.stage = only;
+      const RunSummary s = run_plan(m, p, registry, store, ro);
+      if (s.interrupted) throw std::runtime_error("the estimate was interrupted; its finished cells are kept");
+      if (!s.out_of_space.empty()) throw std::runtime_error("no space left on device: " + s.out_of_space);
+      e.probe_cells_failed += s.failed;
+      e.probe_cells_ran += s.done - s.imported;
+    }
     for (const auto& c : p.cells) {
-      if ((z.only && c.spec.stage != *z.only) || !seen.insert(c.spec.key).second) continue;
+      if ((z.data == 1 && c.spec.stage == Stage::eval) || !seen.insert(c.spec.key).second) continue;
       ++e.probe_cells;
-      const double t = compute_seconds(rp, c);
-      if (t >= 0) samples[cost_kind(c)].push_back({cell_units(c, registry), t});
+      Sample sample{z.data, z.work, cell_units(c, registry), data_units(c, p)};
+      if (read_sample(rp, c, &sample)) samples[cost_kind(c)].push_back(sample);
     }
   }
   e.probe_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -260,22 +316,24 @@ StudyEstimate estimate_study(const Study& study, const Plan& plan, const PluginR
           store ? cell_state(c, *store, paths) : (fs::exists(cell_dir(paths, c) / "done.json") ? "cached" : "pending");
       if (state == "done" || state == "cached") continue;
       ++sc.to_run;
-      const double units = cell_units(c, registry);
+      const double units = cell_units(c, registry), data = data_units(c, plan);
       sc.units_to_run += units;
       KindCost& kc = e.kinds[kind_index.at(cost_kind(c))];
       ++kc.to_run;
       kc.units_to_run += units;
+      kc.data_units_to_run += data;
       if (!kc.fit.measured) {
         ++sc.unmeasured;
         continue;
       }
       const CostFit& f = kc.fit;
-      kc.core_s += f.seconds(units);
-      sc.core_s += f.seconds(units);
+      kc.core_s += f.seconds(units, data);
+      sc.core_s += f.seconds(units, data);
       sc.per_unit_min = first ? f.per_unit_s : std::min(sc.per_unit_min, f.per_unit_s);
       sc.per_unit_max = first ? f.per_unit_s : std::max(sc.per_unit_max, f.per_unit_s);
-      sc.fixed_min = first ? f.fixed_s : std::min(sc.fixed_min, f.fixed_s);
-      sc.fixed_max = first ? f.fixed_s : std::max(sc.fixed_max, f.fixed_s);
+      const double fixed = f.seconds(0, data);
+      sc.fixed_min = first ? fixed : std::min(sc.fixed_min, fixed);
+      sc.fixed_max = first ? fixed : std::max(sc.fixed_max, fixed);
       first = false;
     }
     e.stages.push_back(sc);
@@ -315,8 +373,8 @@ std::string estimate_text(const Study& study, const StudyEstimate& e, int cores)
   for (const KindCost* k : costliest)
     out += fmt::format("  {:<{}}  {:>4} cells x {:>6.0f} {}s: {} fixed + {} per {}, {:.2f} core-hours\n", k->label,
                        width, k->to_run, k->units_to_run / std::max(1, k->to_run), unit_name(k->stage),
-                       seconds_text(k->fit.fixed_s), seconds_text(k->fit.per_unit_s), unit_name(k->stage),
-                       k->core_s / 3600);
+                       seconds_text(k->fit.seconds(0, k->data_units_to_run / std::max(1, k->to_run))),
+                       seconds_text(k->fit.per_unit_s), unit_name(k->stage), k->core_s / 3600);
   out += fmt::format("\nOn {} cores, one cell per core: about {} of wall time, if the cores stay busy.\n", cores,
                      format_duration(e.core_s() / std::max(1, cores)));
   if (unmeasured)
@@ -348,6 +406,8 @@ json estimate_json(const Study& study, const StudyEstimate& e, int cores) {
                      {"samples", k.samples},
                      {"fixed_s", k.fit.fixed_s},
                      {"per_unit_s", k.fit.per_unit_s},
+                     {"per_data_unit_s", k.fit.per_data_unit_s},
+                     {"data_units_to_run", k.data_units_to_run},
                      {"to_run", k.to_run},
                      {"units_to_run", k.units_to_run},
                      {"core_s", k.core_s}});

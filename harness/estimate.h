@@ -3,10 +3,13 @@
 // Nothing here is a model of FLOPs: a miniature of the study runs for real, through the same runner and
 // plugins, and each kind of cell is priced from what it measured. The miniature keeps every kind of cell
 // the plan holds (task, data kind, recipe, method, backend) with one training seed and the first setup of
-// each artefact, and runs each kind at two small sizes in the unit the cell repeats: episodes or snapshots
+// each artefact, and runs each kind at small sizes in the unit the cell repeats: episodes or snapshots
 // for data cells, steps for pre-training and training (the plugins' declared `pretrain.steps` and
-// `policy.steps`), episodes for evaluation. Two sizes give each kind a fixed cost (process, plugins,
-// data loading, feature caching) and a cost per unit; the plan's cells are priced at their full sizes.
+// `policy.steps`), episodes for evaluation. Two sizes give each kind a cost per unit (from the cells'
+// loops, the span between their first and last progress report, so that set-up noise stays out) and a
+// fixed cost (process, plugins, data loading, feature caching); a third, at three times the data, gives
+// the part of the fixed cost that grows with the data the cell reads. The plan's cells are priced at
+// their full sizes.
 // The miniature's cells are cached in their own results root, so a second estimate is instant.
 #pragma once
 
@@ -23,11 +26,14 @@ namespace equivbench {
 
 class PluginRegistry;
 
-// One kind of cell's cost at one thread: fixed + per_unit x units seconds.
+// One kind of cell's cost at one thread: fixed + per_unit x units + per_data_unit x data units seconds,
+// where the data units are the items of the datasets the cell reads (its set-up grows with them).
 struct CostFit {
-  double fixed_s = 0, per_unit_s = 0;
+  double fixed_s = 0, per_unit_s = 0, per_data_unit_s = 0;
   bool measured = false;  // false: the miniature did not finish a cell of this kind
-  double seconds(double units) const { return fixed_s + per_unit_s * units; }
+  double seconds(double units, double data_units) const {
+    return fixed_s + per_unit_s * units + per_data_unit_s * data_units;
+  }
 };
 
 struct StageCost {
@@ -44,9 +50,9 @@ struct KindCost {
   Stage stage = Stage::data;
   std::string label;  // e.g. "train cloth_fold/equivact", "pretrain box_close/vn_psi"
   CostFit fit;
-  int samples = 0;                      // miniature cells that measured it
-  int to_run = 0;                       // plan cells of this kind not done
-  double units_to_run = 0, core_s = 0;  // their units and predicted compute
+  int samples = 0;                                             // miniature cells that measured it
+  int to_run = 0;                                              // plan cells of this kind not done
+  double units_to_run = 0, data_units_to_run = 0, core_s = 0;  // their units and predicted compute
 };
 
 struct StudyEstimate {
