@@ -28,6 +28,13 @@ psi_recipe: &psi_recipe
   pretrain.steps: {smoke: 5, quick: 300, paper: 20000}
   pretrain.batch: {smoke: 2, quick: 8, paper: 16}
   pretrain.lr: {smoke: 0.001, quick: 0.001, paper: 0.0003}
+# The fused VN edge layer (docs/performance.md, "Fused kernels"): the same function as the LibTorch
+# reference, rounded differently, 2.3-2.6x faster per paper-size pre-training step and 1.1x at the quick
+# sizes. The paper profile uses it in every method of the equivact plugin (pre-training, feature caching,
+# training, acting). Smoke and quick keep the reference path, with which their reference report and every
+# investigation's cells were computed: the fused path's other rounding would re-key and redraw all of them.
+fused_kernels: &fused_kernels
+  nn.kernels: {paper: fused}
 # [ours] The recipe that ships (docs/policies.md, results/reference/investigations/): the decoder also reads
 # the features of the observed point nearest each query, and the velocity branch gets each end-effector's
 # offsets and position and the global feature as extra channels (all SIM(3)-equivariant).
@@ -77,16 +84,16 @@ methods:
     plugin: equivact
     color: "#d62728"
     recipe: vn_psi
-    recipe_params: [*psi_recipe, *local_decoder]
-    params: [*frozen_heads, *eef_heads]
+    recipe_params: [*psi_recipe, *local_decoder, *fused_kernels]
+    params: [*frozen_heads, *eef_heads, *fused_kernels]
   equivact_text:
     label: EquivAct (paper's text)
     doc: "the literal reading of the paper: decoder on the global latent only, velocity from the local features only"
     plugin: equivact
     color: "#ff9896"
     recipe: vn_psi
-    recipe_params: *psi_recipe
-    params: *frozen_heads
+    recipe_params: [*psi_recipe, *fused_kernels]
+    params: [*frozen_heads, *fused_kernels]
   pointnet_bc:
     label: PointNet+BC
     doc: "PointNet encoder and MLP head trained end to end on the demonstrations"
@@ -120,20 +127,20 @@ methods:
     doc: "EquivAct's encoder from random initialisation, trained end to end with the heads"
     plugin: equivact
     color: "#ff7f0e"
-    params: [*encoder_sizes, *frozen_heads, *eef_heads, {policy.train_encoder: true}]
+    params: [*encoder_sizes, *frozen_heads, *eef_heads, *fused_kernels, {policy.train_encoder: true}]
   equivact_no_equiv:
     label: Ours w/o equivariance
     doc: "scalar twin encoder and scalar heads of similar size, pre-trained through the scalar decoder"
     plugin: equivact
     color: "#9467bd"
     recipe: twin_psi
-    recipe_params: [*psi_recipe, *local_decoder]
-    params: [*frozen_heads, *eef_heads]
+    recipe_params: [*psi_recipe, *local_decoder, *fused_kernels]
+    params: [*frozen_heads, *eef_heads, *fused_kernels]
   equivact_no_equiv_aug:
     label: Ours w/o equivariance + aug
     doc: "as w/o equivariance, with pose and scale augmentation of each pair member in pre-training"
     plugin: equivact
     color: "#c5b0d5"
     recipe: twin_psi_aug
-    recipe_params: [*psi_recipe, *local_decoder]
-    params: [*frozen_heads, *eef_heads]
+    recipe_params: [*psi_recipe, *local_decoder, *fused_kernels]
+    params: [*frozen_heads, *eef_heads, *fused_kernels]
