@@ -97,13 +97,17 @@ std::string cost_kind(const Cell& c) {
   return k.dump();
 }
 
-// What a cell reads that grows its fixed cost: the items of the datasets among its direct inputs (the
-// demonstrations a training cell caches features of, the episodes a pre-training cell loads).
+// What a cell reads that grows its fixed cost: the demonstrations a training cell caches features of,
+// the episodes or snapshots a pre-training cell loads. (A training cell also reads the pre-training
+// data, as a count or to augment: 20,000 box snapshots must not be priced as 20,000 demonstrations.)
 double data_units(const Cell& c, const Plan& plan) {
+  const char* kind = c.spec.stage == Stage::train ? "demos" : c.spec.stage == Stage::pretrain ? "pretrain" : "";
   double n = 0;
   for (const auto& key : c.spec.inputs)
-    if (auto it = plan.index.find(key); it != plan.index.end() && plan.cells[it->second].spec.stage == Stage::data)
-      n += plan.cells[it->second].spec.count;
+    if (auto it = plan.index.find(key); it != plan.index.end()) {
+      const Cell& input = plan.cells[it->second];
+      if (input.spec.stage == Stage::data && input.kind == kind) n += input.spec.count;
+    }
   return n;
 }
 
@@ -291,6 +295,12 @@ StudyEstimate estimate_study(const Study& study, const Plan& plan, const PluginR
   }
   e.probe_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
+  // a pre-training cell is named by the first method that reads it: one recipe may serve several
+  std::map<std::string, std::string> reader;
+  for (const auto& c : plan.cells)
+    if (c.spec.stage == Stage::train)
+      for (const auto& key : c.spec.inputs)
+        if (plan.index.count(key) && plan.at(key).spec.stage == Stage::pretrain) reader.emplace(key, c.method);
   std::map<std::string, size_t> kind_index;  // cost_kind -> e.kinds
   for (const auto& c : plan.cells) {
     const std::string k = cost_kind(c);
@@ -299,6 +309,7 @@ StudyEstimate estimate_study(const Study& study, const Plan& plan, const PluginR
     KindCost kc;
     kc.stage = c.spec.stage;
     kc.label = kind_label(c);
+    if (auto it = reader.find(c.spec.key); it != reader.end()) kc.label += " (" + it->second + ")";
     if (auto it = samples.find(k); it != samples.end()) kc.fit = fit(it->second), kc.samples = it->second.size();
     e.kinds.push_back(kc);
   }

@@ -1,5 +1,6 @@
 # Closest to the paper: its data sizes (200 pre-training episodes per cloth task, 20k box snapshots,
-# 50 demonstrations), three seeds, 50 episodes per cell. Hours on one machine: see docs/cluster.md.
+# 50 demonstrations), three seeds, 50 episodes per cell. Its cost: `equivbench plan studies/paper.yaml
+# --estimate` (815 core-hours on the reference machine, docs/performance.md); beyond one machine: docs/cluster.md.
 study: paper
 title: "EquivBench paper study: Fig. 5, Fig. 6 and Table I at the paper profile"
 profile: paper
