@@ -256,9 +256,8 @@ StudyEstimate estimate_study(const Study& study, const Plan& plan, const PluginR
       options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const auto started = std::chrono::steady_clock::now();
 
-  // Pre-training, training and evaluation are measured at two sizes on the same small data, so that a
-  // cost that grows with the data (loading it, caching features of it) stays in the fixed part; data
-  // cells are measured at two data sizes.
+  // Three miniatures: small; more steps and episodes on the same data (the cost per unit); more data at
+  // the same steps (data cells' cost per item, and the part of the others' set-up that grows with data).
   struct Size {
     int data, work;
   };
@@ -369,7 +368,7 @@ std::string estimate_text(const Study& study, const StudyEstimate& e, int cores)
                        fmt::format("{:.0f}", s.units_to_run),
                        priced ? range_text(s.per_unit_min, s.per_unit_max) + " / " + unit_name(s.stage) : "-",
                        priced ? range_text(s.fixed_min, s.fixed_max) : "-", s.core_s / 3600,
-                       s.unmeasured ? fmt::format("  ({} cells unpriced)", s.unmeasured) : "");
+                       s.unmeasured ? fmt::format("  ({} of them unpriced)", s.unmeasured) : "");
   }
   const double core_h = e.core_s() / 3600;
   out += fmt::format("{:<9} {:>6} {:>7} {:>11}  {:<28} {:<18} {:>11.2f}\n", "total", cells, to_run, "", "", "", core_h);

@@ -416,3 +416,20 @@ TEST_F(Runner, EstimateRecoversAKnownCostPerStepAndPredictsTheRun) {
   EXPECT_EQ(again["miniature"]["ran"], 0);
   EXPECT_EQ(again["core_hours"].get<double>(), 0);
 }
+
+TEST_F(Runner, EstimateNamesTheKindsItCouldNotPriceAndFails) {
+  const fs::path log = root_ / "estimate.log", json_file = root_ / "estimate.json";
+  const int rc = wait_exit(spawn({"plan", std::string(FIXTURE_DIR) + "/studies/estimate-faults.yaml", "--estimate",
+                                  "--json", json_file.string(), "--results", (root_ / "results").string()},
+                                 log));
+  const std::string text = slurp(log);
+  EXPECT_EQ(rc, kExitCellsFailed) << text;
+  // the crashing method's training and evaluation cells are left out of the total, and said to be
+  EXPECT_NE(text.find("(1 of them unpriced)"), std::string::npos) << text;
+  EXPECT_NE(text.find("2 cells to run are not in the total"), std::string::npos) << text;
+  const auto e = nlohmann::json::parse(slurp(json_file));
+  for (const auto& k : e["kinds"]) {
+    const std::string kind = k["kind"];
+    EXPECT_EQ(k["measured"].get<bool>(), kind.find("segv_train") == std::string::npos) << kind;
+  }
+}
