@@ -1,7 +1,8 @@
 // Fused Vector-Neuron kernels: the same functions as the LibTorch layers of vn.h, computed tile by tile
 // so that no per-edge tensor is ever materialised, with hand-written backward passes that recompute
-// what they need. Selected process-wide; the reference path stays the default until a plugin version
-// adopts the fused one (its rounding differs, so cached results would not be reproduced bit for bit).
+// what they need. Selected process-wide by the equivact parameter `nn.kernels`: its default is the
+// reference path, and policies/methods.yaml chooses the fused one for the paper profile (the rounding
+// differs, so the choice is part of every cell's key).
 #pragma once
 
 #include <torch/torch.h>
