@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "malloc_tunables.h"
+#include "minkunet.h"
 
 #include "pointnet.h"
 #include "train.h"
@@ -265,6 +266,57 @@ void BM_TwinStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TwinStep)->Args({20, 256})->Args({40, 1024})->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// PointContrast's sparse-convolution U-Net (minkunet.h) on clouds of object size: points on a sphere of
+// radius 0.25 m (a surface, as a partial view is), 2 cm voxels. range(0): 0 = Res16UNet14A at a quarter
+// of its widths (a small member of the family), 1 = Res16UNet34C (PointContrast's).
+UNetLayout bench_layout(int64_t which) { return which ? unet_layout("res16unet34c") : unet_layout("res16unet14a", 4); }
+torch::Tensor sphere_clouds(int64_t batch, int64_t n) { return safe_normalize(torch::randn({batch, n, 3}), 2) * 0.25; }
+constexpr double kBenchVoxel = 0.02;
+
+// One contrastive step: 16 pairs, per-point features of both members, PointInfoNCE over 256 matched
+// points, backward and Adam. `maps_ms`: the kernel maps of the 32 clouds, built once per step.
+void BM_UNetStep(benchmark::State& state) {
+  torch::set_num_threads(2);
+  const int64_t N = state.range(1), pairs = 16;
+  MinkUNet net(1, 32, bench_layout(state.range(0)));
+  Trainer trainer(net->parameters(), 1e-3, 1000);
+  const auto x1 = sphere_clouds(pairs, N), x2 = sphere_clouds(pairs, N);
+  double maps_ms = 0;
+  for (auto _ : state) {
+    auto features = [&](const torch::Tensor& x) {
+      const auto start = std::chrono::steady_clock::now();
+      const auto v = voxelise(x, kBenchVoxel);
+      const auto maps = unet_maps(v.voxels);
+      maps_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      const auto ones = voxel_mean(torch::ones({pairs * N, 1}), v.point_voxel, v.voxels.size());
+      return safe_normalize(net->forward(ones, maps).index_select(0, v.point_voxel).view({pairs, N, 32}), 2);
+    };
+    trainer.step(point_info_nce(features(x1).slice(1, 0, 256), features(x2).slice(1, 0, 256), 0.07, false));
+  }
+  state.counters["maps_ms"] = maps_ms / state.iterations();
+  state.counters["weights_M"] = net->parameter_count() / 1e6;
+}
+BENCHMARK(BM_UNetStep)->Args({0, 1024})->Args({1, 1024})->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The backbone's share of `act`: one cloud of 1,024 points, kernel maps and forward (`maps_ms` apart).
+void BM_UNetAct(benchmark::State& state) {
+  torch::set_num_threads(2);
+  MinkUNet net(1, 32, bench_layout(state.range(0)));
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const auto x = sphere_clouds(1, 1024);
+  double maps_ms = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto v = voxelise(x, kBenchVoxel);
+    const auto maps = unet_maps(v.voxels);
+    maps_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    benchmark::DoNotOptimize(net->forward(torch::ones({v.voxels.size(), 1}), maps).data_ptr());
+  }
+  state.counters["maps_ms"] = maps_ms / state.iterations();
+}
+BENCHMARK(BM_UNetAct)->Arg(0)->Arg(1)->Iterations(50)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

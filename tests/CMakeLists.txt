@@ -84,7 +84,8 @@ set_tests_properties(sdk.out_of_tree_plugin PROPERTIES TIMEOUT 600)
 # the networks' own tests need LibTorch: a separate binary keeps the main suite quick to build
 if(EQUIVBENCH_WITH_TORCH)
   add_executable(equivbench_nn_tests policies/nn/vn_test.cc policies/nn/vn_fused_test.cc policies/nn/checkpoint_test.cc
-                 policies/nn/trainer_test.cc policies/nn/sparse_conv_test.cc)
+                 policies/nn/trainer_test.cc policies/nn/sparse_conv_test.cc
+                 policies/nn/minkunet_test.cc)
   target_link_libraries(equivbench_nn_tests PRIVATE equivbench_nn GTest::gtest_main)
   gtest_discover_tests(equivbench_nn_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()

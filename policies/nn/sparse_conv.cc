@@ -116,20 +116,22 @@ torch::Tensor voxel_mean(const torch::Tensor& point_features, const torch::Tenso
   return sums / counts.clamp_min(1).unsqueeze(1);
 }
 
-KernelMap submanifold_map(const SparseCoords& coords) {
+KernelMap submanifold_map(const SparseCoords& coords, int64_t kernel) {
   check_coords(coords, "submanifold_map");
+  if (kernel < 1 || kernel % 2 == 0) throw std::invalid_argument("submanifold_map: the kernel size must be odd");
   const CoordIndex index(coords);
   const auto c = coords.coords.accessor<int64_t, 2>();
-  const int64_t s = coords.stride;
-  std::vector<std::vector<int64_t>> in(27), out(27);
-  for (int64_t k = 0; k < 27; ++k) {
-    const int64_t da = (k / 9 - 1) * s, db = (k / 3 % 3 - 1) * s, dc = (k % 3 - 1) * s;
+  const int64_t s = coords.stride, volume = kernel * kernel * kernel, half = kernel / 2;
+  std::vector<std::vector<int64_t>> in(volume), out(volume);
+  for (int64_t k = 0; k < volume; ++k) {
+    const int64_t da = (k / (kernel * kernel) - half) * s, db = (k / kernel % kernel - half) * s,
+                  dc = (k % kernel - half) * s;
     for (int64_t i = 0; i < coords.size(); ++i) {
       const int64_t j = index.find(c[i][0], c[i][1] + da, c[i][2] + db, c[i][3] + dc);
       if (j >= 0) in[k].push_back(j), out[k].push_back(i);
     }
   }
-  return make_map(27, coords.size(), in, out);
+  return make_map(volume, coords.size(), in, out);
 }
 
 Downsample strided_map(const SparseCoords& fine) {

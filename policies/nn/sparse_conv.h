@@ -8,7 +8,8 @@
 //
 // Coordinates are in units of the finest voxel: a tensor at stride s has every coordinate a multiple of
 // s. Three kinds of convolution, as a U-Net needs them:
-//  - submanifold (kernel 3, any stride): outputs exactly at the input voxels, so sparsity does not dilate;
+//  - submanifold (kernel 1, 3 or 5, any stride): outputs exactly at the input voxels, so sparsity does not
+//    dilate;
 //  - strided (kernel 2, stride 2): outputs at the voxels of the coarser grid that hold an input voxel;
 //  - transposed (kernel 2, stride 2): back from a strided conv's outputs to its inputs' voxels.
 // A translation of the cloud by a whole multiple of the coarsest stride (in voxels) translates every
@@ -50,9 +51,10 @@ struct KernelMap {
   int64_t pairs() const;
 };
 
-// Submanifold kernel map of a 3 x 3 x 3 kernel at the coordinates' stride. Offset k = (a, b, c) in
-// {0, 1, 2}^3, k = 9 a + 3 b + c, pairs an output voxel p with the input voxel p + (a-1, b-1, c-1) stride.
-KernelMap submanifold_map(const SparseCoords& coords);
+// Submanifold kernel map of a k x k x k kernel (k odd) at the coordinates' stride. Offset (a, b, c) in
+// {0, .., k-1}^3, index (a k + b) k + c, pairs an output voxel p with the input voxel
+// p + (a - k/2, b - k/2, c - k/2) stride; k = 1 is the identity map of a 1 x 1 x 1 convolution.
+KernelMap submanifold_map(const SparseCoords& coords, int64_t kernel = 3);
 
 // Strided 2 x 2 x 2 kernel, stride 2: the coarse voxels (stride 2s) that hold an input voxel, and the map
 // from inputs to them; offset k = 4 a + 2 b + c pairs the input p with the coarse voxel p - (a, b, c) s.

@@ -78,19 +78,22 @@ class SparseConv3d : public ::testing::Test {
 
 TEST_F(SparseConv3d, SubmanifoldEqualsDenseConvAtTheOccupiedVoxels) {
   const auto coords = random_coords(0.3);
-  const auto map = submanifold_map(coords);
   const auto rows = dense_rows(coords, 1, kGrid);
-  const auto features = torch::randn({coords.size(), kIn}, kF64), weight = torch::randn({27, kIn, kOut}, kF64);
-  const auto upstream = torch::randn({coords.size(), kOut}, kF64);
-  const auto sparse =
-      run(features, weight, upstream, [&](const Tensor& x, const Tensor& w) { return sparse_conv(x, w, map); });
-  // offset 9a + 3b + c is the dense kernel's tap (a, b, c)
-  const auto dense = run(features, weight, upstream, [&](const Tensor& x, const Tensor& w) {
-    const auto kernel = w.view({3, 3, 3, kIn, kOut}).permute({4, 3, 0, 1, 2});
-    return from_dense(torch::conv3d(to_dense(x, rows, kGrid), kernel, {}, 1, 1), rows);
-  });
-  expect_same(sparse, dense);
-  EXPECT_GT(map.pairs(), coords.size());  // neighbours exist: the test is not of the centre tap alone
+  for (int64_t k : {1, 3, 5}) {
+    SCOPED_TRACE("kernel " + std::to_string(k));
+    const auto map = submanifold_map(coords, k);
+    const auto features = torch::randn({coords.size(), kIn}, kF64), weight = torch::randn({k * k * k, kIn, kOut}, kF64);
+    const auto upstream = torch::randn({coords.size(), kOut}, kF64);
+    const auto sparse =
+        run(features, weight, upstream, [&](const Tensor& x, const Tensor& w) { return sparse_conv(x, w, map); });
+    // offset (a k + b) k + c is the dense kernel's tap (a, b, c)
+    const auto dense = run(features, weight, upstream, [&](const Tensor& x, const Tensor& w) {
+      const auto kernel = w.view({k, k, k, kIn, kOut}).permute({4, 3, 0, 1, 2});
+      return from_dense(torch::conv3d(to_dense(x, rows, kGrid), kernel, {}, 1, k / 2), rows);
+    });
+    expect_same(sparse, dense);
+    if (k > 1) EXPECT_GT(map.pairs(), coords.size());  // neighbours exist: not the centre tap alone
+  }
 }
 
 TEST_F(SparseConv3d, StridedEqualsDenseStrideTwoConvAndSubmanifoldWorksAtTheCoarseStride) {
