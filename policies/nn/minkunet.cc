@@ -6,7 +6,7 @@
 namespace equivbench::nn {
 
 UNetLayout unet_layout(const std::string& name, int64_t width_divisor) {
-  // MinkowskiEngine's Res16UNet14A, 18A and 34C (models/res16unet.py)
+  // MinkowskiEngine's Res16UNet14A, 18A and 34C, blocks and widths as that library defines them
   static const std::map<std::string, UNetLayout> presets = {
       {"res16unet14a", {"res16unet14a", {1, 1, 1, 1, 1, 1, 1, 1}, {32, 64, 128, 256, 128, 128, 96, 96}}},
       {"res16unet18a", {"res16unet18a", {2, 2, 2, 2, 2, 2, 2, 2}, {32, 64, 128, 256, 128, 128, 96, 96}}},

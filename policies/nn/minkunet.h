@@ -2,7 +2,8 @@
 // convolutions of sparse_conv.h. Four strided convolutions take the voxels from stride 1 to 16, residual
 // blocks of submanifold 3 x 3 x 3 convolutions work at each stride, and four transposed convolutions come
 // back up, each concatenated with the encoder's output at its stride; a final 1 x 1 x 1 convolution gives
-// the per-voxel features. Every convolution is followed by batch norm and ReLU, as in MinkowskiEngine.
+// the per-voxel features. Each convolution but the last is followed by batch norm, and by ReLU except
+// where a residual sum comes first, as in MinkowskiEngine.
 #pragma once
 
 #include <array>
