@@ -71,6 +71,23 @@ point_recipe: &point_recipe
   pretrain.steps: {smoke: 5, quick: 300, paper: 20000}
   pretrain.batch: {smoke: 2, quick: 8, paper: 16}
   pretrain.lr: {smoke: 0.001, quick: 0.001, paper: 0.0003}
+# PointContrast's own kind of backbone (docs/policies.md): a sparse-convolution U-Net of the Res16UNet
+# family on voxelised clouds. The paper profile uses PointContrast's Res16UNet34C (37.85 M weights) at
+# 1 cm voxels; quick and smoke a smaller member of the family at a fraction of its widths. [ours] The
+# voxel edge: PointContrast's 2.5 cm was for rooms; our objects are 0.1-0.3 m across, so 1 cm at 1,024
+# points (and coarser where fewer points are drawn) keeps a few points per voxel and the coarsest stride
+# (16 voxels) about the object's size.
+unet_recipe: &unet_recipe
+  unet.layout: {smoke: res16unet14a, quick: res16unet14a, paper: res16unet34c}
+  unet.width_divisor: {smoke: 8, quick: 4, paper: 1}
+  unet.channels: {smoke: 8, quick: 16, paper: 32}
+  unet.voxel: {smoke: 0.03, quick: 0.015, paper: 0.01}
+  encoder.points: {smoke: 64, quick: 256, paper: 1024}
+  nce.points: {smoke: 32, quick: 256, paper: 4096}
+  nce.tau: 0.07
+  pretrain.steps: {smoke: 5, quick: 300, paper: 20000}
+  pretrain.batch: {smoke: 2, quick: 8, paper: 16}
+  pretrain.lr: {smoke: 0.001, quick: 0.001, paper: 0.0003}
 contrast_heads: &contrast_heads
   head.h1: {smoke: 128, quick: 128, paper: 512}
   head.h2: {smoke: 128, quick: 128, paper: 256}
@@ -108,17 +125,33 @@ methods:
     params: [*pointnet_sizes, {augment: true}]
   pointcontrast_bc:
     label: PointContrast+BC
-    doc: "scalar twin backbone pre-trained with point-level PointInfoNCE; frozen; MLP head"
+    doc: "sparse-convolution U-Net (Res16UNet family) pre-trained with point-level PointInfoNCE; frozen; MLP head"
     plugin: pointcontrast_bc
     color: "#2ca02c"
-    recipe: twin_point
-    recipe_params: *point_recipe
+    recipe: unet_point
+    recipe_params: *unet_recipe
     params: *contrast_heads
   pointcontrast_aug_bc:
     label: PointContrast_aug+BC
     doc: "PointContrast+BC with independent pose augmentation of each pair member in pre-training"
     plugin: pointcontrast_bc
     color: "#98df8a"
+    recipe: unet_point_aug
+    recipe_params: *unet_recipe
+    params: *contrast_heads
+  pointcontrast_twin_bc:
+    label: PointContrast+BC (twin)
+    doc: "PointContrast+BC on the scalar twin of our VN encoder instead of the U-Net (the earlier substitution)"
+    plugin: pointcontrast_bc
+    color: "#8c564b"
+    recipe: twin_point
+    recipe_params: *point_recipe
+    params: *contrast_heads
+  pointcontrast_twin_aug_bc:
+    label: PointContrast_aug+BC (twin)
+    doc: "PointContrast_aug+BC on the scalar twin"
+    plugin: pointcontrast_bc
+    color: "#c49c94"
     recipe: twin_point_aug
     recipe_params: *point_recipe
     params: *contrast_heads

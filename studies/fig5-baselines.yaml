@@ -14,7 +14,10 @@ artefacts:
   - name: fig5
     title: "Fig. 5: EquivAct against the baselines"
     tasks: [cloth_fold, object_cover, box_close]
-    methods: [equivact, pointnet_bc, pointnet_bc_aug, pointcontrast_bc, pointcontrast_aug_bc]
+    # the last two rows: PointContrast's baselines on the scalar twin instead of its U-Net, to show what
+    # the backbone changes (the claims read the U-Net rows)
+    methods: [equivact, pointnet_bc, pointnet_bc_aug, pointcontrast_bc, pointcontrast_aug_bc,
+              pointcontrast_twin_bc, pointcontrast_twin_aug_bc]
     setups: [original, rot, scale, rot_scale]
     # The paper's claims about Fig. 5 (section V), each threshold as a one-sided test over the tasks
     # (docs/study-files.md, "Claims"). Numbers are rewards in [0, 1].

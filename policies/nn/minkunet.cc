@@ -115,6 +115,19 @@ torch::Tensor MinkUNetImpl::forward(const torch::Tensor& voxel_features, const U
   return final_conv->forward(h, maps.identities[0]) + final_bias;
 }
 
+VoxelUNetImpl::VoxelUNetImpl(const UNetLayout& layout, int64_t channels, double voxel, bool relative)
+    : channels_(channels), voxel_(voxel), relative_(relative) {
+  if (!(voxel > 0)) throw std::invalid_argument("voxel unet: the voxel size must be positive");
+  unet = register_module("unet", MinkUNet(1, channels, layout));
+}
+
+torch::Tensor VoxelUNetImpl::forward(const torch::Tensor& points) {
+  const auto v = voxelise(points, voxel_, relative_);
+  const auto maps = unet_maps(v.voxels, unet->layout().conv0_kernel);
+  const auto features = unet->forward(torch::ones({v.voxels.size(), 1}, points.options()), maps);
+  return features.index_select(0, v.point_voxel).view({points.size(0), points.size(1), channels_});
+}
+
 int64_t MinkUNetImpl::parameter_count() const {
   int64_t n = 0;
   for (const auto& p : parameters()) n += p.numel();

@@ -85,4 +85,23 @@ class MinkUNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(MinkUNet);
 
+// A U-Net on point clouds, as PointContrast uses one: the points are voxelised (`voxel` metres, or that
+// many times each cloud's RMS radius with `relative`), every occupied voxel gets the input feature 1 (the
+// clouds carry no colour, so the network sees occupancy alone), and each point gets its voxel's output
+// features. Translation by whole coarsest voxels leaves the features unchanged; rotation and scale do not.
+class VoxelUNetImpl : public torch::nn::Module {
+ public:
+  VoxelUNetImpl(const UNetLayout& layout, int64_t channels, double voxel, bool relative);
+  // points [B, N, 3] -> per-point features [B, N, channels]
+  torch::Tensor forward(const torch::Tensor& points);
+  int64_t channels() const { return channels_; }
+
+ private:
+  MinkUNet unet{nullptr};
+  int64_t channels_;
+  double voxel_;
+  bool relative_;
+};
+TORCH_MODULE(VoxelUNet);
+
 }  // namespace equivbench::nn

@@ -1,16 +1,18 @@
-// PointContrast+BC and PointContrast_aug+BC (paper V.A (3)-(4); docs/design/networks.md 5, 7.1, 8): a dense
+// PointContrast+BC and PointContrast_aug+BC (paper V.A (3)-(4); docs/design/networks.md 5, 7.1, 8): a
 // non-equivariant point backbone pre-trained with point-level PointInfoNCE on the pre-training pairs,
 // frozen, then an MLP head on its pooled features and the end-effector positions.
 //
-// A stated substitution: PointContrast's sparse-convolution Res16UNet34C (about 38 M weights, and a
-// sparse-convolution library) is replaced by the scalar twin of our VN encoder, of similar size to
-// EquivAct's encoder. Reports say so.
+// Two backbones, chosen by the recipe: PointContrast's own kind of network, a sparse-convolution U-Net of
+// the Res16UNet family on voxelised clouds (recipes unet_point, unet_point_aug; the paper profile uses
+// PointContrast's Res16UNet34C), and the scalar twin of our VN encoder (twin_point, twin_point_aug), the
+// substitution earlier reports made, kept so that the report shows what the backbone changes.
 #include <cmath>
 #include <filesystem>
 
 #include "bc_common.h"
 #include "equivbench/interfaces.h"
 #include "equivbench/params.h"
+#include "minkunet.h"
 #include "pointnet.h"
 #include "train.h"
 #include "vn.h"
@@ -22,7 +24,7 @@ using namespace equivbench::nn;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-std::vector<ParamSpec> backbone_specs() {
+std::vector<ParamSpec> twin_specs() {
   return {
       {"twin.width", ParamType::integer, "40", "backbone width H_s = C_s"},
       {"encoder.blocks", ParamType::integer, "4", "backbone blocks"},
@@ -31,10 +33,19 @@ std::vector<ParamSpec> backbone_specs() {
   };
 }
 
-std::vector<ParamSpec> recipe_specs() {
-  auto s = backbone_specs();
-  const std::vector<ParamSpec> more = {
-      {"proj.dim", ParamType::integer, "32", "contrastive projection width D"},
+std::vector<ParamSpec> unet_specs() {
+  return {
+      {"unet.layout", ParamType::text, "res16unet34c", "res16unet14a, res16unet18a or res16unet34c"},
+      {"unet.width_divisor", ParamType::integer, "1", "every width of the layout divided by this"},
+      {"unet.channels", ParamType::integer, "32", "per-point output features (PointContrast's 32)"},
+      {"unet.voxel", ParamType::number, "0.01", "voxel edge in metres (or in cloud radii, with unet.voxel_relative)"},
+      {"unet.voxel_relative", ParamType::boolean, "false", "voxel edge relative to each cloud's RMS radius"},
+      {"encoder.points", ParamType::integer, "1024", "points drawn from each cloud"},
+  };
+}
+
+std::vector<ParamSpec> contrast_specs() {
+  return {
       {"nce.tau", ParamType::number, "0.07", "PointInfoNCE temperature"},
       {"nce.include_positive", ParamType::boolean, "false", "include the positive in the denominator"},
       {"nce.points", ParamType::integer, "4096", "matched vertices P per pair"},
@@ -44,13 +55,21 @@ std::vector<ParamSpec> recipe_specs() {
       {"pretrain.lr", ParamType::number, "0.0003", "pre-training learning rate"},
       {"pretrain.holdout", ParamType::number, "0.1", "share of pairs held out for the correspondence accuracy"},
   };
-  s.insert(s.end(), more.begin(), more.end());
-  return s;
 }
 
+std::vector<ParamSpec> with(std::vector<ParamSpec> a, const std::vector<ParamSpec>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+std::vector<ParamSpec> twin_recipe_specs() {
+  return with(with(twin_specs(), {{"proj.dim", ParamType::integer, "32", "contrastive projection width D"}}),
+              contrast_specs());
+}
+std::vector<ParamSpec> unet_recipe_specs() { return with(unet_specs(), contrast_specs()); }
+
 std::vector<ParamSpec> policy_specs() {
-  auto s = backbone_specs();
-  const std::vector<ParamSpec> more = {
+  return {
       {"head.h1", ParamType::integer, "128", "first head layer width"},
       {"head.h2", ParamType::integer, "128", "second head layer width"},
       {"policy.steps", ParamType::integer, "20000", "training steps"},
@@ -58,30 +77,119 @@ std::vector<ParamSpec> policy_specs() {
       {"policy.lr", ParamType::number, "0.001", "learning rate"},
       {"loss.grip_weight", ParamType::number, "0.05", "weight of the gripper loss"},
   };
-  s.insert(s.end(), more.begin(), more.end());
-  return s;
 }
 
-struct PretrainNet : torch::nn::Module {
-  PretrainNet(int64_t width, int64_t blocks, int64_t knn, int64_t dim) {
-    backbone = register_module("backbone", ScalarEncoder(width, blocks, knn));
-    proj = register_module("proj", torch::nn::Linear(width, dim));
+// What a backbone is, as a recipe's parameters set it and a checkpoint's configuration records it.
+struct BackboneConfig {
+  bool unet = false;
+  int64_t points = 1024;
+  // twin
+  int64_t width = 40, blocks = 4, knn = 8;
+  // U-Net
+  std::string layout = "res16unet34c";
+  int64_t width_divisor = 1, channels = 32;
+  double voxel = 0.01;
+  bool voxel_relative = false;
+
+  int64_t features() const { return unet ? channels : width; }
+
+  static BackboneConfig from_params(const Params& p, bool unet) {
+    BackboneConfig b;
+    b.unet = unet;
+    b.points = p.integer("encoder.points");
+    if (unet) {
+      b.layout = p.text("unet.layout");
+      b.width_divisor = p.integer("unet.width_divisor");
+      b.channels = p.integer("unet.channels");
+      b.voxel = p.number("unet.voxel");
+      b.voxel_relative = p.boolean("unet.voxel_relative");
+    } else {
+      b.width = p.integer("twin.width");
+      b.blocks = p.integer("encoder.blocks");
+      b.knn = p.integer("encoder.knn");
+    }
+    return b;
   }
-  ScalarEncoder backbone{nullptr};
+  // A checkpoint's "backbone" block; the twin when it has none (checkpoints of plugin version 1).
+  static BackboneConfig from_json(const json& cfg) {
+    BackboneConfig b;
+    b.unet = cfg.value("backbone", std::string("twin")) == "unet";
+    b.points = config_size(cfg, "points", kMinPoints, kMaxPoints);
+    if (b.unet) {
+      b.layout = cfg.at("layout").get<std::string>();
+      b.width_divisor = config_size(cfg, "width_divisor", 1, 256);
+      b.channels = config_size(cfg, "channels", 1, kMaxWidth);
+      b.voxel = config_scale(cfg, "voxel");
+      b.voxel_relative = cfg.at("voxel_relative").get<bool>();
+    } else {
+      b.width = config_size(cfg, "width", 1, kMaxWidth);
+      b.blocks = config_size(cfg, "blocks", 1, kMaxBlocks);
+      b.knn = config_size(cfg, "knn", 1, kMaxKnn);
+    }
+    return b;
+  }
+  json to_json() const {
+    json j = {{"backbone", unet ? "unet" : "twin"}, {"points", points}};
+    if (unet) {
+      j.update({{"layout", layout},
+                {"width_divisor", width_divisor},
+                {"channels", channels},
+                {"voxel", voxel},
+                {"voxel_relative", voxel_relative}});
+    } else {
+      j.update({{"width", width}, {"blocks", blocks}, {"knn", knn}});
+    }
+    return j;
+  }
+};
+
+// The backbone, registered in the module that owns it: per-point features [B, N, C] of clouds [B, N, 3].
+// The twin keeps the name plugin version 1 gave it ("backbone"), so that version's checkpoints still load.
+struct Backbone {
+  Backbone(torch::nn::Module& owner, const BackboneConfig& b) {
+    if (b.unet)
+      unet = owner.register_module(
+          "unet", VoxelUNet(unet_layout(b.layout, b.width_divisor), b.channels, b.voxel, b.voxel_relative));
+    else
+      twin = owner.register_module("backbone", ScalarEncoder(b.width, b.blocks, b.knn));
+  }
+  torch::Tensor point_features(const torch::Tensor& clouds) {
+    return unet ? unet->forward(clouds) : twin->forward(clouds).F.transpose(1, 2);
+  }
+  // concat(max_N F, mean_N F) [B, 2C]
+  torch::Tensor pooled(const torch::Tensor& clouds) {
+    if (unet) {
+      const auto f = unet->forward(clouds);
+      return torch::cat({std::get<0>(f.max(1)), f.mean(1)}, 1);
+    }
+    const auto f = twin->forward(clouds).F;  // [B, C, N]
+    return torch::cat({std::get<0>(f.max(2)), f.mean(2)}, 1);
+  }
+  torch::nn::Module& module() { return unet ? static_cast<torch::nn::Module&>(*unet) : *twin; }
+  ScalarEncoder twin{nullptr};
+  VoxelUNet unet{nullptr};
+};
+
+// Pre-training: the backbone and, for the twin, a linear projection (PointContrast's U-Net has none: its
+// normalised outputs are the contrastive features).
+struct PretrainNet : torch::nn::Module {
+  PretrainNet(const BackboneConfig& b, int64_t proj_dim) : backbone(*this, b) {
+    if (!b.unet) proj = register_module("proj", torch::nn::Linear(b.width, proj_dim));
+  }
+  // unit-length contrastive features [P, D] of some points' backbone features [P, C]
+  torch::Tensor contrastive(const torch::Tensor& point_features) {
+    return safe_normalize(proj ? proj->forward(point_features) : point_features, 1);
+  }
+  Backbone backbone;
   torch::nn::Linear proj{nullptr};
 };
 
 struct PolicyNet : torch::nn::Module {
-  PolicyNet(int64_t width, int64_t blocks, int64_t knn, int64_t h1, int64_t h2, int64_t E) {
-    backbone = register_module("backbone", ScalarEncoder(width, blocks, knn));
-    head = register_module("head", BcHead(2 * width + 3 * E, h1, h2, E));
+  PolicyNet(const BackboneConfig& b, int64_t h1, int64_t h2, int64_t E) : backbone(*this, b) {
+    head = register_module("head", BcHead(2 * b.features() + 3 * E, h1, h2, E));
   }
-  // pooled features concat(max_N F, mean_N F) [B, 2C]
-  torch::Tensor pooled(const torch::Tensor& cloud) {
-    const auto z = backbone->forward(cloud);
-    return torch::cat({std::get<0>(z.F.max(2)), z.F.mean(2)}, 1);
-  }
-  ScalarEncoder backbone{nullptr};
+  torch::Tensor pooled(const torch::Tensor& clouds) { return backbone.pooled(clouds); }
+  Backbone backbone;
   BcHead head{nullptr};
 };
 
@@ -94,22 +202,25 @@ void nearest_points(const torch::Tensor& cloud, const torch::Tensor& verts, torc
   *dist = value / radius;
 }
 
+bool is_unet_recipe(const std::string& recipe) { return recipe == "unet_point" || recipe == "unet_point_aug"; }
+
 class PointContrastBc final : public BcPolicy<PolicyNet> {
  public:
   PointContrastBc() : BcPolicy("pointcontrast_bc") {}
 
   Status pretrain(const TrainContext& ctx, std::string* checkpoint) override try {
-    Params p(ctx.params, recipe_specs());
-    if (ctx.recipe != "twin_point" && ctx.recipe != "twin_point_aug")
+    const bool unet = is_unet_recipe(ctx.recipe);
+    if (!unet && ctx.recipe != "twin_point" && ctx.recipe != "twin_point_aug")
       return Status::error("pointcontrast_bc has no recipe '" + ctx.recipe + "'");
-    const bool augment = ctx.recipe == "twin_point_aug";
+    Params p(ctx.params, unet ? unet_recipe_specs() : twin_recipe_specs());
+    const bool augment = ctx.recipe == "twin_point_aug" || ctx.recipe == "unet_point_aug";
     set_threads(ctx.threads);
     torch::manual_seed(ctx.seed);
     PretrainData data;
     if (Status s = load_pretrain(ctx.pretrain_datasets, &data); !s) return s;
-    const int64_t width = p.integer("twin.width"), blocks = p.integer("encoder.blocks"),
-                  knn_k = p.integer("encoder.knn");
-    PretrainNet net(width, blocks, knn_k, p.integer("proj.dim"));
+    const BackboneConfig bb = BackboneConfig::from_params(p, unet);
+    const int64_t proj_dim = unet ? bb.channels : p.integer("proj.dim");
+    PretrainNet net(bb, proj_dim);
     net.train();
     Rng rng(ctx.seed, "pointcontrast");
     std::vector<size_t> order(data.pairs.size());
@@ -118,12 +229,15 @@ class PointContrastBc final : public BcPolicy<PolicyNet> {
     const size_t held =
         std::min(order.size() - 1, static_cast<size_t>(std::ceil(p.number("pretrain.holdout") * order.size())));
     const std::vector<size_t> holdout(order.begin(), order.begin() + held), train(order.begin() + held, order.end());
-    const int64_t npts = p.integer("encoder.points"), nverts = p.integer("nce.points"),
-                  batch = p.integer("pretrain.batch");
+    const int64_t npts = bb.points, nverts = p.integer("nce.points"), batch = p.integer("pretrain.batch");
     const double tau = p.number("nce.tau"), radius = p.number("match.radius");
     const bool with_positive = p.boolean("nce.include_positive");
-    // one pair's matched point features (z1, z2), or undefined when fewer than 16 vertices match
-    auto pair_features = [&](const PretrainData::Pair& pair, Rng& r, torch::Tensor* z1, torch::Tensor* z2) {
+    // One batch of pairs: both members' clouds [b, N, 3] and, per pair, the rows of the matched observed
+    // points in each; pairs with fewer than 16 matched vertices are left out and counted.
+    struct PairBatch {
+      std::vector<torch::Tensor> c1, c2, rows1, rows2;
+    };
+    auto draw_pair = [&](const PretrainData::Pair& pair, Rng& r, PairBatch* out) {
       const int first = static_cast<int>(r.below(2));
       auto c1 = sample_rows(data.points[pair.group][first][pair.frame], npts, r);
       auto c2 = sample_rows(data.points[pair.group][1 - first][pair.frame], npts, r);
@@ -141,27 +255,43 @@ class PointContrastBc final : public BcPolicy<PolicyNet> {
       const auto matched = torch::nonzero((d1 < radius) & (d2 < radius)).squeeze(1);
       if (matched.size(0) < 16) return false;
       const auto pick = matched.index_select(0, sample_indices(matched.size(0), nverts, r));
-      const auto f1 = net.backbone->forward(c1.unsqueeze(0)).F[0].t();  // [N, C]
-      const auto f2 = net.backbone->forward(c2.unsqueeze(0)).F[0].t();
-      *z1 = safe_normalize(net.proj->forward(f1.index_select(0, i1.index_select(0, pick))), 1);
-      *z2 = safe_normalize(net.proj->forward(f2.index_select(0, i2.index_select(0, pick))), 1);
+      out->c1.push_back(c1);
+      out->c2.push_back(c2);
+      out->rows1.push_back(i1.index_select(0, pick));
+      out->rows2.push_back(i2.index_select(0, pick));
       return true;
+    };
+    // The matched features of every pair of a batch. The U-Net runs both members of every pair in one
+    // forward pass (one set of kernel maps, batch norm over the batch, as PointContrast trains); the twin
+    // runs one cloud at a time, as plugin version 1 did, so that its results stand.
+    auto matched_features = [&](const PairBatch& b, std::vector<torch::Tensor>* z1, std::vector<torch::Tensor>* z2) {
+      const int64_t n = static_cast<int64_t>(b.c1.size());
+      torch::Tensor f;  // [2n, N, C]
+      if (unet) {
+        std::vector<torch::Tensor> clouds(b.c1);
+        clouds.insert(clouds.end(), b.c2.begin(), b.c2.end());
+        f = net.backbone.point_features(torch::stack(clouds));
+      }
+      auto features = [&](int64_t row, const torch::Tensor& cloud) {
+        return unet ? f[row] : net.backbone.point_features(cloud.unsqueeze(0))[0];
+      };
+      for (int64_t k = 0; k < n; ++k) {
+        z1->push_back(net.contrastive(features(k, b.c1[k]).index_select(0, b.rows1[k])));
+        z2->push_back(net.contrastive(features(n + k, b.c2[k]).index_select(0, b.rows2[k])));
+      }
     };
     const int64_t steps = p.integer("pretrain.steps");
     Trainer trainer(net.parameters(), p.number("pretrain.lr"), steps);
     double first_loss = -1, last_loss = 0;
     int64_t skipped_pairs = 0;
     for (int64_t step = 0; step < steps; ++step) {
-      std::vector<torch::Tensor> losses;
-      for (int64_t k = 0; k < batch; ++k) {
-        torch::Tensor z1, z2;
-        if (!pair_features(data.pairs[train[rng.below(train.size())]], rng, &z1, &z2)) {
-          ++skipped_pairs;
-          continue;
-        }
-        losses.push_back(point_info_nce(z1, z2, tau, with_positive));
-      }
-      if (losses.empty()) continue;
+      PairBatch pb;
+      for (int64_t k = 0; k < batch; ++k)
+        if (!draw_pair(data.pairs[train[rng.below(train.size())]], rng, &pb)) ++skipped_pairs;
+      if (pb.c1.empty()) continue;
+      std::vector<torch::Tensor> z1, z2, losses;
+      matched_features(pb, &z1, &z2);
+      for (size_t k = 0; k < z1.size(); ++k) losses.push_back(point_info_nce(z1[k], z2[k], tau, with_positive));
       const auto loss = torch::stack(losses).mean();
       const double value = loss.item<double>();
       trainer.step(loss);
@@ -177,12 +307,16 @@ class PointContrastBc final : public BcPolicy<PolicyNet> {
       torch::NoGradGuard no_grad;
       Rng eval_rng(ctx.seed, "pointcontrast_eval");
       const auto& pool = holdout.empty() ? train : holdout;
-      for (int64_t k = 0; k < batch; ++k) {
-        torch::Tensor z1, z2;
-        if (!pair_features(data.pairs[pool[eval_rng.below(pool.size())]], eval_rng, &z1, &z2)) continue;
-        accuracy += correspondence_accuracy(z1, z2);
-        chance += 1.0 / z1.size(0);
-        ++counted;
+      PairBatch pb;
+      for (int64_t k = 0; k < batch; ++k) draw_pair(data.pairs[pool[eval_rng.below(pool.size())]], eval_rng, &pb);
+      if (!pb.c1.empty()) {
+        std::vector<torch::Tensor> z1, z2;
+        matched_features(pb, &z1, &z2);
+        for (size_t k = 0; k < z1.size(); ++k) {
+          accuracy += correspondence_accuracy(z1[k], z2[k]);
+          chance += 1.0 / z1[k].size(0);
+          ++counted;
+        }
       }
     }
     if (counted) {
@@ -194,17 +328,14 @@ class PointContrastBc final : public BcPolicy<PolicyNet> {
               std::to_string(last_loss) + ", held-out correspondence accuracy " + std::to_string(accuracy) +
               " (chance " + std::to_string(chance) + "), " + std::to_string(skipped_pairs) +
               " pairs skipped with fewer than 16 matches");
-    json config = {{"kind", "pointcontrast_pretrain"},
+    json config = bb.to_json();
+    config.update({{"kind", "pointcontrast_pretrain"},
                    {"recipe", ctx.recipe},
-                   {"width", width},
-                   {"blocks", blocks},
-                   {"knn", knn_k},
-                   {"points", npts},
-                   {"proj_dim", p.integer("proj.dim")},
+                   {"proj_dim", proj_dim},
                    {"first_loss", first_loss},
                    {"last_loss", last_loss},
                    {"holdout_accuracy", accuracy},
-                   {"skipped_pairs", skipped_pairs}};
+                   {"skipped_pairs", skipped_pairs}});
     *checkpoint = (fs::path(ctx.out_dir) / "backbone.pt").string();
     return save_checkpoint(*checkpoint, net, config);
   } catch (const std::exception& e) {
@@ -219,25 +350,36 @@ class PointContrastBc final : public BcPolicy<PolicyNet> {
       return Status::error("pointcontrast_bc: the frozen backbone needs a pre-training recipe");
     json pcfg;
     if (Status s = read_checkpoint_config(ctx.pretrained, &pcfg); !s) return s;
-    PretrainNet pre(pcfg.at("width"), pcfg.at("blocks"), pcfg.at("knn"), pcfg.at("proj_dim"));
+    BackboneConfig bb;
+    try {
+      bb = BackboneConfig::from_json(pcfg);
+    } catch (const std::exception& e) {
+      return Status::error(ctx.pretrained + ": invalid configuration: " + e.what());
+    }
+    PretrainNet pre(bb, pcfg.at("proj_dim"));
     if (Status s = load_checkpoint(ctx.pretrained, pre); !s) return s;
     DemoFrames demos;
     if (Status s = load_demo_frames(ctx.demo_datasets, &demos); !s) return s;
-    const int64_t F = demos.frames(), E = demos.ee.size(1), npts = pcfg.at("points");
-    net_ = std::make_shared<PolicyNet>(pcfg.at("width"), pcfg.at("blocks"), pcfg.at("knn"), p.integer("head.h1"),
-                                       p.integer("head.h2"), E);
-    copy_module_state(*pre.backbone, *net_->backbone);  // frozen, with its BN statistics
-    net_->backbone->eval();
-    // frozen features: computed once per frame (fixed point draws per frame)
+    const int64_t F = demos.frames(), E = demos.ee.size(1);
+    net_ = std::make_shared<PolicyNet>(bb, p.integer("head.h1"), p.integer("head.h2"), E);
+    copy_module_state(pre.backbone.module(), net_->backbone.module());  // frozen, with its BN statistics
+    net_->backbone.module().eval();
+    // frozen features: computed once per frame (fixed point draws per frame); the U-Net in chunks of
+    // frames, the twin one frame at a time as plugin version 1 did
     torch::Tensor pooled;
     {
       torch::NoGradGuard no_grad;
-      std::vector<torch::Tensor> rows;
+      const int64_t kChunk = bb.unet ? 64 : 1;
+      std::vector<torch::Tensor> clouds, rows;
       for (int64_t f = 0; f < F; ++f) {
         Rng frame_rng(ctx.seed, "frame_" + std::to_string(f));
-        rows.push_back(net_->pooled(sample_rows(demos.points[f], npts, frame_rng).unsqueeze(0))[0]);
+        clouds.push_back(sample_rows(demos.points[f], bb.points, frame_rng));
+        if (static_cast<int64_t>(clouds.size()) == kChunk || f + 1 == F) {
+          rows.push_back(net_->pooled(torch::stack(clouds)));
+          clouds.clear();
+        }
       }
-      pooled = torch::stack(rows);
+      pooled = torch::cat(rows);
     }
     v_ref_ = world_v_ref(demos.actions);
     const double grip_weight = p.number("loss.grip_weight");
@@ -261,17 +403,14 @@ class PointContrastBc final : public BcPolicy<PolicyNet> {
     }
     net_->eval();
     if (ctx.log) ctx.log("pointcontrast_bc training: loss " + std::to_string(first) + " -> " + std::to_string(last));
-    config_ = {{"kind", "pointcontrast_bc"},
-               {"width", pcfg.at("width")},
-               {"blocks", pcfg.at("blocks")},
-               {"knn", pcfg.at("knn")},
-               {"points", npts},
-               {"head", {{"h1", p.integer("head.h1")}, {"h2", p.integer("head.h2")}}},
-               {"effectors", E},
-               {"v_ref", v_ref_},
-               {"pretrained", ctx.pretrained},
-               {"first_loss", first},
-               {"last_loss", last}};
+    config_ = bb.to_json();
+    config_.update({{"kind", "pointcontrast_bc"},
+                    {"head", {{"h1", p.integer("head.h1")}, {"h2", p.integer("head.h2")}}},
+                    {"effectors", E},
+                    {"v_ref", v_ref_},
+                    {"pretrained", ctx.pretrained},
+                    {"first_loss", first},
+                    {"last_loss", last}});
     *checkpoint = (fs::path(ctx.out_dir) / "policy.pt").string();
     return save_checkpoint(*checkpoint, *net_, config_);
   } catch (const std::exception& e) {
@@ -281,9 +420,8 @@ class PointContrastBc final : public BcPolicy<PolicyNet> {
  private:
   std::shared_ptr<PolicyNet> make_net(const json& cfg) const override {
     const json& head = cfg.at("head");
-    return std::make_shared<PolicyNet>(config_size(cfg, "width", 1, kMaxWidth),
-                                       config_size(cfg, "blocks", 1, kMaxBlocks), config_size(cfg, "knn", 1, kMaxKnn),
-                                       config_size(head, "h1", 1, kMaxWidth), config_size(head, "h2", 1, kMaxWidth),
+    return std::make_shared<PolicyNet>(BackboneConfig::from_json(cfg), config_size(head, "h1", 1, kMaxWidth),
+                                       config_size(head, "h2", 1, kMaxWidth),
                                        config_size(cfg, "effectors", 1, kMaxEffectors));
   }
   torch::Tensor predict(const torch::Tensor& cloud, const torch::Tensor& ee) override {
@@ -295,15 +433,17 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::policy;
   d.name = "pointcontrast_bc";
-  d.version = "1.0.0";
+  d.version = "2.0.0";
   d.doc =
-      "PointContrast(+aug)+BC: scalar twin backbone pre-trained with point-level PointInfoNCE, frozen, MLP head "
-      "(substitutes the twin for PointContrast's sparse-convolution network)";
+      "PointContrast(+aug)+BC: a sparse-convolution U-Net (PointContrast's kind) or the scalar twin, pre-trained "
+      "with point-level PointInfoNCE, frozen, MLP head";
   d.capabilities = {"bc", "pretrain"};
   d.params = policy_specs();
-  const auto r = recipe_specs();
-  d.recipes = {{"twin_point", "point-level PointInfoNCE at matched observed points", r},
-               {"twin_point_aug", "as twin_point with independent pose augmentation of each pair member", r}};
+  const auto u = unet_recipe_specs(), t = twin_recipe_specs();
+  d.recipes = {{"unet_point", "sparse-convolution U-Net, point-level PointInfoNCE at matched observed points", u},
+               {"unet_point_aug", "as unet_point with independent pose augmentation of each pair member", u},
+               {"twin_point", "scalar twin of the VN encoder, point-level PointInfoNCE at matched observed points", t},
+               {"twin_point_aug", "as twin_point with independent pose augmentation of each pair member", t}};
   d.libraries = {std::string("libtorch ") + TORCH_VERSION};
   d.create_policy = [] { return std::make_unique<PointContrastBc>(); };
   return d;

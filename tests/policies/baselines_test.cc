@@ -1,6 +1,6 @@
 // The four baselines through the plugin interface: they learn their demonstrations, PointNet+BC is
 // measurably not rotation-equivariant, _aug uses as much data as EquivAct, and the PointContrast
-// backbone's pre-training retrieves correspondences above chance.
+// backbones' pre-training (the sparse U-Net and the twin) retrieves correspondences above chance.
 #include "policy_fixture.h"
 
 namespace fs = std::filesystem;
@@ -8,8 +8,6 @@ using namespace equivbench;
 using namespace equivbench::testing;
 
 namespace {
-
-class Baselines : public PolicyDatasets {};
 
 ParamMap pointnet_params() {
   return {
@@ -26,6 +24,42 @@ std::string train(const char* plugin, const std::string& name, const ParamMap& p
   EXPECT_TRUE(s.ok) << s.message;
   return ckpt;
 }
+
+class Baselines : public PolicyDatasets {
+ protected:
+  // Pre-trains a PointContrast backbone with `recipe`, checks that the loss fell and that held-out
+  // correspondences are retrieved above chance, trains the head on it and returns the head's relative
+  // velocity error on its training frames.
+  static double pointcontrast_error(const std::string& recipe, const ParamMap& recipe_params) {
+    auto policy = find_plugin(PluginKind::policy, "pointcontrast_bc")->create_policy();
+    std::string log;
+    TrainContext ctx = PolicyDatasets::context("pointcontrast_pre_" + recipe, recipe_params, &log);
+    ctx.recipe = recipe;
+    std::string backbone;
+    Status s = policy->pretrain(ctx, &backbone);
+    EXPECT_TRUE(s.ok) << s.message;
+    if (!s.ok) return 1e9;
+    std::smatch m;
+    EXPECT_TRUE(std::regex_search(
+        log, m,
+        std::regex(R"(loss ([0-9.]+) -> ([0-9.]+), held-out correspondence accuracy ([0-9.]+) \(chance ([0-9.]+)\))")))
+        << log;
+    if (m.empty()) return 1e9;
+    std::cout << recipe << ": " << m[0] << std::endl;
+    EXPECT_LT(std::stod(m[2]), 0.8 * std::stod(m[1])) << log;
+    EXPECT_GT(std::stod(m[3]), 3 * std::stod(m[4])) << log;
+    std::string head_log, why;
+    const std::string ckpt = train(
+        "pointcontrast_bc", "pointcontrast_head_" + recipe,
+        {{"policy.steps", "300"}, {"policy.batch", "16"}, {"head.h1", "64"}, {"head.h2", "64"}}, backbone, &head_log);
+    EXPECT_TRUE(loss_fell(head_log, 0.6, &why)) << why;
+    auto trained = find_plugin(PluginKind::policy, "pointcontrast_bc")->create_policy();
+    const Status loaded = trained->load(ckpt, {}, 1);
+    EXPECT_TRUE(loaded.ok) << loaded.message;
+    if (!loaded.ok) return 1e9;
+    return velocity_error(*trained, demo_frames(demos()));
+  }
+};
 
 TEST_F(Baselines, PointNetBcLearnsTheDemosAndIsNotRotationEquivariant) {
   if (!find_plugin(PluginKind::policy, "pointnet_bc")) GTEST_SKIP() << "built without LibTorch";
@@ -71,41 +105,29 @@ TEST_F(Baselines, PointNetBcAugUsesAsMuchDataAsEquivAct) {
   EXPECT_NEAR(static_cast<double>(frames * (1 + copies)), static_cast<double>(clouds + frames), 0.5 * frames);
 }
 
-TEST_F(Baselines, PointContrastBackbonePretrainsAboveChanceAndItsHeadLearns) {
+ParamMap contrast_params() {
+  return {{"encoder.points", "256"}, {"nce.points", "128"},    {"pretrain.steps", "150"},
+          {"pretrain.batch", "4"},   {"pretrain.lr", "0.002"}, {"nce.tau", "0.1"}};
+}
+
+TEST_F(Baselines, PointContrastTwinPretrainsAboveChanceAndItsHeadLearns) {
   if (!find_plugin(PluginKind::policy, "pointcontrast_bc")) GTEST_SKIP() << "built without LibTorch";
-  auto policy = find_plugin(PluginKind::policy, "pointcontrast_bc")->create_policy();
-  std::string log;
-  TrainContext ctx = context("pointcontrast_pre",
-                             {{"twin.width", "20"},
-                              {"encoder.blocks", "2"},
-                              {"encoder.points", "256"},
-                              {"proj.dim", "16"},
-                              {"nce.points", "128"},
-                              {"pretrain.steps", "150"},
-                              {"pretrain.batch", "4"},
-                              {"pretrain.lr", "0.002"},
-                              {"nce.tau", "0.1"}},
-                             &log);
-  ctx.recipe = "twin_point";
-  std::string backbone;
-  Status s = policy->pretrain(ctx, &backbone);
-  ASSERT_TRUE(s.ok) << s.message;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(
-      log, m,
-      std::regex(R"(loss ([0-9.]+) -> ([0-9.]+), held-out correspondence accuracy ([0-9.]+) \(chance ([0-9.]+)\))")))
-      << log;
-  EXPECT_LT(std::stod(m[2]), 0.8 * std::stod(m[1])) << log;
-  EXPECT_GT(std::stod(m[3]), 3 * std::stod(m[4])) << log;
-  std::string head_log, why;
-  const std::string ckpt = train(
-      "pointcontrast_bc", "pointcontrast_head",
-      {{"policy.steps", "300"}, {"policy.batch", "16"}, {"head.h1", "64"}, {"head.h2", "64"}}, backbone, &head_log);
-  EXPECT_TRUE(loss_fell(head_log, 0.6, &why)) << why;
-  auto trained = find_plugin(PluginKind::policy, "pointcontrast_bc")->create_policy();
-  ASSERT_TRUE(trained->load(ckpt, {}, 1).ok);
-  const double err = velocity_error(*trained, demo_frames(demos()));
-  std::cout << "PointContrast+BC relative velocity error on training frames: " << err << std::endl;
+  ParamMap p = contrast_params();
+  p.insert({{"twin.width", "20"}, {"encoder.blocks", "2"}, {"proj.dim", "16"}});
+  const double err = pointcontrast_error("twin_point", p);
+  std::cout << "PointContrast+BC (twin) relative velocity error on training frames: " << err << std::endl;
+  EXPECT_LT(err, 0.8);
+}
+
+// PointContrast's own kind of backbone: a quarter-width Res16UNet14A on 1.5 cm voxels (the quick
+// profile's), trained as PointContrast trains it.
+TEST_F(Baselines, PointContrastUNetPretrainsAboveChanceAndItsHeadLearns) {
+  if (!find_plugin(PluginKind::policy, "pointcontrast_bc")) GTEST_SKIP() << "built without LibTorch";
+  ParamMap p = contrast_params();
+  p.insert(
+      {{"unet.layout", "res16unet14a"}, {"unet.width_divisor", "4"}, {"unet.channels", "16"}, {"unet.voxel", "0.015"}});
+  const double err = pointcontrast_error("unet_point", p);
+  std::cout << "PointContrast+BC (U-Net) relative velocity error on training frames: " << err << std::endl;
   EXPECT_LT(err, 0.8);
 }
 
