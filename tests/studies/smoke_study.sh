@@ -28,7 +28,7 @@ arts = {c["artefact"] for c in cells}
 assert arts == {"fig5", "fig6", "table1"}, arts
 methods = {c["method"] for c in cells}
 expected = {"equivact", "equivact_text", "pointnet_bc", "pointnet_bc_aug", "pointcontrast_bc", "pointcontrast_aug_bc",
-            "equivact_no_pretrain", "equivact_no_equiv", "equivact_no_equiv_aug", "oracle"}
+            "pointcontrast_twin_bc", "pointcontrast_twin_aug_bc", "equivact_no_pretrain", "equivact_no_equiv", "equivact_no_equiv_aug", "oracle"}
 assert methods == expected, methods
 print(len(cells), "cells, all filled or counted")
 PY
