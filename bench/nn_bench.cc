@@ -105,26 +105,55 @@ BENCHMARK(BM_PretrainStep)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
-// One policy step on cached features: velocity and gripper heads, Gaussian-weighted loss, Adam.
+// One policy step on cached features, as the equivact plugin trains its heads: one velocity map per
+// end-effector (its input channels: C local features, the E offsets, its position and C global ones),
+// the gripper head, the Gaussian-weighted loss and Adam. range: batch, points, C, velocity width H_v
+// (gripper H_v / 2), kernels (0 reference, 1 fused). {32, 1024, 32, 64}: the paper profile;
+// {16, 256, 16, 64}: the quick profile at the paper's head widths.
 void BM_PolicyStep(benchmark::State& state) {
   torch::set_num_threads(2);
-  const int64_t B = 32, N = 1024, C = 32, E = 2;
-  VNVelocityHead vel(C, 64, 0.2);
-  VNGripperHead grip(2 * C + 2, 32, 0.2);
+  set_vn_kernels(state.range(4) ? VNKernels::fused : VNKernels::reference);
+  const int64_t B = state.range(0), N = state.range(1), C = state.range(2), H = state.range(3), E = 2;
+  const int64_t vel_in = 2 * C + E + 1, grip_in = 2 * C + 2;
+  VNVelocityHead vel(vel_in, H, 0.2);
+  VNGripperHead grip(grip_in, H / 2, 0.2);
   std::vector<torch::Tensor> params = vel->parameters();
   for (auto& p : grip->parameters()) params.push_back(p);
   Trainer trainer(params, 1e-3, 1000);
-  const auto V = torch::randn({B, C, 3, N}), x = torch::randn({B, N, 3}), y = torch::randn({B, E, 3}),
+  const auto V = torch::randn({B * E, vel_in, 3, N}), x = torch::randn({B, N, 3}), y = torch::randn({B, E, 3}),
              target = torch::randn({B, E, 3});
-  const auto channels = torch::randn({B * E, 2 * C + 2, 3});
+  const auto channels = torch::randn({B * E, grip_in, 3});
+  const auto started = std::chrono::steady_clock::now();
   for (auto _ : state) {
-    const auto map = vel->forward(V);
+    const auto map = vel->forward(V).view({B, E, 3, N});
     const auto w = gaussian_weights(x, y, 0.05);
-    const auto diff = map.unsqueeze(1) - target.unsqueeze(3);
+    const auto diff = map - target.unsqueeze(3);
     const auto loss = (w * (diff * diff).sum(2)).sum(1).mean() + 0.05 * grip->forward(channels).pow(2).mean();
     trainer.step(loss);
   }
+  // forward: VN-Linear and direction products of both layers, the output layer; backward ~2x
+  const double fwd = 3.0 * B * E * N * (2 * vel_in * H + 2 * 2 * H * H + H);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(3 * 2 * fwd, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+  state.counters["of_GEMM_peak"] = 3 * 2 * fwd * static_cast<double>(state.iterations()) / seconds / gemm_peak_flops();
+  set_vn_kernels(VNKernels::reference);
 }
+// The VN-LeakyReLU alone (direction product, nonlinearity, forward and backward) on [B E, H, 3, N] as in
+// the quick policy step at the paper's head widths: 0 the reference, 1 the fused kernel.
+void BM_VNLeakyReLU(benchmark::State& state) {
+  torch::set_num_threads(2);
+  set_vn_kernels(state.range(0) ? VNKernels::fused : VNKernels::reference);
+  VNLeakyReLU act(64, 0.2);
+  const auto q = torch::randn({32, 64, 3, 256}).requires_grad_(true), upstream = torch::randn({32, 64, 3, 256});
+  for (auto _ : state) {
+    (act->forward(q) * upstream).sum().backward();
+    q.mutable_grad() = torch::Tensor();
+  }
+  set_vn_kernels(VNKernels::reference);
+}
+BENCHMARK(BM_VNLeakyReLU)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 // Where a paper-size pre-training step goes: forward and backward of one view (32 clouds of 512 points,
 // H = C = 32, K = 8) through the edge layer alone (first arg 0), the whole encoder (1), and encoder and
 // decoder with 441 queries (2); second arg 0 the LibTorch reference kernels, 1 the fused ones
@@ -174,7 +203,11 @@ static void BM_PointInfoNCE(benchmark::State& state) {
 }
 BENCHMARK(BM_PointInfoNCE)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-BENCHMARK(BM_PolicyStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PolicyStep)
+    ->ArgsProduct({{32}, {1024}, {32}, {64}, {0, 1}})
+    ->Args({16, 256, 16, 32, 0})
+    ->ArgsProduct({{16}, {256}, {16}, {64}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 // act(): encoder and heads on one cloud of 1024 points, 2 threads.
 void BM_Act(benchmark::State& state) {

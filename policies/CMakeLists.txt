@@ -6,6 +6,9 @@ if(EQUIVBENCH_WITH_TORCH)
   target_link_libraries(equivbench_nn PUBLIC equivbench_sdk equivbench_dataset nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
   target_compile_options(equivbench_nn PUBLIC ${TORCH_CXX_FLAGS})
   set_target_properties(equivbench_nn PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # Without errno from sqrt and without trapping floating point (neither changes a value: sqrt stays
+  # correctly rounded, nothing is reassociated) GCC vectorises the fused kernels' branch-free loops.
+  set_source_files_properties(nn/vn_fused.cc PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
   foreach(plugin equivact pointnet_bc pointcontrast_bc)
     equivbench_add_plugin(${plugin} KIND policy SOURCES ${plugin}/${plugin}.cc)

@@ -54,6 +54,8 @@ torch::Tensor VNLeakyReLUImpl::forward(const torch::Tensor& q) {
   auto k = torch::matmul(direction.to(q.dtype()), q.reshape({sizes[0], sizes[1], -1}));
   auto ks = sizes;
   ks[1] = direction.size(0);
+  // a shared direction (one row of U) broadcasts over the channels, which the fused kernel does not
+  if (vn_kernels() == VNKernels::fused && ks[1] == sizes[1]) return fused_vn_leaky_relu(q, k.reshape(ks), alpha);
   const auto k_hat = safe_normalize(k.reshape(ks), 2);
   const auto a = (q * k_hat).sum(2, true);
   return q + (F::leaky_relu(a, F::LeakyReLUFuncOptions().negative_slope(alpha)) - a) * k_hat;

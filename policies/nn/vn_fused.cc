@@ -168,6 +168,108 @@ struct EdgeLayerFunction : torch::autograd::Function<EdgeLayerFunction> {
   }
 };
 
+// VN-LeakyReLU on rows of [3, M] (one channel of one cloud; xyz a stride M apart). Rows are independent,
+// so threads split them; a row is a function of its own on restrict pointers, written branch-free (min,
+// max, selects) and compiled without errno and FP traps (policies/CMakeLists.txt) so that its loop
+// vectorises: the Direction struct's branches run scalar and mispredict on the sign of a, which made
+// a first version slower than LibTorch's ten separate passes.
+constexpr int64_t kRowsPerTask = 8;
+
+template <typename T>
+void leaky_relu_forward_row(const T* __restrict__ q0, const T* __restrict__ k0, T* __restrict__ o0, int64_t M,
+                            T slope) {
+  const T eps2 = static_cast<T>(kEps * kEps);
+  const T *q1 = q0 + M, *q2 = q0 + 2 * M, *k1 = k0 + M, *k2 = k0 + 2 * M;
+  T *o1 = o0 + M, *o2 = o0 + 2 * M;
+  for (int64_t m = 0; m < M; ++m) {
+    const T sq = k0[m] * k0[m] + k1[m] * k1[m] + k2[m] * k2[m];
+    const T inv = T(1) / std::sqrt(std::max(sq, eps2));  // |k| clamped at eps, as safe_norm
+    const T h0 = k0[m] * inv, h1 = k1[m] * inv, h2 = k2[m] * inv;
+    const T a = q0[m] * h0 + q1[m] * h1 + q2[m] * h2;
+    const T G = slope * std::min(a, T(0));  // LeakyReLU(a) - a
+    o0[m] = q0[m] + G * h0;
+    o1[m] = q1[m] + G * h1;
+    o2[m] = q2[m] + G * h2;
+  }
+}
+
+template <typename T>
+void leaky_relu_backward_row(const T* __restrict__ q0, const T* __restrict__ k0, const T* __restrict__ g0,
+                             T* __restrict__ dq0, T* __restrict__ dk0, int64_t M, T slope) {
+  const T eps2 = static_cast<T>(kEps * kEps);
+  const T *q1 = q0 + M, *q2 = q0 + 2 * M, *k1 = k0 + M, *k2 = k0 + 2 * M, *g1 = g0 + M, *g2 = g0 + 2 * M;
+  T *dq1 = dq0 + M, *dq2 = dq0 + 2 * M, *dk1 = dk0 + M, *dk2 = dk0 + 2 * M;
+  for (int64_t m = 0; m < M; ++m) {
+    const T sq = k0[m] * k0[m] + k1[m] * k1[m] + k2[m] * k2[m];
+    const T unclamped = sq > eps2 ? T(1) : T(0);
+    const T inv = T(1) / std::sqrt(std::max(sq, eps2));
+    const T h0 = k0[m] * inv, h1 = k1[m] * inv, h2 = k2[m] * inv;
+    const T a = q0[m] * h0 + q1[m] * h1 + q2[m] * h2;
+    // LeakyReLU(a) - a and its slope, which at a = 0 is the negative side's (as LibTorch's)
+    const T G = slope * std::min(a, T(0)), Gp = a > 0 ? T(0) : slope;
+    const T s = g0[m] * h0 + g1[m] * h1 + g2[m] * h2;
+    // out = q + G(a) k_hat, a = <q, k_hat>: through q directly, and through k_hat = k / |k|
+    dq0[m] = g0[m] + Gp * s * h0;
+    dq1[m] = g1[m] + Gp * s * h1;
+    dq2[m] = g2[m] + Gp * s * h2;
+    const T d0 = G * g0[m] + Gp * s * q0[m], d1 = G * g1[m] + Gp * s * q1[m], d2 = G * g2[m] + Gp * s * q2[m];
+    const T dot = unclamped * (d0 * h0 + d1 * h1 + d2 * h2);  // no projection where |k| is clamped
+    dk0[m] = (d0 - h0 * dot) * inv;
+    dk1[m] = (d1 - h1 * dot) * inv;
+    dk2[m] = (d2 - h2 * dot) * inv;
+  }
+}
+
+template <typename T>
+void leaky_relu_forward(const T* q, const T* k, T* out, int64_t rows, int64_t M, double alpha) {
+  const T slope = static_cast<T>(alpha - 1);
+  at::parallel_for(0, rows, kRowsPerTask, [=](int64_t begin, int64_t end) {
+    for (int64_t r = begin; r < end; ++r)
+      leaky_relu_forward_row(q + r * 3 * M, k + r * 3 * M, out + r * 3 * M, M, slope);
+  });
+}
+
+template <typename T>
+void leaky_relu_backward(const T* q, const T* k, const T* grad, T* dq, T* dk, int64_t rows, int64_t M, double alpha) {
+  const T slope = static_cast<T>(alpha - 1);
+  at::parallel_for(0, rows, kRowsPerTask, [=](int64_t begin, int64_t end) {
+    for (int64_t r = begin; r < end; ++r) {
+      const int64_t at = r * 3 * M;
+      leaky_relu_backward_row(q + at, k + at, grad + at, dq + at, dk + at, M, slope);
+    }
+  });
+}
+
+struct LeakyReLUFunction : torch::autograd::Function<LeakyReLUFunction> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& q, const torch::Tensor& k,
+                               double alpha) {
+    const auto qc = q.contiguous(), kc = k.contiguous();
+    ctx->save_for_backward({qc, kc});
+    ctx->saved_data["alpha"] = alpha;
+    auto y = torch::empty_like(qc);
+    const int64_t M = qc.numel() / (qc.size(0) * qc.size(1) * 3);
+    AT_DISPATCH_FLOATING_TYPES(qc.scalar_type(), "fused_vn_leaky_relu", [&] {
+      leaky_relu_forward<scalar_t>(qc.data_ptr<scalar_t>(), kc.data_ptr<scalar_t>(), y.data_ptr<scalar_t>(),
+                                   qc.size(0) * qc.size(1), M, alpha);
+    });
+    return y;
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const auto &q = saved[0], &k = saved[1];
+    const auto gy = grads[0].contiguous();
+    auto dq = torch::empty_like(q), dk = torch::empty_like(k);
+    const int64_t M = q.numel() / (q.size(0) * q.size(1) * 3);
+    AT_DISPATCH_FLOATING_TYPES(q.scalar_type(), "fused_vn_leaky_relu_backward", [&] {
+      leaky_relu_backward<scalar_t>(q.data_ptr<scalar_t>(), k.data_ptr<scalar_t>(), gy.data_ptr<scalar_t>(),
+                                    dq.data_ptr<scalar_t>(), dk.data_ptr<scalar_t>(), q.size(0) * q.size(1), M,
+                                    ctx->saved_data["alpha"].toDouble());
+    });
+    return {dq, dk, torch::Tensor()};
+  }
+};
+
 }  // namespace
 
 void set_vn_kernels(VNKernels kernels) { g_kernels = kernels; }
@@ -179,6 +281,12 @@ torch::Tensor fused_edge_layer(const torch::Tensor& x, const torch::Tensor& idx,
                   U.size(1) == W.size(0),
               "fused_edge_layer: expected x [B, N, 3], idx [B, N, K], W [H, 3], U [H, H]");
   return EdgeLayerFunction::apply(x.detach(), idx, W, U, alpha);
+}
+
+torch::Tensor fused_vn_leaky_relu(const torch::Tensor& q, const torch::Tensor& k, double alpha) {
+  TORCH_CHECK(q.dim() >= 3 && q.size(2) == 3 && q.sizes() == k.sizes() && q.scalar_type() == k.scalar_type(),
+              "fused_vn_leaky_relu: expected q and k of one shape [B, C, 3, ...]");
+  return LeakyReLUFunction::apply(q, k, alpha);
 }
 
 }  // namespace equivbench::nn

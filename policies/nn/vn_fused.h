@@ -19,4 +19,10 @@ VNKernels vn_kernels();
 torch::Tensor fused_edge_layer(const torch::Tensor& x, const torch::Tensor& idx, const torch::Tensor& W,
                                const torch::Tensor& U, double alpha);
 
+// VNLeakyReLU's nonlinearity after its direction product: q + (LeakyReLU(a) - a) k_hat with k_hat = k / |k|
+// and a = <q, k_hat>, for q and k [B, C, 3, M] (M any trailing size). One pass over memory forward and one
+// backward (the reference takes about ten); differentiable in q and k, so the products around it stay
+// LibTorch's.
+torch::Tensor fused_vn_leaky_relu(const torch::Tensor& q, const torch::Tensor& k, double alpha);
+
 }  // namespace equivbench::nn

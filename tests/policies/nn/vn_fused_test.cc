@@ -1,6 +1,7 @@
-// The fused VN kernels (vn_fused.h) against the LibTorch reference layers: the same values and the same
-// gradients, in float64 to rounding and in float32 to its precision, for both LeakyReLU slopes, points
-// whose direction is clamped, and rotation equivariance through the fused path.
+// The fused VN kernels (vn_fused.h: the edge layer and the VN-LeakyReLU) against the LibTorch reference
+// layers: the same values and the same gradients, in float64 to rounding and in float32 to its precision,
+// for both LeakyReLU slopes, points whose direction is clamped, and rotation equivariance through the
+// fused path.
 #include <gtest/gtest.h>
 
 #include "vn.h"
@@ -77,6 +78,76 @@ TEST_P(FusedEdgeLayer, IsRotationEquivariant) {
   EXPECT_LT(rel(turned, expected), GetParam() == torch::kDouble ? 1e-10 : 1e-5);
 }
 
+// A velocity head (two VN-Linear-LeakyReLU layers and a VN-Linear) under `kernels`: its map and the
+// gradients of its input and of every weight, for a fixed upstream gradient.
+struct HeadResult {
+  Tensor map, dV;
+  std::vector<Tensor> dparams;
+};
+HeadResult run_head(VNVelocityHead& head, const Tensor& V, const Tensor& upstream, VNKernels kernels) {
+  Kernels use(kernels);
+  head->zero_grad();
+  const auto input = V.clone().requires_grad_(true);
+  const auto map = head->forward(input);
+  (map * upstream).sum().backward();
+  HeadResult r{map.detach(), input.grad().clone(), {}};
+  for (auto& p : head->parameters()) r.dparams.push_back(p.grad().clone());
+  return r;
+}
+
+class FusedLeakyReLU : public ::testing::TestWithParam<torch::Dtype> {
+ protected:
+  void SetUp() override { torch::manual_seed(5); }
+  double gate() const { return GetParam() == torch::kDouble ? 1e-12 : 2e-5; }
+};
+
+TEST_P(FusedLeakyReLU, AHeadEqualsTheReferenceInValueAndGradient) {
+  for (double alpha : {0.0, 0.2}) {
+    VNVelocityHead head(6, 16, alpha);
+    head->to(GetParam());
+    auto V = torch::randn({3, 6, 3, 50}, GetParam());
+    V.select(3, 7).zero_();  // a point with zero features: its directions k are clamped
+    const auto upstream = torch::randn({3, 3, 50}, GetParam());
+    const auto ref = run_head(head, V, upstream, VNKernels::reference);
+    const auto fused = run_head(head, V, upstream, VNKernels::fused);
+    EXPECT_LT(rel(fused.map, ref.map), gate()) << "alpha " << alpha;
+    EXPECT_LT(rel(fused.dV, ref.dV), gate()) << "alpha " << alpha;
+    for (size_t i = 0; i < ref.dparams.size(); ++i)
+      EXPECT_LT(rel(fused.dparams[i], ref.dparams[i]), gate()) << "alpha " << alpha << ", parameter " << i;
+  }
+}
+
+TEST_P(FusedLeakyReLU, TheKernelAloneEqualsTheReferenceFormulaOnEveryTrailingShape) {
+  // [B, C, 3] (a global feature), [B, C, 3, N] and [B, C, 3, N, K]
+  for (const std::vector<int64_t>& shape : {std::vector<int64_t>{4, 5, 3}, {2, 5, 3, 9}, {2, 3, 3, 4, 6}}) {
+    const auto q = torch::randn(shape, GetParam()).requires_grad_(true);
+    const auto k = torch::randn(shape, GetParam()).requires_grad_(true);
+    const auto upstream = torch::randn(shape, GetParam());
+    const auto k_hat = safe_normalize(k, 2);
+    const auto a = (q * k_hat).sum(2, true);
+    const auto expected = q + (torch::leaky_relu(a, 0.2) - a) * k_hat;
+    const auto got = fused_vn_leaky_relu(q, k, 0.2);
+    EXPECT_LT(rel(got.detach(), expected.detach()), gate());
+    const auto g_ref = torch::autograd::grad({(expected * upstream).sum()}, {q, k});
+    const auto g_fused = torch::autograd::grad({(got * upstream).sum()}, {q, k});
+    EXPECT_LT(rel(g_fused[0], g_ref[0]), gate());
+    EXPECT_LT(rel(g_fused[1], g_ref[1]), gate());
+  }
+}
+
+TEST_P(FusedLeakyReLU, AHeadIsRotationEquivariant) {
+  Kernels use(VNKernels::fused);
+  VNVelocityHead head(4, 8, 0.2);
+  head->to(GetParam());
+  const auto V = torch::randn({2, 4, 3, 40}, GetParam());
+  auto [q, r] = torch::linalg_qr(torch::randn({3, 3}, torch::kDouble));
+  const auto R = (q * torch::sign(r.diagonal()).unsqueeze(0)).to(GetParam());
+  const auto turn = [&](const Tensor& v) { return torch::matmul(v.movedim(-2, -1), R.t()).movedim(-1, -2); };
+  const auto turned = head->forward(turn(V));  // [B, 3, N]
+  const auto expected = turn(head->forward(V));
+  EXPECT_LT(rel(turned, expected), GetParam() == torch::kDouble ? 1e-10 : 1e-5);
+}
+
 TEST(FusedEncoder, APretrainingLossAndItsGradientsMatchTheReference) {
   torch::manual_seed(4);
   EncoderConfig ec;
@@ -100,9 +171,10 @@ TEST(FusedEncoder, APretrainingLossAndItsGradientsMatchTheReference) {
   for (size_t i = 0; i < grads[0].size(); ++i) EXPECT_LT(rel(grads[1][i], grads[0][i]), 1e-10) << "parameter " << i;
 }
 
-INSTANTIATE_TEST_SUITE_P(Dtypes, FusedEdgeLayer, ::testing::Values(torch::kDouble, torch::kFloat),
-                         [](const auto& info) {
-                           return info.param == torch::kDouble ? std::string("Float64") : std::string("Float32");
-                         });
+const auto dtype_name = [](const auto& info) {
+  return info.param == torch::kDouble ? std::string("Float64") : std::string("Float32");
+};
+INSTANTIATE_TEST_SUITE_P(Dtypes, FusedEdgeLayer, ::testing::Values(torch::kDouble, torch::kFloat), dtype_name);
+INSTANTIATE_TEST_SUITE_P(Dtypes, FusedLeakyReLU, ::testing::Values(torch::kDouble, torch::kFloat), dtype_name);
 
 }  // namespace
