@@ -10,20 +10,40 @@ namespace {
 constexpr double kMinFraction = 0.05;  // below this a cell's own progress says too little
 }
 
-double EtaEstimator::mean(Stage s, const std::vector<RunningCell>& running) const {
-  for (const Times* t : {&this_run_, &earlier_}) {
-    auto it = t->find(s);
-    if (it != t->end() && it->second.second > 0) return it->second.first / it->second.second;
-  }
-  // nothing finished yet: what the stage's running cells will take at their present pace
-  double total = 0;
-  int n = 0;
-  for (const auto& r : running)
-    if (r.stage == s && r.fraction >= kMinFraction) total += r.elapsed_s / r.fraction, ++n;
-  return n > 0 ? total / n : -1;
+void EtaEstimator::add(Times* t, const EtaCell& c, double seconds) {
+  auto& s = t->stage[c.stage];
+  s.first += seconds, s.second += 1;
+  if (c.kind.empty()) return;
+  auto& k = t->kind[{c.stage, c.kind}];
+  k.first += seconds, k.second += 1;
 }
 
-EtaEstimator::Estimate EtaEstimator::remaining(const std::vector<Stage>& pending,
+double EtaEstimator::mean(const EtaCell& c, const std::vector<RunningCell>& running) const {
+  // what the matching running cells will take at their present pace
+  auto running_pace = [&](bool same_kind) {
+    double total = 0;
+    int n = 0;
+    for (const auto& r : running)
+      if (r.stage == c.stage && (!same_kind || r.kind == c.kind) && r.fraction >= kMinFraction)
+        total += r.elapsed_s / r.fraction, ++n;
+    return n > 0 ? total / n : -1.0;
+  };
+  auto of = [](const auto& times, const auto& key) {
+    auto it = times.find(key);
+    return it != times.end() && it->second.second > 0 ? it->second.first / it->second.second : -1.0;
+  };
+  if (!c.kind.empty()) {
+    const std::pair<Stage, std::string> key{c.stage, c.kind};
+    if (const double m = of(this_run_.kind, key); m >= 0) return m;
+    if (const double m = running_pace(true); m >= 0) return m;
+    if (const double m = of(earlier_.kind, key); m >= 0) return m;
+  }
+  if (const double m = of(this_run_.stage, c.stage); m >= 0) return m;
+  if (const double m = of(earlier_.stage, c.stage); m >= 0) return m;
+  return running_pace(false);  // nothing finished yet
+}
+
+EtaEstimator::Estimate EtaEstimator::remaining(const std::vector<EtaCell>& pending,
                                                const std::vector<RunningCell>& running, int jobs) const {
   Estimate e;
   auto untimed = [&e](Stage s) {
@@ -33,17 +53,17 @@ EtaEstimator::Estimate EtaEstimator::remaining(const std::vector<Stage>& pending
   for (const auto& r : running) {
     if (r.fraction >= kMinFraction) {
       work += r.elapsed_s * (1 - std::min(1.0, r.fraction)) / r.fraction;
-    } else if (const double m = mean(r.stage, running); m >= 0) {
+    } else if (const double m = mean({r.stage, r.kind}, running); m >= 0) {
       work += std::max(0.0, m - r.elapsed_s);
     } else {
       untimed(r.stage);
     }
   }
-  for (Stage s : pending) {
-    if (const double m = mean(s, running); m >= 0)
+  for (const EtaCell& c : pending) {
+    if (const double m = mean(c, running); m >= 0)
       work += m;
     else
-      untimed(s);
+      untimed(c.stage);
   }
   std::sort(e.untimed.begin(), e.untimed.end());
   e.seconds = work / std::max(1, jobs);

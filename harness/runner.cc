@@ -57,6 +57,23 @@ struct Running {
   std::unique_ptr<CellProcess> process;
 };
 
+// Cells that cost alike, for the ETA: data by task and kind, pre-training by task and recipe, training by
+// method (its cost is per step, whatever the task), evaluation by task and method (episodes of the cloth
+// tasks cost more).
+EtaCell eta_cell(const CellSpec& s) {
+  switch (s.stage) {
+    case Stage::data:
+      return {s.stage, s.task.name + "/" + s.kind};
+    case Stage::pretrain:
+      return {s.stage, s.task.name + "/" + s.recipe};
+    case Stage::train:
+      return {s.stage, s.method};
+    case Stage::eval:
+      return {s.stage, s.task.name + "/" + s.method};
+  }
+  return {s.stage};
+}
+
 double default_limit(Stage s) {
   switch (s) {
     case Stage::data:
@@ -387,7 +404,7 @@ class Scheduler {
       if (!done.is_object()) {
         finish_failure(i, "the cell exited cleanly but left no done.json (log: " + r.process->log() + ")", elapsed);
       } else if (finish_success(i, done.value("outputs", json::object()), elapsed)) {
-        eta_.finished(c.spec.stage, elapsed);
+        eta_.finished(eta_cell(c.spec), elapsed);
         print_line(fmt::format("done   {} in {}", c.label(), format_duration(elapsed)));
       }
     }
@@ -429,12 +446,14 @@ class Scheduler {
   }
 
   EtaEstimator::Estimate eta() const {
-    std::vector<Stage> pending;
+    std::vector<EtaCell> pending;
     std::vector<EtaEstimator::RunningCell> running;
     for (size_t i = 0; i < plan_.cells.size(); ++i)
-      if (state_[i] == State::pending) pending.push_back(plan_.cells[i].spec.stage);
-    for (const auto& [i, r] : running_)
-      running.push_back({plan_.cells[i].spec.stage, r.process->elapsed_s(), r.process->fraction});
+      if (state_[i] == State::pending) pending.push_back(eta_cell(plan_.cells[i].spec));
+    for (const auto& [i, r] : running_) {
+      const EtaCell c = eta_cell(plan_.cells[i].spec);
+      running.push_back({c.stage, r.process->elapsed_s(), r.process->fraction, c.kind});
+    }
     return eta_.remaining(pending, running, jobs_);
   }
 
@@ -443,7 +462,7 @@ class Scheduler {
     std::ifstream f(cell_dir(paths_, plan_.cells[i]) / "done.json");
     const json done = json::parse(f, nullptr, false);
     if (done.is_object() && done.value("compute_s", 0.0) > 0)
-      eta_.computed_earlier(plan_.cells[i].spec.stage, done["compute_s"].get<double>());
+      eta_.computed_earlier(eta_cell(plan_.cells[i].spec), done["compute_s"].get<double>());
   }
 
   int settled() const {
