@@ -94,7 +94,6 @@ class VoxelUNetImpl : public torch::nn::Module {
   VoxelUNetImpl(const UNetLayout& layout, int64_t channels, double voxel, bool relative);
   // points [B, N, 3] -> per-point features [B, N, channels]
   torch::Tensor forward(const torch::Tensor& points);
-  int64_t channels() const { return channels_; }
 
  private:
   MinkUNet unet{nullptr};

@@ -156,7 +156,8 @@ struct Backbone {
   torch::Tensor point_features(const torch::Tensor& clouds) {
     return unet ? unet->forward(clouds) : twin->forward(clouds).F.transpose(1, 2);
   }
-  // concat(max_N F, mean_N F) [B, 2C]
+  // concat(max_N F, mean_N F) [B, 2C]. The twin pools its own [B, C, N] layout rather than
+  // point_features' transposed view, whose mean may sum in another order and redraw version 1's cells.
   torch::Tensor pooled(const torch::Tensor& clouds) {
     if (unet) {
       const auto f = unet->forward(clouds);
