@@ -28,13 +28,18 @@ psi_recipe: &psi_recipe
   pretrain.steps: {smoke: 5, quick: 300, paper: 20000}
   pretrain.batch: {smoke: 2, quick: 8, paper: 16}
   pretrain.lr: {smoke: 0.001, quick: 0.001, paper: 0.0003}
-# The fused VN edge layer (docs/performance.md, "Fused kernels"): the same function as the LibTorch
-# reference, rounded differently, 2.3-2.6x faster per paper-size pre-training step and 1.1x at the quick
-# sizes. The paper profile uses it in every method of the equivact plugin (pre-training, feature caching,
-# training, acting). Smoke and quick keep the reference path, with which their reference report and every
-# investigation's cells were computed: the fused path's other rounding would re-key and redraw all of them.
+# The fused VN kernels, edge layer and VN-LeakyReLU (docs/performance.md, "Fused kernels"): the same
+# functions as the LibTorch reference, rounded differently, about 2x per paper-size pre-training and
+# policy step. The paper profile uses them in every method of the equivact plugin (pre-training, feature
+# caching, training, acting). Smoke, and quick pre-training, keep the reference path, with which their
+# cells were computed: the fused path's other rounding would re-key and redraw them.
 fused_kernels: &fused_kernels
   nn.kernels: {paper: fused}
+# The policy stage (feature caching, head training, acting) of the quick profile also runs the fused
+# kernels since the fused VN-LeakyReLU: 1.3x per quick head-training step at the paper's head widths
+# (BM_PolicyStep). Quick pre-training stays on the reference path, so that its cells keep their keys.
+fused_policy_kernels: &fused_policy_kernels
+  nn.kernels: {quick: fused, paper: fused}
 # [ours] The recipe that ships (docs/policies.md, results/reference/investigations/): the decoder also reads
 # the features of the observed point nearest each query, and the velocity branch gets each end-effector's
 # offsets and position and the global feature as extra channels (all SIM(3)-equivariant).
@@ -43,9 +48,11 @@ local_decoder: &local_decoder
 eef_heads: &eef_heads
   head.velocity_input: local_eef
   head.velocity_global: true
+# [ours] The quick profile's heads have the paper profile's widths since H27-H27c (the quick 32 / 16 were
+# too narrow to read Box Closing out of the frozen features: Rot and Scale +0.3 beyond noise, H27b).
 frozen_heads: &frozen_heads
-  head.velocity_hidden: {smoke: 8, quick: 32, paper: 64}
-  head.gripper_hidden: {smoke: 8, quick: 16, paper: 32}
+  head.velocity_hidden: {smoke: 8, quick: 64, paper: 64}
+  head.gripper_hidden: {smoke: 8, quick: 32, paper: 32}
   policy.steps: {smoke: 10, quick: 3000, paper: 20000}
   policy.batch: {smoke: 4, quick: 16, paper: 32}
   policy.lr: 0.001
@@ -102,7 +109,7 @@ methods:
     color: "#d62728"
     recipe: vn_psi
     recipe_params: [*psi_recipe, *local_decoder, *fused_kernels]
-    params: [*frozen_heads, *eef_heads, *fused_kernels]
+    params: [*frozen_heads, *eef_heads, *fused_policy_kernels]
   equivact_text:
     label: EquivAct (paper's text)
     doc: "the literal reading of the paper: decoder on the global latent only, velocity from the local features only"
@@ -110,7 +117,7 @@ methods:
     color: "#ff9896"
     recipe: vn_psi
     recipe_params: [*psi_recipe, *fused_kernels]
-    params: [*frozen_heads, *fused_kernels]
+    params: [*frozen_heads, *fused_policy_kernels]
   pointnet_bc:
     label: PointNet+BC
     doc: "PointNet encoder and MLP head trained end to end on the demonstrations"
@@ -160,7 +167,7 @@ methods:
     doc: "EquivAct's encoder from random initialisation, trained end to end with the heads"
     plugin: equivact
     color: "#ff7f0e"
-    params: [*encoder_sizes, *frozen_heads, *eef_heads, *fused_kernels, {policy.train_encoder: true}]
+    params: [*encoder_sizes, *frozen_heads, *eef_heads, *fused_policy_kernels, {policy.train_encoder: true}]
   equivact_no_equiv:
     label: Ours w/o equivariance
     doc: "scalar twin encoder and scalar heads of similar size, pre-trained through the scalar decoder"
@@ -168,7 +175,7 @@ methods:
     color: "#9467bd"
     recipe: twin_psi
     recipe_params: [*psi_recipe, *local_decoder, *fused_kernels]
-    params: [*frozen_heads, *eef_heads, *fused_kernels]
+    params: [*frozen_heads, *eef_heads, *fused_policy_kernels]
   equivact_no_equiv_aug:
     label: Ours w/o equivariance + aug
     doc: "as w/o equivariance, with pose and scale augmentation of each pair member in pre-training"
@@ -176,4 +183,4 @@ methods:
     color: "#c5b0d5"
     recipe: twin_psi_aug
     recipe_params: [*psi_recipe, *local_decoder, *fused_kernels]
-    params: [*frozen_heads, *eef_heads, *fused_kernels]
+    params: [*frozen_heads, *eef_heads, *fused_policy_kernels]
