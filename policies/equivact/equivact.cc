@@ -119,7 +119,7 @@ json encoder_config(const Params& p) {
 
 // The encoder of either variant behind one interface.
 struct Encoder : torch::nn::Module {
-  explicit Encoder(const json& cfg) : scalar(variant(cfg) == "scalar") {
+  explicit Encoder(const ConfigBlock& cfg) : scalar(variant(cfg) == "scalar") {
     const int64_t blocks = config_size(cfg, "blocks", 1, kMaxBlocks), knn = config_size(cfg, "knn", 1, kMaxKnn);
     config_size(cfg, "points", kMinPoints, kMaxPoints);
     if (scalar) {
@@ -133,9 +133,10 @@ struct Encoder : torch::nn::Module {
       vn = register_module("vn", VNEncoder(c));
     }
   }
-  static std::string variant(const json& cfg) {
-    const std::string v = cfg.at("variant");
-    if (v != "vn" && v != "scalar") throw std::invalid_argument("variant is '" + v + "', not vn or scalar");
+  static std::string variant(const ConfigBlock& cfg) {
+    const json& v = cfg.at("variant");
+    if (v != "vn" && v != "scalar")
+      throw std::invalid_argument(cfg.name("variant") + " is " + v.dump() + ", not vn or scalar");
     return v;
   }
   int64_t channels() const { return scalar ? twin->width : vn->cfg.out_channels; }
@@ -145,7 +146,7 @@ struct Encoder : torch::nn::Module {
 };
 
 struct PretrainNet : torch::nn::Module {
-  PretrainNet(const json& enc, const DecoderConfig& dec) {
+  PretrainNet(const ConfigBlock& enc, const DecoderConfig& dec) {
     encoder = register_module("encoder", std::make_shared<Encoder>(enc));
     if (encoder->scalar)
       sdec = register_module("sdec", ScalarDecoder(encoder->channels(), dec));
@@ -181,21 +182,22 @@ struct HeadConfig {
             {"velocity_eef_position", velocity_position},
             {"grip_eef_channels", grip_eef}};
   }
-  static HeadConfig from_json(const json& j) {
+  static HeadConfig from_json(const ConfigBlock& j) {
     HeadConfig h;
     h.velocity_hidden = config_size(j, "velocity_hidden", 1, kMaxWidth);
     h.gripper_hidden = config_size(j, "gripper_hidden", 1, kMaxWidth);
     h.effectors = j.contains("effectors") ? config_size(j, "effectors", 1, kMaxEffectors) : 2;
-    h.velocity_eef = j.value("velocity_input", std::string("local")) == "local_eef";
-    h.velocity_global = j.value("velocity_global", false);
-    h.velocity_position = j.value("velocity_eef_position", true);
-    h.grip_eef = j.value("grip_eef_channels", true);
+    // Keys that checkpoints of earlier plugin versions do not have, with the behaviour those had.
+    h.velocity_eef = j.contains("velocity_input") && j.at("velocity_input") == "local_eef";
+    h.velocity_global = j.contains("velocity_global") && j.at("velocity_global").get<bool>();
+    h.velocity_position = !j.contains("velocity_eef_position") || j.at("velocity_eef_position").get<bool>();
+    h.grip_eef = !j.contains("grip_eef_channels") || j.at("grip_eef_channels").get<bool>();
     return h;
   }
 };
 
 struct PolicyNet : torch::nn::Module {
-  PolicyNet(const json& enc, const HeadConfig& h) : head(h) {
+  PolicyNet(const ConfigBlock& enc, const HeadConfig& h) : head(h) {
     encoder = register_module("encoder", std::make_shared<Encoder>(enc));
     const int64_t C = encoder->channels(), E = h.effectors;
     // a vector channel of the VN heads is one 3-vector; the scalar twin's heads take its 3 coordinates
@@ -484,13 +486,18 @@ class EquivAct final : public Policy {
     if (!ctx.pretrained.empty()) {
       json cfg;
       if (Status s = read_checkpoint_config(ctx.pretrained, &cfg); !s) return s;
+      try {
+        const ConfigBlock decoder = ConfigBlock(cfg).block("decoder");
+        DecoderConfig dec;
+        dec.hidden = config_size(decoder, "hidden", 1, kMaxWidth);
+        dec.blocks = config_size(decoder, "blocks", 1, kMaxBlocks);
+        dec.out_dim = config_size(decoder, "out_dim", 1, kMaxWidth);
+        dec.local_features = decoder.contains("local_features") && decoder.at("local_features").get<bool>();
+        pre = std::make_shared<PretrainNet>(ConfigBlock(cfg).block("encoder"), dec);
+      } catch (const std::exception& e) {
+        return Status::error(ctx.pretrained + ": invalid configuration: " + e.what());
+      }
       enc = cfg.at("encoder");
-      DecoderConfig dec;
-      dec.hidden = cfg["decoder"]["hidden"];
-      dec.blocks = cfg["decoder"]["blocks"];
-      dec.out_dim = cfg["decoder"]["out_dim"];
-      dec.local_features = cfg["decoder"].value("local_features", false);
-      pre = std::make_shared<PretrainNet>(enc, dec);
       if (Status s = load_checkpoint(ctx.pretrained, *pre); !s) return s;
     } else if (!end_to_end) {
       return Status::error("equivact: a frozen encoder needs a pre-training recipe (or policy.train_encoder: true)");
@@ -637,7 +644,8 @@ class EquivAct final : public Policy {
     auto configure = [this](const json& cfg) {
       v_ref_ = config_scale(cfg, "v_ref");
       sigma_ = config_scale(cfg, "sigma");
-      return std::make_shared<PolicyNet>(cfg.at("encoder"), HeadConfig::from_json(cfg.at("head")));
+      const ConfigBlock top(cfg);
+      return std::make_shared<PolicyNet>(top.block("encoder"), HeadConfig::from_json(top.block("head")));
     };
     if (Status s = load_policy_checkpoint<PolicyNet>(checkpoint, "equivact_policy", configure, &net_, &config_); !s)
       return s;

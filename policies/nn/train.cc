@@ -228,20 +228,31 @@ Status load_checkpoint(const std::string& path, torch::nn::Module& module) {
   return Status::success();
 }
 
-int64_t config_size(const nlohmann::json& cfg, const std::string& key, int64_t lo, int64_t hi) {
+ConfigBlock ConfigBlock::block(const std::string& key) const {
+  const nlohmann::json& j = at(key);
+  if (!j.is_object()) throw std::invalid_argument(name(key) + " is " + j.dump() + ", not a block of keys");
+  return ConfigBlock(j, name(key) + ".");
+}
+
+const nlohmann::json& ConfigBlock::at(const std::string& key) const {
+  if (!contains(key)) throw std::invalid_argument(name(key) + " is missing");
+  return json_->at(key);
+}
+
+int64_t config_size(const ConfigBlock& cfg, const std::string& key, int64_t lo, int64_t hi) {
   const nlohmann::json& v = cfg.at(key);
-  if (!v.is_number_integer()) throw std::invalid_argument(key + " is " + v.dump() + ", not an integer");
+  if (!v.is_number_integer()) throw std::invalid_argument(cfg.name(key) + " is " + v.dump() + ", not an integer");
   const int64_t n = v.get<int64_t>();
   if (n < lo || n > hi)
-    throw std::invalid_argument(key + " = " + std::to_string(n) + " is outside [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "]");
+    throw std::invalid_argument(cfg.name(key) + " = " + std::to_string(n) + " is outside [" + std::to_string(lo) +
+                                ", " + std::to_string(hi) + "]");
   return n;
 }
 
-double config_scale(const nlohmann::json& cfg, const std::string& key) {
+double config_scale(const ConfigBlock& cfg, const std::string& key) {
   const nlohmann::json& v = cfg.at(key);
   if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() <= 0)
-    throw std::invalid_argument(key + " is " + v.dump() + ", not a positive number");
+    throw std::invalid_argument(cfg.name(key) + " is " + v.dump() + ", not a positive number");
   return v.get<double>();
 }
 

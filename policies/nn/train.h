@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <torch/torch.h>
@@ -93,12 +94,29 @@ Status load_checkpoint(const std::string& path, torch::nn::Module& module);
 // read_checkpoint_config, refusing a checkpoint whose "kind" is not `kind` (another plugin's).
 Status read_checkpoint_of_kind(const std::string& path, const std::string& kind, nlohmann::json* config);
 
+// A block of a checkpoint's configuration and its place in it, so that an error names the whole key
+// ("head.h1", not "h1"): the top level converts implicitly, block("head") descends. Reading a key
+// that is missing, or descending into one that is not an object, throws std::invalid_argument naming it.
+class ConfigBlock {
+ public:
+  ConfigBlock(const nlohmann::json& top) : json_(&top) {}  // NOLINT(google-explicit-constructor): the top level
+  ConfigBlock block(const std::string& key) const;
+  const nlohmann::json& at(const std::string& key) const;
+  bool contains(const std::string& key) const { return json_->is_object() && json_->contains(key); }
+  std::string name(const std::string& key) const { return prefix_ + key; }
+
+ private:
+  ConfigBlock(const nlohmann::json& j, std::string prefix) : json_(&j), prefix_(std::move(prefix)) {}
+  const nlohmann::json* json_;
+  std::string prefix_;
+};
+
 // Sizes and scales read from a checkpoint's configuration: outside [lo, hi] (or, for config_scale, not a
 // positive finite number) they throw std::invalid_argument naming the key. A damaged or hand-edited
 // configuration must not build a network of absurd size, nor one that computes garbage (no neighbours,
 // no points, a zero velocity scale).
-int64_t config_size(const nlohmann::json& cfg, const std::string& key, int64_t lo, int64_t hi);
-double config_scale(const nlohmann::json& cfg, const std::string& key);
+int64_t config_size(const ConfigBlock& cfg, const std::string& key, int64_t lo, int64_t hi);
+double config_scale(const ConfigBlock& cfg, const std::string& key);
 // The bounds the networks of this tree use for their configurations.
 inline constexpr int64_t kMaxWidth = 4096, kMaxBlocks = 64, kMaxKnn = 64, kMinPoints = 16, kMaxPoints = 1 << 16,
                          kMaxEffectors = 8;

@@ -111,9 +111,9 @@ struct BackboneConfig {
     return b;
   }
   // A checkpoint's "backbone" block; the twin when it has none (checkpoints of plugin version 1).
-  static BackboneConfig from_json(const json& cfg) {
+  static BackboneConfig from_json(const ConfigBlock& cfg) {
     BackboneConfig b;
-    b.unet = cfg.value("backbone", std::string("twin")) == "unet";
+    b.unet = cfg.contains("backbone") && cfg.at("backbone") == "unet";
     b.points = config_size(cfg, "points", kMinPoints, kMaxPoints);
     if (b.unet) {
       b.layout = cfg.at("layout").get<std::string>();
@@ -420,7 +420,7 @@ class PointContrastBc final : public BcPolicy<PolicyNet> {
 
  private:
   std::shared_ptr<PolicyNet> make_net(const json& cfg) const override {
-    const json& head = cfg.at("head");
+    const ConfigBlock head = ConfigBlock(cfg).block("head");
     return std::make_shared<PolicyNet>(BackboneConfig::from_json(cfg), config_size(head, "h1", 1, kMaxWidth),
                                        config_size(head, "h2", 1, kMaxWidth),
                                        config_size(cfg, "effectors", 1, kMaxEffectors));

@@ -48,12 +48,12 @@ struct Net : torch::nn::Module {
   BcHead head{nullptr};
 };
 
-PointNetConfig pointnet_config(const json& j) {
+PointNetConfig pointnet_config(const ConfigBlock& j) {
   PointNetConfig c;
   c.a = config_size(j, "a", 1, kMaxWidth);
   c.b = config_size(j, "b", 1, kMaxWidth);
   c.global = config_size(j, "global", 1, kMaxWidth);
-  c.tnets = j.at("tnets");
+  c.tnets = j.at("tnets").get<bool>();
   return c;
 }
 
@@ -141,8 +141,8 @@ class PointNetBc final : public BcPolicy<Net> {
 
  private:
   std::shared_ptr<Net> make_net(const json& cfg) const override {
-    const json& head = cfg.at("head");
-    return std::make_shared<Net>(pointnet_config(cfg.at("pointnet")), config_size(head, "h1", 1, kMaxWidth),
+    const ConfigBlock top(cfg), head = top.block("head");
+    return std::make_shared<Net>(pointnet_config(top.block("pointnet")), config_size(head, "h1", 1, kMaxWidth),
                                  config_size(head, "h2", 1, kMaxWidth),
                                  config_size(cfg, "effectors", 1, kMaxEffectors));
   }

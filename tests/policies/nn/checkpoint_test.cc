@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
+#include <stdexcept>
 
 #include "train.h"
 
@@ -71,6 +73,34 @@ TEST_F(Checkpoint, SizesOutOfRangeAreRefusedByName) {
     const Status s = load(write("v.pt", {{"kind", "toy"}, {"width", 4}, {"v_ref", v_ref}}));
     EXPECT_NE(s.message.find("v_ref is " + v_ref.dump() + ", not a positive number"), std::string::npos) << s.message;
   }
+}
+
+// A size in a nested block ("head": {"h1": ...}) is named by its whole key, and a missing key or block
+// is reported as missing, not as the JSON library's "key not found".
+TEST(ConfigBlock, ErrorsNameTheWholeKeyOfANestedBlock) {
+  const auto message = [](const nlohmann::json& cfg, const std::function<void(const ConfigBlock&)>& read) {
+    try {
+      read(ConfigBlock(cfg));
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const nlohmann::json cfg = {{"head", {{"h1", 0}, {"h2", 16}, {"scale", -1.0}}}, {"width", 3}};
+  EXPECT_EQ(message(cfg, [](const ConfigBlock& c) { config_size(c.block("head"), "h1", 1, 64); }),
+            "head.h1 = 0 is outside [1, 64]");
+  EXPECT_EQ(message(cfg, [](const ConfigBlock& c) { config_size(c.block("head"), "h3", 1, 64); }),
+            "head.h3 is missing");
+  EXPECT_EQ(message(cfg, [](const ConfigBlock& c) { config_scale(c.block("head"), "scale"); }),
+            "head.scale is -1.0, not a positive number");
+  EXPECT_EQ(message(cfg, [](const ConfigBlock& c) { c.block("encoder"); }), "encoder is missing");
+  EXPECT_EQ(message(cfg, [](const ConfigBlock& c) { c.block("width"); }), "width is 3, not a block of keys");
+  EXPECT_EQ(message(cfg,
+                    [](const ConfigBlock& c) {
+                      EXPECT_EQ(config_size(c.block("head"), "h2", 1, 64), 16);
+                      EXPECT_EQ(config_size(c, "width", 1, 64), 3);
+                    }),
+            "no error");
 }
 
 TEST_F(Checkpoint, WeightsOfAnotherShapeThanTheConfigurationAreRefused) {
