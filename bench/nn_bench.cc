@@ -183,6 +183,27 @@ void BM_PretrainParts(benchmark::State& state) {
 }
 BENCHMARK(BM_PretrainParts)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// The local decoder's read-out of the point nearest each query, at one thread as a quick cell runs it:
+// the LibTorch formula ([B, M, N, 3] differences, arg 0) against the loop that gives the same indices
+// (arg 1). range: implementation, clouds B, points N, queries M.
+static void BM_NearestPoint(benchmark::State& state) {
+  torch::set_num_threads(1);
+  const int64_t B = state.range(1), N = state.range(2), M = state.range(3);
+  const auto x = torch::randn({B, N, 3}), y = torch::randn({B, M, 3});
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        (state.range(0) ? nearest_point(x, y) : nearest_point_reference(x, y)).data_ptr<int64_t>());
+  torch::set_num_threads(2);
+}
+// a quick pre-training step's two views (8 pairs, 256 points, 256 queries); one view of a paper step
+// (16 pairs, 1,024 points, 4,096 queries)
+BENCHMARK(BM_NearestPoint)
+    ->Args({0, 16, 256, 256})
+    ->Args({1, 16, 256, 256})
+    ->Args({0, 16, 1024, 4096})
+    ->Args({1, 16, 1024, 4096})
+    ->Unit(benchmark::kMillisecond);
+
 // PointInfoNCE forward and backward over B pairs of P points (D = 32): a loop over pairs (arg 0) or one
 // batched product (arg 1).
 static void BM_PointInfoNCE(benchmark::State& state) {

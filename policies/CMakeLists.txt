@@ -9,6 +9,9 @@ if(EQUIVBENCH_WITH_TORCH)
   # Without errno from sqrt and without trapping floating point (neither changes a value: sqrt stays
   # correctly rounded, nothing is reassociated) GCC vectorises the fused kernels' branch-free loops.
   set_source_files_properties(nn/vn_fused.cc PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+  # nearest_point's loop must round as LibTorch's formula does, so no multiply-add is fused there
+  # (it would be on a target with FMA, such as -march=native)
+  set_source_files_properties(nn/vn.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
   foreach(plugin equivact pointnet_bc pointcontrast_bc)
     equivbench_add_plugin(${plugin} KIND policy SOURCES ${plugin}/${plugin}.cc)

@@ -2,7 +2,11 @@
 
 #include "vn_fused.h"
 
+#include <ATen/Parallel.h>
+
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace equivbench::nn {
 
@@ -335,9 +339,62 @@ torch::Tensor gaussian_weights(const torch::Tensor& x, const torch::Tensor& y, d
   return torch::exp(-d2 / (2 * sigma));
 }
 
-torch::Tensor nearest_point(const torch::Tensor& x, const torch::Tensor& y) {
+torch::Tensor nearest_point_reference(const torch::Tensor& x, const torch::Tensor& y) {
   const auto d2 = ((y.unsqueeze(2) - x.unsqueeze(1)) * (y.unsqueeze(2) - x.unsqueeze(1))).sum(-1);
   return d2.argmin(2);
+}
+
+namespace {
+
+// d = (q - p)_x^2, then + (q - p)_y^2, then + (q - p)_z^2: LibTorch's order for a sum over three
+// contiguous elements, so each distance is bitwise the reference's (vn.cc is built without FMA
+// contraction for this); the strict < keeps argmin's first index on a tie.
+template <typename T>
+void nearest_rows(const T* __restrict__ x, const T* __restrict__ y, int64_t n, int64_t rows,
+                  int64_t* __restrict__ out) {
+  for (int64_t m = 0; m < rows; ++m) {
+    const T qx = y[3 * m], qy = y[3 * m + 1], qz = y[3 * m + 2];
+    T best = std::numeric_limits<T>::infinity();
+    int64_t arg = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      const T dx = qx - x[3 * i], dy = qy - x[3 * i + 1], dz = qz - x[3 * i + 2];
+      T d = dx * dx;
+      d = d + dy * dy;
+      d = d + dz * dz;
+      if (d < best || std::isnan(d)) {  // argmin takes a NaN as the minimum
+        best = d;
+        arg = i;
+        if (std::isnan(d)) break;
+      }
+    }
+    out[m] = arg;
+  }
+}
+
+}  // namespace
+
+torch::Tensor nearest_point(const torch::Tensor& x, const torch::Tensor& y) {
+  const bool supported = x.dim() == 3 && y.dim() == 3 && x.size(2) == 3 && y.size(2) == 3 && x.size(0) == y.size(0) &&
+                         x.size(1) > 0 && x.scalar_type() == y.scalar_type() &&
+                         (x.scalar_type() == torch::kFloat || x.scalar_type() == torch::kDouble) && x.device().is_cpu();
+  if (!supported) return nearest_point_reference(x, y);  // other shapes and types: LibTorch's own rules
+  const auto xc = x.detach().contiguous(), yc = y.detach().contiguous();
+  const int64_t B = x.size(0), N = x.size(1), M = y.size(1);
+  auto idx = torch::empty({B, M}, torch::kLong);
+  AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "nearest_point", [&] {
+    const auto* xp = xc.data_ptr<scalar_t>();
+    const auto* yp = yc.data_ptr<scalar_t>();
+    auto* out = idx.data_ptr<int64_t>();
+    // one task per (cloud, block of queries); a block of 64 queries over 1,024 points is about 0.2 ms
+    const int64_t block = 64, blocks = (M + block - 1) / block;
+    at::parallel_for(0, B * blocks, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t t = begin; t < end; ++t) {
+        const int64_t b = t / blocks, m0 = (t % blocks) * block, rows = std::min(block, M - m0);
+        nearest_rows(xp + b * N * 3, yp + (b * M + m0) * 3, N, rows, out + b * M + m0);
+      }
+    });
+  });
+  return idx;
 }
 
 }  // namespace equivbench::nn

@@ -189,7 +189,11 @@ TORCH_MODULE(ScalarGripperHead);
 
 // Gaussian point weights w(x, y) = exp(-||x - y||^2 / (2 sigma)) for x [B, N, 3], y [B, E, 3]: [B, E, N].
 torch::Tensor gaussian_weights(const torch::Tensor& x, const torch::Tensor& y, double sigma);
-// Index of the point nearest to each of y [B, E, 3] in x [B, N, 3]: [B, E].
+// Index of the point nearest to each of y [B, E, 3] in x [B, N, 3]: [B, E], the first on a tie. One pass
+// over x per query, with no [B, E, N, 3] difference tensor, and the same indices as the LibTorch formula
+// of nearest_point_reference (the same float operations in the same order), which tests and the
+// benchmark compare it with.
 torch::Tensor nearest_point(const torch::Tensor& x, const torch::Tensor& y);
+torch::Tensor nearest_point_reference(const torch::Tensor& x, const torch::Tensor& y);
 
 }  // namespace equivbench::nn

@@ -4,6 +4,10 @@
 // and a negative control that must fail.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <utility>
+#include <vector>
+
 #include "vn.h"
 
 using namespace equivbench::nn;
@@ -310,6 +314,37 @@ TEST(PointInfoNCE, ABatchOfPairsIsTheMeanOfItsPairsAndSoIsItsGradient) {
                g_batched = torch::autograd::grad({batched}, {z1})[0];
     EXPECT_LT((g_batched - g_looped).abs().max().item<double>(), 1e-12);
   }
+}
+
+// nearest_point's loop returns the LibTorch formula's indices exactly: on random clouds, on a grid whose
+// queries sit on exact ties (argmin's first index), on views that are not contiguous, on a NaN point, in
+// float32 and float64, at one thread and at two.
+TEST(NearestPoint, GivesTheLibTorchFormulasIndicesExactly) {
+  torch::manual_seed(7);
+  const int threads = torch::get_num_threads();
+  for (int t : {1, 2}) {
+    torch::set_num_threads(t);
+    for (auto dtype : {torch::kFloat, torch::kDouble}) {
+      for (auto [n, m] : std::vector<std::pair<int64_t, int64_t>>{{1, 5}, {7, 65}, {300, 200}, {1024, 130}}) {
+        const auto x = torch::randn({3, n, 3}, dtype), y = torch::randn({3, m, 3}, dtype) * 1.5;
+        EXPECT_TRUE(torch::equal(nearest_point(x, y), nearest_point_reference(x, y))) << n << " x " << m;
+      }
+      // integer grid points and half-integer queries: every query is equidistant from several points
+      const auto g = torch::arange(4, dtype);
+      const auto grid = torch::stack(torch::meshgrid({g, g, g}, "ij"), -1).reshape({1, 64, 3});
+      const auto ties = (torch::randint(0, 7, {1, 200, 3}, dtype) * 0.5).contiguous();
+      EXPECT_TRUE(torch::equal(nearest_point(grid, ties), nearest_point_reference(grid, ties)));
+      const auto shuffled = grid.index_select(1, torch::randperm(64));
+      EXPECT_TRUE(torch::equal(nearest_point(shuffled, ties), nearest_point_reference(shuffled, ties)));
+      // a view with strides of its own, and a NaN among the points
+      const auto wide = torch::randn({2, 3, 50}, dtype).transpose(1, 2), q = torch::randn({2, 9, 3}, dtype);
+      EXPECT_TRUE(torch::equal(nearest_point(wide, q), nearest_point_reference(wide, q)));
+      auto with_nan = torch::randn({2, 50, 3}, dtype);
+      with_nan[1][17][1] = std::nan("");
+      EXPECT_TRUE(torch::equal(nearest_point(with_nan, q), nearest_point_reference(with_nan, q)));
+    }
+  }
+  torch::set_num_threads(threads);
 }
 
 }  // namespace
