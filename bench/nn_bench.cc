@@ -72,6 +72,7 @@ void BM_PretrainStep(benchmark::State& state) {
   DecoderConfig dc;
   dc.hidden = W >= 32 ? 128 : 64;
   dc.out_dim = W >= 32 ? 32 : 16;
+  dc.local_features = state.range(4) != 0;  // as equivact ships: the decoder reads the nearest point's features
   VNEncoder enc(ec);
   ImplicitDecoder dec(W, dc);
   std::vector<torch::Tensor> params = enc->parameters();
@@ -97,11 +98,14 @@ void BM_PretrainStep(benchmark::State& state) {
   state.counters["of_GEMM_peak"] = 3 * 2 * fwd * static_cast<double>(state.iterations()) / seconds / peak;
   set_vn_kernels(VNKernels::reference);
 }
+// range: batch, points, width, kernels (0 reference, 1 fused), decoder.local_features
 BENCHMARK(BM_PretrainStep)
-    ->Args({32, 512, 32, 0})
-    ->Args({32, 512, 32, 1})
-    ->Args({8, 256, 16, 0})
-    ->Args({8, 256, 16, 1})
+    ->Args({32, 512, 32, 0, 0})
+    ->Args({32, 512, 32, 1, 0})
+    ->Args({32, 512, 32, 1, 1})
+    ->Args({8, 256, 16, 0, 0})
+    ->Args({8, 256, 16, 1, 0})
+    ->Args({8, 256, 16, 1, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
