@@ -199,8 +199,8 @@ static void BM_NearestPoint(benchmark::State& state) {
         (state.range(0) ? nearest_point(x, y) : nearest_point_reference(x, y)).data_ptr<int64_t>());
   torch::set_num_threads(2);
 }
-// a quick pre-training step's two views (8 pairs, 256 points, 256 queries); one view of a paper step
-// (16 pairs, 1,024 points, 4,096 queries)
+// a quick pre-training step's two views (8 pairs, 256 points, 256 queries); 16 clouds of 1,024 points
+// with the paper profile's 4,096 queries (nce.points, where a mesh has that many vertices)
 BENCHMARK(BM_NearestPoint)
     ->Args({0, 16, 256, 256})
     ->Args({1, 16, 256, 256})

@@ -187,11 +187,10 @@ struct HeadConfig {
     h.velocity_hidden = config_size(j, "velocity_hidden", 1, kMaxWidth);
     h.gripper_hidden = config_size(j, "gripper_hidden", 1, kMaxWidth);
     h.effectors = j.contains("effectors") ? config_size(j, "effectors", 1, kMaxEffectors) : 2;
-    // Keys that checkpoints of earlier plugin versions do not have, with the behaviour those had.
-    h.velocity_eef = j.contains("velocity_input") && j.at("velocity_input") == "local_eef";
-    h.velocity_global = j.contains("velocity_global") && j.at("velocity_global").get<bool>();
-    h.velocity_position = !j.contains("velocity_eef_position") || j.at("velocity_eef_position").get<bool>();
-    h.grip_eef = !j.contains("grip_eef_channels") || j.at("grip_eef_channels").get<bool>();
+    h.velocity_eef = j.value<std::string>("velocity_input", "local") == "local_eef";
+    h.velocity_global = j.value("velocity_global", false);
+    h.velocity_position = j.value("velocity_eef_position", true);
+    h.grip_eef = j.value("grip_eef_channels", true);
     return h;
   }
 };
@@ -487,13 +486,13 @@ class EquivAct final : public Policy {
       json cfg;
       if (Status s = read_checkpoint_config(ctx.pretrained, &cfg); !s) return s;
       try {
-        const ConfigBlock decoder = ConfigBlock(cfg).block("decoder");
+        const ConfigBlock top(cfg), decoder = top.block("decoder");
         DecoderConfig dec;
         dec.hidden = config_size(decoder, "hidden", 1, kMaxWidth);
         dec.blocks = config_size(decoder, "blocks", 1, kMaxBlocks);
         dec.out_dim = config_size(decoder, "out_dim", 1, kMaxWidth);
-        dec.local_features = decoder.contains("local_features") && decoder.at("local_features").get<bool>();
-        pre = std::make_shared<PretrainNet>(ConfigBlock(cfg).block("encoder"), dec);
+        dec.local_features = decoder.value("local_features", false);
+        pre = std::make_shared<PretrainNet>(top.block("encoder"), dec);
       } catch (const std::exception& e) {
         return Status::error(ctx.pretrained + ": invalid configuration: " + e.what());
       }

@@ -103,6 +103,11 @@ class ConfigBlock {
   ConfigBlock block(const std::string& key) const;
   const nlohmann::json& at(const std::string& key) const;
   bool contains(const std::string& key) const { return json_->is_object() && json_->contains(key); }
+  // a key that checkpoints of earlier plugin versions do not have, with the value those behaved as
+  template <typename T>
+  T value(const std::string& key, const T& absent) const {
+    return contains(key) ? json_->at(key).get<T>() : absent;
+  }
   std::string name(const std::string& key) const { return prefix_ + key; }
 
  private:

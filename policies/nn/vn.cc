@@ -334,14 +334,21 @@ torch::Tensor ScalarGripperHeadImpl::forward(const torch::Tensor& x) {
   return out->forward(torch::relu(b->forward(torch::relu(a->forward(x))))).squeeze(1);
 }
 
+namespace {
+
+// ||y_e - x_n||^2 for x [B, N, 3], y [B, E, 3]: [B, E, N], through a [B, E, N, 3] difference tensor
+torch::Tensor squared_distances(const torch::Tensor& x, const torch::Tensor& y) {
+  return ((y.unsqueeze(2) - x.unsqueeze(1)) * (y.unsqueeze(2) - x.unsqueeze(1))).sum(-1);
+}
+
+}  // namespace
+
 torch::Tensor gaussian_weights(const torch::Tensor& x, const torch::Tensor& y, double sigma) {
-  const auto d2 = ((y.unsqueeze(2) - x.unsqueeze(1)) * (y.unsqueeze(2) - x.unsqueeze(1))).sum(-1);  // [B, E, N]
-  return torch::exp(-d2 / (2 * sigma));
+  return torch::exp(-squared_distances(x, y) / (2 * sigma));
 }
 
 torch::Tensor nearest_point_reference(const torch::Tensor& x, const torch::Tensor& y) {
-  const auto d2 = ((y.unsqueeze(2) - x.unsqueeze(1)) * (y.unsqueeze(2) - x.unsqueeze(1))).sum(-1);
-  return d2.argmin(2);
+  return squared_distances(x, y).argmin(2);
 }
 
 namespace {
@@ -361,10 +368,13 @@ void nearest_rows(const T* __restrict__ x, const T* __restrict__ y, int64_t n, i
       T d = dx * dx;
       d = d + dy * dy;
       d = d + dz * dz;
-      if (d < best || std::isnan(d)) {  // argmin takes a NaN as the minimum
+      if (std::isnan(d)) {  // argmin takes the first NaN as the minimum
+        arg = i;
+        break;
+      }
+      if (d < best) {
         best = d;
         arg = i;
-        if (std::isnan(d)) break;
       }
     }
     out[m] = arg;

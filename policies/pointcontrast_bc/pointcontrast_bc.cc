@@ -113,7 +113,7 @@ struct BackboneConfig {
   // A checkpoint's "backbone" block; the twin when it has none (checkpoints of plugin version 1).
   static BackboneConfig from_json(const ConfigBlock& cfg) {
     BackboneConfig b;
-    b.unet = cfg.contains("backbone") && cfg.at("backbone") == "unet";
+    b.unet = cfg.value<std::string>("backbone", "twin") == "unet";
     b.points = config_size(cfg, "points", kMinPoints, kMaxPoints);
     if (b.unet) {
       b.layout = cfg.at("layout").get<std::string>();
