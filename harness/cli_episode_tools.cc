@@ -174,21 +174,24 @@ CloudFrame cloud_frame(const std::vector<float>& p) {
     f.radius += std::hypot(p[3 * i] - f.c[0], p[3 * i + 1] - f.c[1], p[3 * i + 2] - f.c[2]) / static_cast<double>(n);
   return f;
 }
-// Evaluation episode i of `rot`, and the same scene (rot's episode seed, so the same yaw) with the camera
-// turned with it as `rot_view` does: their first clouds are one state seen from two sides. How far apart
-// they are, in the turned cloud's mean radius, is the change of view a policy meets under Rot (H18).
 }  // namespace
 
+// Evaluation episode i of `rot` (or `rot_scale`), and the same scene (that setup's episode seed, so the same
+// yaw and scales) with the camera turned with it as `rot_view` (`rot_scale_view`) does: their first clouds
+// are one state seen from two sides. How far apart they are, in the turned cloud's mean radius, is the
+// change of view a policy meets under that setup (H18, H30).
 int cmd_views(const ExpertArgs& a) {
-  const auto kit = episode_kit(a, "rot_view");
+  const std::string fixed_setup = a.setup, turned_setup = a.setup + "_view";
+  const auto kit = episode_kit(a, turned_setup);
   auto& task = kit->task;
   const ParamMap& params = kit->params;
   auto& backend = kit->backend;
   auto& observer = kit->observer;
-  // builds the scene of episode i in `setup` (with rot's yaw) and observes it once per point-draw seed
+  // builds the scene of episode i in `setup` (with the fixed-camera setup's yaw and scales) and observes it
+  // once per point-draw seed
   auto first_clouds = [&](const std::string& setup, int i, std::initializer_list<uint64_t> points_seeds) {
     EpisodeRequest req = EpisodeRequest::evaluation(a.seed, a.task, setup, i, params);
-    req.seed = EpisodeRequest::evaluation(a.seed, a.task, "rot", i, params).seed;  // rot's yaw in both setups
+    req.seed = EpisodeRequest::evaluation(a.seed, a.task, fixed_setup, i, params).seed;  // one scene in both
     EpisodeScene scene;
     if (Status s = task->make_episode(req, &scene); !s) throw std::runtime_error(s.message);
     if (Status s = backend->build(scene.scene); !s) throw std::runtime_error(s.message);
@@ -207,8 +210,8 @@ int cmd_views(const ExpertArgs& a) {
     std::cout
         << "episode  yaw (deg)  centroid shift  radius ratio  chamfer  chamfer of two draws (all in mean radii)\n";
   for (int i = a.first; i < a.first + a.episodes; ++i) {
-    const auto [fixed_clouds, psi] = first_clouds("rot", i, {11});
-    const auto turned_clouds = first_clouds("rot_view", i, {11, 12}).first;
+    const auto [fixed_clouds, psi] = first_clouds(fixed_setup, i, {11});
+    const auto turned_clouds = first_clouds(turned_setup, i, {11, 12}).first;
     const std::vector<float>&fixed = fixed_clouds[0], &turned = turned_clouds[0], &redrawn = turned_clouds[1];
     const CloudFrame f = cloud_frame(fixed), t = cloud_frame(turned);
     const double r = t.radius;

@@ -210,8 +210,11 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
 
   auto* views = app.add_subcommand(
       "views",
-      "how far one Rot scene's first cloud lies from the same scene's with the camera turned with it (rot_view)");
+      "how far one Rot (or Rot+Scale) scene's first cloud lies from the same scene's with the camera turned with it");
   views->add_option("--task", o->va.task, "task plugin")->required();
+  o->va.setup = "rot";
+  views->add_option("--setup", o->va.setup, "rot (against rot_view, the default) or rot_scale (against rot_scale_view)")
+      ->check(CLI::IsMember({"rot", "rot_scale"}));
   views->add_option("--episodes", o->va.episodes, "evaluation episodes (default 5)");
   views->add_option("--first", o->va.first, "index of the first episode (default 0)");
   views->add_option("--backend", o->va.backend, "backend plugin (default bullet)");

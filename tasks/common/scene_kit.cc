@@ -20,7 +20,7 @@ geo::Vec3 Placement::rotate(const geo::Vec3& v) const {
 }
 
 const std::vector<std::string>& evaluation_setups() {
-  static const std::vector<std::string> s = {"original", "rot", "scale", "rot_scale", "pos", "large", "rot_view"};
+  static const std::vector<std::string> s = {"original", "rot", "scale", "rot_scale", "pos", "large", "rot_view", "rot_scale_view"};
   return s;
 }
 
@@ -37,8 +37,9 @@ SetupSample sample_setup(const std::string& setup, int k, uint64_t episode_seed)
   Rng rng(episode_seed, "scene");
   SetupSample s;
   s.scales.assign(k, 1.0);
-  const bool rot = setup == "rot" || setup == "rot_scale" || setup == "rot_view";
-  const bool scale = setup == "scale" || setup == "rot_scale";
+  const bool view = setup == "rot_view" || setup == "rot_scale_view";
+  const bool rot = setup == "rot" || setup == "rot_scale" || view;
+  const bool scale = setup == "scale" || setup == "rot_scale" || setup == "rot_scale_view";
   const bool near_pose = setup == "pos" || setup == "large";
   if (rot) s.placement.psi = rng.uniform(0.0, 2.0 * geo::kPi);
   if (near_pose) {
@@ -48,7 +49,7 @@ SetupSample sample_setup(const std::string& setup, int k, uint64_t episode_seed)
   }
   if (scale) s.scales = sample_scales(rng, k);
   if (setup == "large") s.scales.assign(k, rng.uniform(4.0, 6.0));
-  if (setup == "rot_view") s.camera_yaw = s.placement.psi;
+  if (view) s.camera_yaw = s.placement.psi;
   return s;
 }
 

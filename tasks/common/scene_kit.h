@@ -21,9 +21,10 @@ struct Placement {
   geo::Quat rotation() const { return geo::quat_yaw(psi); }
 };
 
-// The evaluation setups: the paper's four, the Table I proxies `pos` and `large`, and the diagnostic
+// The evaluation setups: the paper's four, the Table I proxies `pos` and `large`, and the diagnostics
 // `rot_view` (Rot with the camera turned with the scene, so an episode is an Original episode seen
-// from the same relative viewpoint: what remains of the Rot gap is not the partial view).
+// from the same relative viewpoint: what remains of the Rot gap is not the partial view) and
+// `rot_scale_view` (Rot+Scale likewise: a Scale episode seen from Scale's viewpoint).
 const std::vector<std::string>& evaluation_setups();
 
 // Draws k factors i.i.d. from U(1, 2), redrawn together until max/min <= 1.33 (docs/design/tasks.md 2.6).
@@ -33,7 +34,7 @@ std::vector<double> sample_scales(Rng& rng, int k);
 struct SetupSample {
   Placement placement;
   std::vector<double> scales;  // k factors, all 1 unless the setup scales
-  double camera_yaw = 0.0;     // added to the evaluation camera's yaw (rot_view: the scene's yaw)
+  double camera_yaw = 0.0;     // added to the evaluation camera's yaw (the *_view setups: the scene's yaw)
 };
 SetupSample sample_setup(const std::string& setup, int k, uint64_t episode_seed);
 

@@ -2,6 +2,7 @@
 // states, episodes are deterministic per seed, datasets have the documented shapes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -11,6 +12,7 @@
 #include "equivbench/dataset.h"
 #include "equivbench/geometry.h"
 #include "main_registry.h"
+#include "scene_kit.h"
 #include "plugin_loader.h"
 
 namespace fs = std::filesystem;
@@ -416,6 +418,28 @@ TEST(Setups, RotViewSeesTheOriginalSceneTurnedAndRotDoesNot) {
       EXPECT_GT(rot_gap, 3 * draws) << name << ": the fixed camera sees another side";
     }
   }
+}
+
+// The two *_view setups draw the scene of the setup they diagnose (the same yaw and scales from the same
+// episode seed) and only turn the camera with it, so a rot_scale_view episode is a Scale scene seen from
+// Scale's viewpoint (H30) and a rot_view one an Original scene seen from Original's.
+TEST(Setups, TheViewSetupsDrawTheirSetupsSceneAndTurnOnlyTheCamera) {
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    const SetupSample rot = sample_setup("rot", 3, seed), rot_view = sample_setup("rot_view", 3, seed),
+                      rot_scale = sample_setup("rot_scale", 3, seed),
+                      rot_scale_view = sample_setup("rot_scale_view", 3, seed);
+    EXPECT_EQ(rot_view.placement.psi, rot.placement.psi);
+    EXPECT_EQ(rot_view.scales, rot.scales);
+    EXPECT_EQ(rot_scale_view.placement.psi, rot_scale.placement.psi);
+    EXPECT_EQ(rot_scale_view.scales, rot_scale.scales);
+    EXPECT_EQ(rot.camera_yaw, 0.0);
+    EXPECT_EQ(rot_scale.camera_yaw, 0.0);
+    EXPECT_EQ(rot_view.camera_yaw, rot.placement.psi);
+    EXPECT_EQ(rot_scale_view.camera_yaw, rot_scale.placement.psi);
+    EXPECT_GT(*std::max_element(rot_scale_view.scales.begin(), rot_scale_view.scales.end()), 1.0);
+  }
+  EXPECT_NE(std::find(evaluation_setups().begin(), evaluation_setups().end(), "rot_scale_view"),
+            evaluation_setups().end());
 }
 
 // --- datasets ---
