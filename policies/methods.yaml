@@ -30,14 +30,14 @@ psi_recipe: &psi_recipe
   pretrain.lr: {smoke: 0.001, quick: 0.001, paper: 0.0003}
 # The fused VN kernels, edge layer and VN-LeakyReLU (docs/performance.md, "Fused kernels"): the same
 # functions as the LibTorch reference, rounded differently, about 2x per paper-size pre-training and
-# policy step. The paper profile uses them in every method of the equivact plugin (pre-training, feature
-# caching, training, acting). Smoke, and quick pre-training, keep the reference path, with which their
-# cells were computed: the fused path's other rounding would re-key and redraw them.
+# policy step. The paper and quick profiles use them in every method of the equivact plugin (pre-training,
+# feature caching, training, acting; quick pre-training since plugin 1.1.0, which re-keyed every cell of the
+# plugin anyway: 1.6x per quick pre-training step). Smoke keeps the reference path, so that the smoke
+# studies of the test suite run it end to end.
 fused_kernels: &fused_kernels
-  nn.kernels: {paper: fused}
-# The policy stage (feature caching, head training, acting) of the quick profile also runs the fused
-# kernels since the fused VN-LeakyReLU: 1.3x per quick head-training step at the paper's head widths
-# (BM_PolicyStep). Quick pre-training stays on the reference path, so that its cells keep their keys.
+  nn.kernels: {quick: fused, paper: fused}
+# The policy stage (feature caching, head training, acting) of the quick profile runs the fused kernels
+# since the fused VN-LeakyReLU: 1.3x per quick head-training step at the paper's head widths (BM_PolicyStep).
 fused_policy_kernels: &fused_policy_kernels
   nn.kernels: {quick: fused, paper: fused}
 # [ours] The recipe that ships (docs/policies.md, results/reference/investigations/): the decoder also reads

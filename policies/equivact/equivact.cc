@@ -722,7 +722,8 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::policy;
   d.name = "equivact";
-  d.version = "1.0.0";
+  // 1.1.0: VN channel mixing as one bmm (vn.cc, mix_channels): the same function, another rounding
+  d.version = "1.1.0";
   d.doc = "EquivAct: SIM(3)-equivariant VN encoder + PointInfoNCE pre-training + equivariant heads, and its ablations";
   d.capabilities = {"equivariant", "pretrain"};
   d.params = policy_specs();

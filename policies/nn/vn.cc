@@ -38,29 +38,32 @@ torch::Tensor vn_weight(int64_t out, int64_t in) {
   return torch::empty({out, in}).uniform_(-bound, bound);
 }
 
+namespace {
+// W [Cout, Cin] times every column of x [B, Cin, ...]: channels mix, xyz and points never do. One bmm
+// against W broadcast over the batch; torch::matmul(W, x) folds a 2-D by 3-D product as (x^T W^T)^T,
+// which copies the activations into and out of the transposed layout in the forward and backward passes.
+torch::Tensor mix_channels(const torch::Tensor& w, const torch::Tensor& x) {
+  auto sizes = x.sizes().vec();
+  const auto flat = x.reshape({sizes[0], sizes[1], -1});
+  const auto wb = w.to(x.dtype()).expand({sizes[0], w.size(0), w.size(1)});
+  sizes[1] = w.size(0);
+  return torch::bmm(wb, flat).view(sizes);
+}
+}  // namespace
+
 VNLinearImpl::VNLinearImpl(int64_t in, int64_t out) { weight = register_parameter("weight", vn_weight(out, in)); }
 
-torch::Tensor VNLinearImpl::forward(const torch::Tensor& x) {
-  // one matrix product over [B, Cin, 3*N*K]: channels mix, xyz never does
-  auto sizes = x.sizes().vec();
-  auto flat = x.reshape({sizes[0], sizes[1], -1});
-  auto y = torch::matmul(weight.to(x.dtype()), flat);
-  sizes[1] = weight.size(0);
-  return y.reshape(sizes);
-}
+torch::Tensor VNLinearImpl::forward(const torch::Tensor& x) { return mix_channels(weight, x); }
 
 VNLeakyReLUImpl::VNLeakyReLUImpl(int64_t channels, double a, bool share) : alpha(a) {
   direction = register_parameter("direction", vn_weight(share ? 1 : channels, channels));
 }
 
 torch::Tensor VNLeakyReLUImpl::forward(const torch::Tensor& q) {
-  auto sizes = q.sizes().vec();
-  auto k = torch::matmul(direction.to(q.dtype()), q.reshape({sizes[0], sizes[1], -1}));
-  auto ks = sizes;
-  ks[1] = direction.size(0);
+  const auto k = mix_channels(direction, q);
   // a shared direction (one row of U) broadcasts over the channels, which the fused kernel does not
-  if (vn_kernels() == VNKernels::fused && ks[1] == sizes[1]) return fused_vn_leaky_relu(q, k.reshape(ks), alpha);
-  const auto k_hat = safe_normalize(k.reshape(ks), 2);
+  if (vn_kernels() == VNKernels::fused && k.size(1) == q.size(1)) return fused_vn_leaky_relu(q, k, alpha);
+  const auto k_hat = safe_normalize(k, 2);
   const auto a = (q * k_hat).sum(2, true);
   return q + (F::leaky_relu(a, F::LeakyReLUFuncOptions().negative_slope(alpha)) - a) * k_hat;
 }
