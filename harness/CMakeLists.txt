@@ -27,6 +27,7 @@ add_library(equivbench_core STATIC
   shell.cc
   stats.cc
   store.cc
+  strata.cc
   study.cc
   study_artefacts.cc
   study_methods.cc

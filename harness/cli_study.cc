@@ -19,6 +19,7 @@
 #include "report.h"
 #include "runner.h"
 #include "store.h"
+#include "strata.h"
 #include "study.h"
 
 namespace fs = std::filesystem;
@@ -51,6 +52,19 @@ int cmd_compare(const std::string& a, const std::string& b, double alpha, double
 } catch (const std::exception& e) {
   std::cerr << "error: " << e.what() << "\n";
   return kCompareTrouble;
+}
+
+int cmd_strata(const std::string& results, const std::string& by, const std::vector<double>& cuts,
+               const std::string& task, const std::string& method, const std::string& json_out) {
+  const ResultsStore store(find_results_store(results));
+  const Strata s = strata_of(store, by, cuts, task, method);
+  std::cout << strata_text(s);
+  if (!json_out.empty()) {
+    std::ofstream out(json_out);
+    if (!(out << strata_json(s).dump(1) << "\n")) throw std::runtime_error(json_out + ": cannot write");
+  }
+  if (s.rows.empty()) throw std::runtime_error(results + ": no scored evaluation episode records the scene's " + by);
+  return 0;
 }
 
 int cmd_plugins(bool verbose) {
@@ -345,6 +359,28 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
   compare->add_option("--json", ca->json, "also write the comparison as JSON to this file");
   compare->callback([ca, chosen] {
     *chosen = [ca] { return cmd_compare(ca->a, ca->b, ca->alpha, ca->tolerance, ca->matches, ca->json); };
+  });
+
+  struct StrataArgs {
+    std::string results, by, task, method, json;
+    std::vector<double> cuts;
+  };
+  auto st = std::make_shared<StrataArgs>();
+  auto* strata = app.add_subcommand(
+      "strata", "a results store's evaluation rewards split by a property of the scene (a scene value or a ratio)");
+  strata->add_option("results", st->results, "results folder of a study (or its results.sqlite)")->required();
+  strata->add_option("--by", st->by,
+                     "a scene value the task records, or KEY/KEY for their ratio (e.g. scale_cloth_y/scale_cloth_x; "
+                     "the report's episodes.csv lists them as scene_*)")
+      ->required();
+  strata->add_option("--cuts", st->cuts, "ascending cut points, comma-separated (e.g. 0.909,1.1)")
+      ->required()
+      ->delimiter(',');
+  strata->add_option("--task", st->task, "only this task");
+  strata->add_option("--method", st->method, "only this method");
+  strata->add_option("--json", st->json, "also write the strata as JSON to this file");
+  strata->callback([st, chosen] {
+    *chosen = [st] { return cmd_strata(st->results, st->by, st->cuts, st->task, st->method, st->json); };
   });
 
   auto* merge =

@@ -13,6 +13,7 @@
 #include "report.h"
 #include "report_parts.h"
 #include "store.h"
+#include "strata.h"
 #include "study.h"
 
 namespace fs = std::filesystem;
@@ -115,6 +116,66 @@ TEST(ResultsStore, CommitReplacesRowsOfTheSameKeyAndKeepsNulls) {
   }
   ResultsStore reopened((dir / "r.sqlite").string());
   EXPECT_EQ(reopened.cells().size(), 1u);
+  fs::remove_all(dir);
+}
+
+// `strata` puts each scored episode in the bin of its scene's ratio and means over seeds, then episodes:
+// hand-computed here for two seeds whose episodes alternate long and wide scenes.
+TEST(Strata, BinsEpisodesByASceneRatioAndMeansOverSeedsThenEpisodes) {
+  const fs::path dir = fs::temp_directory_path() / ("eb_strata_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    ResultsStore s((dir / "r.sqlite").string());
+    for (int seed : {0, 1}) {
+      CellRow c;
+      c.key = "eval" + std::to_string(seed);
+      c.stage = "eval";
+      c.status = "done";
+      c.task = "cloth_fold";
+      c.method = "equivact";
+      c.setup = "scale";
+      c.seed = seed;
+      c.spec.stage = Stage::eval;
+      c.spec.backend = {"bullet", "1.0.0"};
+      std::vector<EpisodeRow> eps;
+      for (int e = 0; e < 4; ++e) {
+        EpisodeRow r;
+        r.episode = e;
+        const bool long_y = e % 2 == 0;  // y / x = 1.25 (long along y) or 0.8
+        r.info["scene"]["scale_cloth_x"] = long_y ? "1.2" : "1.5";
+        r.info["scene"]["scale_cloth_y"] = long_y ? "1.5" : "1.2";
+        r.reward = long_y ? 0.1 * (seed + 1) + 0.01 * e : 0.9;
+        eps.push_back(r);
+      }
+      EpisodeRow unscored;  // a failed cell's episode: no reward, not counted
+      unscored.episode = 4;
+      unscored.info["scene"]["scale_cloth_x"] = "1.0";
+      eps.push_back(unscored);
+      EpisodeRow no_scene;  // a scored episode whose scene lacks the keys
+      no_scene.episode = 5;
+      no_scene.reward = 1.0;
+      eps.push_back(no_scene);
+      s.commit_cell(c, eps);
+    }
+    const Strata st = strata_of(s, "scale_cloth_y/scale_cloth_x", {0.909, 1.1});
+    ASSERT_EQ(st.labels, (std::vector<std::string>{"< 0.909", "[0.909, 1.1)", ">= 1.1"}));
+    ASSERT_EQ(st.rows.size(), 2u);  // the middle bin is empty and left out
+    EXPECT_EQ(st.rows[0].bin, 0);
+    EXPECT_EQ(st.rows[0].episodes, 4);
+    EXPECT_EQ(st.rows[0].seeds, 2);
+    EXPECT_NEAR(st.rows[0].mean, 0.9, 1e-12);
+    EXPECT_EQ(st.rows[1].bin, 2);
+    // seed 0: (0.10 + 0.12) / 2 = 0.11; seed 1: (0.20 + 0.22) / 2 = 0.21; mean over seeds 0.16
+    EXPECT_NEAR(st.rows[1].mean, 0.16, 1e-12);
+    EXPECT_LE(st.rows[1].lo, st.rows[1].mean);
+    EXPECT_GE(st.rows[1].hi, st.rows[1].mean);
+    EXPECT_EQ(st.without_value, 2);
+    EXPECT_NE(strata_text(st).find(">= 1.1"), std::string::npos);
+    EXPECT_TRUE(strata_of(s, "scale_cloth_y", {1.0}, "box_close").rows.empty());
+    EXPECT_THROW(strata_of(s, "a//b", {1.0}), std::runtime_error);
+    EXPECT_THROW(strata_of(s, "scale_cloth_y", {1.1, 0.9}), std::runtime_error);
+    EXPECT_THROW(strata_of(s, "scale_cloth_y", {}), std::runtime_error);
+  }
   fs::remove_all(dir);
 }
 
