@@ -7,6 +7,8 @@
 #include "camera.h"
 #include "episode.h"
 #include "equivbench/cloth.h"
+#include "equivbench/geometry.h"
+#include "farthest_point.h"
 #include "plugin_loader.h"
 
 using namespace equivbench;
@@ -41,6 +43,27 @@ struct Episode {
     expert = task->make_expert(scene);
   }
 };
+
+// The down-sampler alone on a real voxel-filtered cloud (the task's first observation): farthest-point
+// sampling to 1024 points, the vectorised loop (argument 1) against the reference loop (0).
+void BM_FarthestPoint(benchmark::State& state, const char* task) {
+  Episode e(task, "bullet", "original");
+  if (!e.ok) return state.SkipWithError("plugins not found");
+  CameraPipeline camera;
+  Rng rng(1, "points");
+  Observation obs;
+  camera.observe(*e.backend, e.scene, rng, &obs);
+  const std::vector<float> cloud =
+      voxel_filter(camera.last_raw_points(), 0.004 * geo::distance(e.scene.camera.eye, e.scene.camera.target));
+  const bool fast = state.range(0) == 1;
+  for (auto _ : state) {
+    auto idx = fast ? farthest_point_indices(cloud, 1024, 0) : farthest_point_indices_reference(cloud, 1024, 0);
+    benchmark::DoNotOptimize(idx.data());
+  }
+  state.counters["points"] = static_cast<double>(cloud.size() / 3);
+}
+BENCHMARK_CAPTURE(BM_FarthestPoint, cloth_fold, "cloth_fold")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FarthestPoint, object_cover, "object_cover")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One observation: gather triangles, rasterise 256 x 256, unproject, voxel filter, FPS to 1024.
 void BM_Observation(benchmark::State& state, const char* task) {

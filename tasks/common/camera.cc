@@ -1,5 +1,7 @@
 #include "camera.h"
 
+#include "farthest_point.h"
+
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -159,25 +161,7 @@ std::vector<float> downsample(const std::vector<float>& points, int n, const std
     for (int i = 0; i < n; ++i) std::swap(idx[i], idx[i + static_cast<int>(rng.below(m - i))]);
     chosen.assign(idx.begin(), idx.begin() + n);
   } else {
-    // farthest-point sampling in float, O(m n)
-    std::vector<float> dist(m, std::numeric_limits<float>::infinity());
-    int current = static_cast<int>(rng.below(m));
-    for (int k = 0; k < n; ++k) {
-      chosen.push_back(current);
-      const float* c = &points[3 * current];
-      int best = 0;
-      float best_d = -1;
-      for (int i = 0; i < m; ++i) {
-        const float dx = points[3 * i] - c[0], dy = points[3 * i + 1] - c[1], dz = points[3 * i + 2] - c[2];
-        const float d = std::min(dist[i], dx * dx + dy * dy + dz * dz);
-        dist[i] = d;
-        if (d > best_d) {
-          best_d = d;
-          best = i;
-        }
-      }
-      current = best;
-    }
+    chosen = farthest_point_indices(points, n, static_cast<int>(rng.below(m)));
   }
   std::vector<float> out;
   out.reserve(3 * static_cast<size_t>(n));

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "camera.h"
+#include "farthest_point.h"
 #include "equivbench/geometry.h"
 
 using namespace equivbench;
@@ -90,6 +91,29 @@ TEST(Rasterizer, SegmentationKeepsExactlyTheTaskObjects) {
   }
   std::set<int32_t> labels(img.labels.begin(), img.labels.end());
   EXPECT_TRUE(labels.count(kLabelGripper) && labels.count(kLabelBox));  // rendered, then dropped
+}
+
+// The vectorised sampler picks exactly the reference loop's points, ties included: a random cloud, a
+// grid (many equal distances) and a cloud of repeated points; the benchmark runs it on real clouds.
+TEST(Sampling, FarthestPointIsTheReferenceLoopsChoiceIndexForIndex) {
+  std::vector<std::vector<float>> clouds;
+  Rng rng(7, "points");
+  std::vector<float> random_cloud;
+  for (int i = 0; i < 3000 * 3; ++i) random_cloud.push_back(static_cast<float>(rng.uniform(-0.3, 0.3)));
+  clouds.push_back(random_cloud);
+  std::vector<float> grid;
+  for (int i = 0; i < 600; ++i) grid.insert(grid.end(), {0.01f * (i % 30), 0.01f * (i / 30), 0.f});
+  clouds.push_back(grid);
+  std::vector<float> repeated;
+  for (int i = 0; i < 400; ++i) repeated.insert(repeated.end(), {float(i % 7), float(i % 3), 1.f});  // 21 distinct
+  clouds.push_back(repeated);
+  for (size_t c = 0; c < clouds.size(); ++c) {
+    const int m = static_cast<int>(clouds[c].size() / 3);
+    for (int n : {1, 64, m - 1})
+      for (int first : {0, m / 2, m - 1})
+        ASSERT_EQ(farthest_point_indices(clouds[c], n, first), farthest_point_indices_reference(clouds[c], n, first))
+            << "cloud " << c << ", n " << n << ", first " << first;
+  }
 }
 
 TEST(Sampling, FarthestPointAndRandomAreSeededAndPadWhenShort) {
