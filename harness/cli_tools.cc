@@ -268,6 +268,7 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   fit->add_option("--policy", fo.plugin, "policy plugin (default equivact)");
   fit->add_option("--param", fit_params, "policy parameter key=value (repeatable)");
   fit->add_option("--phases", fo.phases, "bins of normalised demonstration time (default 10)");
+  fit->add_flag("--by-demo", fo.by_demo, "also one row per demonstration (with --setup data, demo k is episode k)");
   fit->add_flag("--json", fit_json, "print JSON");
 
   auto* rollout =

@@ -60,7 +60,7 @@ nlohmann::json fit_report(const PluginDescriptor& plugin, const FitOptions& o) {
   if (Status s = policy->load(o.checkpoint, o.params, 1); !s) throw std::runtime_error(s.message);
   DatasetReader reader;
   if (Status s = reader.open(o.demos); !s) throw std::runtime_error(s.message);
-  std::vector<FitSums> bins(o.phases);
+  std::vector<FitSums> bins(o.phases), per_demo(reader.num_demos());
   FitSums all;
   for (int d = 0; d < reader.num_demos(); ++d) {
     DemoRecord rec;
@@ -81,6 +81,7 @@ nlohmann::json fit_report(const PluginDescriptor& plugin, const FitOptions& o) {
       const float* demo = rec.actions.data() + size_t(t) * 4 * E;
       const int bin = std::min(o.phases - 1, t * o.phases / std::max(rec.steps, 1));
       bins[bin].add(act.values.data(), demo, E);
+      per_demo[d].add(act.values.data(), demo, E);
       all.add(act.values.data(), demo, E);
     }
   }
@@ -90,11 +91,15 @@ nlohmann::json fit_report(const PluginDescriptor& plugin, const FitOptions& o) {
     j["phase"] = {double(b) / o.phases, double(b + 1) / o.phases};
     phases.push_back(j);
   }
-  return {{"checkpoint", o.checkpoint},
-          {"demos", o.demos},
-          {"demonstrations", reader.num_demos()},
-          {"all", all.to_json()},
-          {"phases", phases}};
+  // demonstration k of `data --setup S` is evaluation episode k of S: rows to set beside its scene
+  nlohmann::json demos = nlohmann::json::array();
+  for (int d = 0; d < reader.num_demos(); ++d) {
+    nlohmann::json j = per_demo[d].to_json();
+    j["demonstration"] = d;
+    demos.push_back(j);
+  }
+  return {{"checkpoint", o.checkpoint}, {"demos", o.demos},   {"demonstrations", reader.num_demos()},
+          {"all", all.to_json()},       {"phases", phases}, {"per_demonstration", demos}};
 }
 
 int cmd_fit(const PluginDescriptor& plugin, const FitOptions& o, bool json) {
@@ -118,6 +123,8 @@ int cmd_fit(const PluginDescriptor& plugin, const FitOptions& o, bool json) {
   for (const auto& ph : r["phases"])
     row(fmt::format("{:.1f}-{:.1f}", ph["phase"][0].get<double>(), ph["phase"][1].get<double>()), ph);
   row("all", r["all"]);
+  if (o.by_demo)
+    for (const auto& d : r["per_demonstration"]) row(fmt::format("demo {}", d["demonstration"].get<int>()), d);
   return 0;
 }
 

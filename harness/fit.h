@@ -16,6 +16,7 @@ struct FitOptions {
   std::string checkpoint, demos, plugin = "equivact";  // plugin: the name main() looks up
   ParamMap params;                                     // policy parameters, already checked against the plugin's
   int phases = 10;                                     // bins of normalised demonstration time t / T
+  bool by_demo = false;                                // the table also gets one row per demonstration
   uint64_t seed = 0;
 };
 

@@ -3,6 +3,7 @@
 // measurably is not, and a damaged checkpoint is refused.
 #include <fstream>
 
+#include "fit.h"
 #include "policy_fixture.h"
 
 namespace fs = std::filesystem;
@@ -167,6 +168,37 @@ TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant)
   auto c = find(PluginKind::policy, "equivact")->create_policy();
   ASSERT_TRUE(c->load(twin, {}, 2).ok);
   EXPECT_GT(yaw_equivariance_error(*c, frames), 1e-2);
+}
+
+// `equivbench fit` splits one open-loop pass over the demonstrations by phase and by demonstration: both
+// splits hold every frame once, and the overall mean square speeds are the splits' frame-weighted means.
+TEST_F(EquivActPlugin, FitSplitsEveryFrameOnceByPhaseAndByDemonstration) {
+  if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
+  const std::string ckpt = trained("policy_fit", "", {{"policy.train_encoder", "true"}, {"policy.steps", "2"}});
+  FitOptions o;
+  o.checkpoint = ckpt;
+  o.demos = demos();
+  o.phases = 3;
+  const nlohmann::json r = fit_report(*find(PluginKind::policy, "equivact"), o);
+  ASSERT_EQ(r["per_demonstration"].size(), r["demonstrations"].get<size_t>());
+  ASSERT_EQ(r["phases"].size(), 3u);
+  const int frames = r["all"]["frames"].get<int>();
+  ASSERT_GT(frames, 0);
+  for (const char* split : {"phases", "per_demonstration"}) {
+    int n = 0;
+    double demo2 = 0, policy2 = 0;
+    for (const auto& row : r[split]) {
+      const int f = row["frames"].get<int>();
+      n += f;
+      demo2 += f * std::pow(row["demo_speed_rms"].get<double>(), 2);
+      policy2 += f * std::pow(row["policy_speed_rms"].get<double>(), 2);
+    }
+    EXPECT_EQ(n, frames) << split;
+    EXPECT_NEAR(demo2 / n, std::pow(r["all"]["demo_speed_rms"].get<double>(), 2), 1e-9) << split;
+    EXPECT_NEAR(policy2 / n, std::pow(r["all"]["policy_speed_rms"].get<double>(), 2), 1e-9) << split;
+  }
+  for (size_t d = 0; d < r["per_demonstration"].size(); ++d)
+    EXPECT_EQ(r["per_demonstration"][d]["demonstration"].get<size_t>(), d);
 }
 
 TEST_F(EquivActPlugin, AblationWithoutEquivarianceIsMeasurablyNotEquivariant) {
