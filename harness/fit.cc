@@ -98,7 +98,7 @@ nlohmann::json fit_report(const PluginDescriptor& plugin, const FitOptions& o) {
     j["demonstration"] = d;
     demos.push_back(j);
   }
-  return {{"checkpoint", o.checkpoint}, {"demos", o.demos},   {"demonstrations", reader.num_demos()},
+  return {{"checkpoint", o.checkpoint}, {"demos", o.demos}, {"demonstrations", reader.num_demos()},
           {"all", all.to_json()},       {"phases", phases}, {"per_demonstration", demos}};
 }
 

@@ -101,9 +101,10 @@ std::string strata_text(const Strata& s) {
   size_t label_width = 7;
   for (const auto& l : s.labels) label_width = std::max(label_width, l.size());
   std::ostringstream o;
-  o << fmt::format("scored evaluation episodes by the scene's {}; the mean over seeds of the mean over episodes,\n"
-                   "with its 95% bootstrap interval (seeds, then episodes within a seed)\n",
-                   s.by);
+  o << fmt::format(
+      "scored evaluation episodes by the scene's {}; the mean over seeds of the mean over episodes,\n"
+      "with its 95% bootstrap interval (seeds, then episodes within a seed)\n",
+      s.by);
   o << fmt::format("{}{:<14} {:<24} {:<15} {:<{}} {:>5} {:>8} {:>7} {:>16}\n", show_backend ? "backend   " : "", "task",
                    "method", "setup", "stratum", label_width, "seeds", "episodes", "mean", "95% interval");
   for (const auto& r : s.rows)
@@ -111,7 +112,8 @@ std::string strata_text(const Strata& s) {
                      show_backend ? fmt::format("{:<10}", r.backend) : "", r.task, r.method, r.setup, s.labels[r.bin],
                      label_width, r.seeds, r.episodes, r.mean, fmt::format("[{:.3f}, {:.3f}]", r.lo, r.hi));
   if (s.rows.empty()) o << "no scored evaluation episode records this value\n";
-  if (s.without_value) o << s.without_value << " scored episodes do not record it (other tasks or setups) and are left out\n";
+  if (s.without_value)
+    o << s.without_value << " scored episodes do not record it (other tasks or setups) and are left out\n";
   return o.str();
 }
 

@@ -24,7 +24,7 @@ std::vector<int> farthest_point_indices(const std::vector<float>& points, int n,
     chosen.push_back(current);
     const float cx = xs[current], cy = ys[current], cz = zs[current];
     float* __restrict d = dist.data();
-    const float *__restrict x = xs.data(), *__restrict y = ys.data(), *__restrict z = zs.data();
+    const float* __restrict x = xs.data(), * __restrict y = ys.data(), * __restrict z = zs.data();
     float best_d = -1;
     for (int i = 0; i < m; ++i) {
       const float dx = x[i] - cx, dy = y[i] - cy, dz = z[i] - cz;

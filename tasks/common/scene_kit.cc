@@ -20,7 +20,8 @@ geo::Vec3 Placement::rotate(const geo::Vec3& v) const {
 }
 
 const std::vector<std::string>& evaluation_setups() {
-  static const std::vector<std::string> s = {"original", "rot", "scale", "rot_scale", "pos", "large", "rot_view", "rot_scale_view"};
+  static const std::vector<std::string> s = {"original", "rot",   "scale",    "rot_scale",
+                                             "pos",      "large", "rot_view", "rot_scale_view"};
   return s;
 }
 

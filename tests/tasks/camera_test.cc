@@ -6,8 +6,8 @@
 #include <set>
 
 #include "camera.h"
-#include "farthest_point.h"
 #include "equivbench/geometry.h"
+#include "farthest_point.h"
 
 using namespace equivbench;
 

@@ -12,8 +12,8 @@
 #include "equivbench/dataset.h"
 #include "equivbench/geometry.h"
 #include "main_registry.h"
-#include "scene_kit.h"
 #include "plugin_loader.h"
+#include "scene_kit.h"
 
 namespace fs = std::filesystem;
 using namespace equivbench;
