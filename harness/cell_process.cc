@@ -135,8 +135,16 @@ std::string CellProcess::failure() const {
   return "";
 }
 
+bool CellProcess::stopped_from_outside() const {
+  if (!exited_ || timed_out_ || terminate_sent_ || !WIFSIGNALED(status_)) return false;
+  const int sig = WTERMSIG(status_);
+  return sig == SIGTERM || sig == SIGINT || sig == SIGHUP;
+}
+
 void CellProcess::terminate() {
-  if (!exited_) kill(-pid_, SIGTERM);
+  if (exited_) return;
+  terminate_sent_ = true;
+  kill(-pid_, SIGTERM);
 }
 
 void CellProcess::reap(Clock::time_point deadline) {

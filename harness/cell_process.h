@@ -35,6 +35,10 @@ class CellProcess {
   // "" when the child exited with status 0, else the reason the cell failed (the signal, the time
   // limit, memory, or the log's last error line), naming the log.
   std::string failure() const;
+  // True when the child died of SIGTERM, SIGINT or SIGHUP that the runner did not send (neither its time
+  // limit nor terminate()): a stop from outside, such as Slurm signalling every process of a preempted or
+  // requeued job, or a kill of the whole cgroup. Such a cell was stopped, not broken.
+  bool stopped_from_outside() const;
   // Stops the child: SIGTERM now (terminate), SIGKILL if it is still there at `deadline` (reap).
   void terminate();
   void reap(Clock::time_point deadline);
@@ -52,7 +56,7 @@ class CellProcess {
   int progress_fd_ = -1;
   std::string buffer_;
   Clock::time_point started_, kill_sent_{};
-  bool timed_out_ = false, exited_ = false;
+  bool timed_out_ = false, exited_ = false, terminate_sent_ = false;
   int status_ = 0;
 };
 

@@ -121,7 +121,7 @@ int cmd_fit(const PluginDescriptor& plugin, const FitOptions& o, bool json) {
                              j["gripper_accuracy"].get<double>());
   };
   for (const auto& ph : r["phases"])
-    row(fmt::format("{:.1f}-{:.1f}", ph["phase"][0].get<double>(), ph["phase"][1].get<double>()), ph);
+    row(fmt::format("{:g}-{:g}", ph["phase"][0].get<double>(), ph["phase"][1].get<double>()), ph);
   row("all", r["all"]);
   if (o.by_demo)
     for (const auto& d : r["per_demonstration"]) row(fmt::format("demo {}", d["demonstration"].get<int>()), d);

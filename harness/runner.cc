@@ -394,6 +394,17 @@ class Scheduler {
       finished.push_back(i);
       const Cell& c = plan_.cells[i];
       const double elapsed = r.process->elapsed_s();
+      if (r.process->stopped_from_outside()) {
+        // Slurm signals every process of a preempted or requeued job, the cells' own process groups too,
+        // and the runner may see a cell die before its own signal arrives: recorded failed, the cell would
+        // stay failed after the requeue. It is stopped like the others instead, nothing recorded.
+        state_[i] = State::pending;
+        std::error_code ec;
+        fs::remove_all(cell_work_dir(paths_, c), ec);
+        print_line(fmt::format("stopped {}: a signal from outside the runner ({})", c.label(), r.process->failure()));
+        g_stop_requested = true;
+        continue;
+      }
       if (const std::string why = r.process->failure(); !why.empty()) {
         cell_failed(i, why, elapsed);
         continue;

@@ -3,7 +3,9 @@
 #include <sqlite3.h>
 
 #include <cerrno>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 
 namespace equivbench {
 namespace {
@@ -113,16 +115,29 @@ ResultsStore::ResultsStore(const std::string& path) : path_(path) {
   }
   sqlite3_busy_timeout(db_, 10000);
   try {
-    // WAL + synchronous NORMAL: a crash never corrupts committed rows
-    exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
-    exec(kSchema);
+    // WAL + synchronous NORMAL: a crash never corrupts committed rows. Two runs that start at once on a
+    // fresh results root both set the new file up, and switching it to WAL takes a lock that SQLite's busy
+    // handler does not wait for ("database is locked" at once): the set-up, idempotent, is retried as long
+    // as the busy timeout would have waited.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (true) {
+      try {
+        exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
+        exec(kSchema);
+        break;
+      } catch (const std::exception&) {
+        const int code = sqlite3_errcode(db_) & 0xff;
+        if ((code != SQLITE_BUSY && code != SQLITE_LOCKED) || std::chrono::steady_clock::now() > deadline) throw;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
     Statement get(db_, "SELECT value FROM meta WHERE key = 'schema_version'");
     if (get.step()) {
       if (std::stoi(get.col_text(0)) != kStoreSchemaVersion)
         throw std::runtime_error(path + ": results store schema version " + get.col_text(0) + ", this build uses " +
                                  std::to_string(kStoreSchemaVersion));
     } else {
-      Statement put(db_, "INSERT INTO meta (key, value) VALUES ('schema_version', ?)");
+      Statement put(db_, "INSERT OR IGNORE INTO meta (key, value) VALUES ('schema_version', ?)");  // two at once
       put.text(1, std::to_string(kStoreSchemaVersion)).step();
     }
   } catch (const std::exception& e) {

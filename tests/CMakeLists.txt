@@ -136,6 +136,13 @@ add_test(NAME runner.damaged_cache_entries_are_recomputed
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
 set_tests_properties(runner.damaged_cache_entries_are_recomputed PROPERTIES TIMEOUT 300)
 
+# A cell killed by SIGTERM from outside the runner (Slurm's preemption and requeue signal every process of
+# the job) is stopped, not recorded failed, and the same command completes to an uninterrupted run's results.
+add_test(NAME runner.cell_stopped_from_outside_is_not_failed
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/cell_stopped_from_outside.sh $<TARGET_FILE:equivbench>
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${FIXTURE_PLUGIN_DIR})
+set_tests_properties(runner.cell_stopped_from_outside_is_not_failed PROPERTIES TIMEOUT 300)
+
 # Hostile study files (syntax errors, deep nesting, an alias bomb, huge numbers, wrong types, unknown
 # names, non-UTF-8 bytes, a 100 MB file) are refused by `plan` with the file and line: no signal, no hang.
 add_test(NAME studies.hostile_inputs_are_refused

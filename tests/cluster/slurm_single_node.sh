@@ -32,9 +32,9 @@ report=$work/sharded/fixture/report/results.csv
 [ -z "$(ls "$work/sharded/fixture/shards" | grep -v '\.sqlite' | grep -v -- '-wal$' | grep -v -- '-shm$')" ]
 python3 - "$work/straight/fixture/report/results.csv" "$report" <<'PY'
 import sys
-from results_check import result_rows as rows
+from results_check import result_rows as rows, row_differences
 a, b = rows(sys.argv[1]), rows(sys.argv[2])
-assert a and a == b, f"sharded results differ from the uninterrupted run ({len(a)} vs {len(b)} rows)"
+assert a and a == b, f"sharded results differ from the uninterrupted run: {row_differences(a, b)}"
 print(f"{len(b)} result rows equal the uninterrupted run's")
 PY
 
@@ -59,9 +59,9 @@ report=$work/requeued/fixture/report/results.csv
 [ -f "$report" ] || { echo "the merge job wrote no report after the requeue" >&2; cat "$work"/requeued/fixture/slurm/logs/* >&2; exit 1; }
 python3 - "$work/straight/fixture/report/results.csv" "$report" "$work/requeued/fixture/results.sqlite" <<'PY'
 import sys
-from results_check import duplicate_episodes, failed_cells, result_rows as rows
+from results_check import duplicate_episodes, failed_cells, result_rows as rows, row_differences
 a, b = rows(sys.argv[1]), rows(sys.argv[2])
-assert a and a == b, f"results after a requeue differ from the uninterrupted run ({len(a)} vs {len(b)} rows)"
+assert a and a == b, f"results after a requeue differ from the uninterrupted run: {row_differences(a, b)}"
 dup = duplicate_episodes(sys.argv[3])
 assert not dup, f"duplicate episode rows: {dup}"
 failed = len(failed_cells(sys.argv[3]))

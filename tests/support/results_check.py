@@ -22,3 +22,11 @@ def duplicate_episodes(store):
     """(cell_key, episode, count) of every episode stored more than once."""
     return sqlite3.connect(store).execute(
         "SELECT cell_key, episode, COUNT(*) FROM episodes GROUP BY cell_key, episode HAVING COUNT(*) > 1").fetchall()
+
+
+def row_differences(a, b, limit=3):
+    """The first rows (by position) where two result_rows lists differ, as text for an assertion message."""
+    out = [f"row {i}: {x} != {y}" for i, (x, y) in enumerate(zip(a, b)) if x != y][:limit]
+    if len(a) != len(b):
+        out.append(f"{len(a)} rows against {len(b)}")
+    return "; ".join(out)
