@@ -18,8 +18,8 @@ cd "$work"
 EQUIVBENCH_TEST_CELL_DELAY_MS=2000 "$exe" run "$study" --results "$work/stopped" -j 2 --plain > stopped.log 2>&1 &
 runner=$!
 cell=""
-for _ in $(seq 1 200); do  # an evaluation cell's process: `equivbench exec-cell .../eval/...`
-  cell=$(pgrep -f "exec-cell .*/eval/" | head -1 || true)
+for _ in $(seq 1 200); do  # one of this run's evaluation cells (other tests run cells beside it)
+  cell=$(pgrep -f "exec-cell $work/stopped/cache/eval/" | head -1 || true)
   [ -n "$cell" ] && break
   sleep 0.1
 done
