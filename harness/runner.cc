@@ -398,9 +398,7 @@ class Scheduler {
         // Slurm signals every process of a preempted or requeued job, the cells' own process groups too,
         // and the runner may see a cell die before its own signal arrives: recorded failed, the cell would
         // stay failed after the requeue. It is stopped like the others instead, nothing recorded.
-        state_[i] = State::pending;
-        std::error_code ec;
-        fs::remove_all(cell_work_dir(paths_, c), ec);
+        unrecord(i);
         print_line(fmt::format("stopped {}: a signal from outside the runner ({})", c.label(), r.process->failure()));
         g_stop_requested = true;
         continue;
@@ -434,13 +432,19 @@ class Scheduler {
   // after space is freed. Its half-written work directory goes (it holds the space), nothing is recorded.
   void stop_for_space(size_t i, const std::string& why) {
     const Cell& c = plan_.cells[i];
-    std::error_code ec;
-    fs::remove_all(cell_work_dir(paths_, c), ec);
-    state_[i] = State::pending;
+    unrecord(i);
     print_line(fmt::format("NO SPACE {}: {}", c.label(), why));
     if (summary_.out_of_space.empty())
       summary_.out_of_space =
           fmt::format("{} (under {}): {}", c.label(), cell_dir(paths_, c).parent_path().string(), why);
+  }
+
+  // A cell stopped before it finished: nothing recorded, so the next run redoes it, and its half-written
+  // work goes (on a full disk it holds the space).
+  void unrecord(size_t i) {
+    state_[i] = State::pending;
+    std::error_code ec;
+    fs::remove_all(cell_work_dir(paths_, plan_.cells[i]), ec);
   }
 
   void stop_all(const std::string& message) {
@@ -448,9 +452,7 @@ class Scheduler {
     const auto deadline = Clock::now() + std::chrono::seconds(5);
     for (auto& [i, r] : running_) {
       r.process->reap(deadline);
-      state_[i] = State::pending;  // nothing recorded: the next run redoes it
-      std::error_code ec;          // and its half-written work goes (on a full disk it holds the space)
-      fs::remove_all(cell_work_dir(paths_, plan_.cells[i]), ec);
+      unrecord(i);
     }
     running_.clear();
     print_line(message);
