@@ -32,10 +32,9 @@ report=$work/sharded/fixture/report/results.csv
 [ -z "$(ls "$work/sharded/fixture/shards" | grep -v '\.sqlite' | grep -v -- '-wal$' | grep -v -- '-shm$')" ]
 python3 - "$work/straight/fixture/report/results.csv" "$report" <<'PY'
 import sys
-from results_check import result_rows as rows, row_differences
-a, b = rows(sys.argv[1]), rows(sys.argv[2])
-assert a and a == b, f"sharded results differ from the uninterrupted run: {row_differences(a, b)}"
-print(f"{len(b)} result rows equal the uninterrupted run's")
+from results_check import assert_same_results
+n = assert_same_results(sys.argv[1], sys.argv[2], "the sharded run (the reference: an uninterrupted run)")
+print(f"{n} result rows equal the uninterrupted run's")
 PY
 
 # Preemption: slow cells so that an evaluation task is caught running, requeue it, and let it finish.
@@ -59,12 +58,11 @@ report=$work/requeued/fixture/report/results.csv
 [ -f "$report" ] || { echo "the merge job wrote no report after the requeue" >&2; cat "$work"/requeued/fixture/slurm/logs/* >&2; exit 1; }
 python3 - "$work/straight/fixture/report/results.csv" "$report" "$work/requeued/fixture/results.sqlite" <<'PY'
 import sys
-from results_check import duplicate_episodes, failed_cells, result_rows as rows, row_differences
-a, b = rows(sys.argv[1]), rows(sys.argv[2])
-assert a and a == b, f"results after a requeue differ from the uninterrupted run: {row_differences(a, b)}"
+from results_check import assert_same_results, duplicate_episodes, failed_cells
+n = assert_same_results(sys.argv[1], sys.argv[2], "the requeued run (the reference: an uninterrupted run)")
 dup = duplicate_episodes(sys.argv[3])
 assert not dup, f"duplicate episode rows: {dup}"
 failed = len(failed_cells(sys.argv[3]))
 assert failed == 0, f"{failed} cells failed after the requeue"
-print(f"after a requeue: {len(b)} result rows equal the uninterrupted run's, no duplicate, nothing failed")
+print(f"after a requeue: {n} result rows equal the uninterrupted run's, no duplicate, nothing failed")
 PY

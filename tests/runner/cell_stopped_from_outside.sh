@@ -38,8 +38,7 @@ PY
 "$exe" run "$study" --results "$work/stopped" -j 2 --plain > resumed.log 2>&1 || { cat resumed.log; exit 1; }
 python3 - "$work/straight/fixture/report/results.csv" "$work/stopped/fixture/report/results.csv" <<'PY'
 import sys
-from results_check import result_rows as rows, row_differences
-a, b = rows(sys.argv[1]), rows(sys.argv[2])
-assert a and a == b, f"the resumed run differs from the uninterrupted one: {row_differences(a, b)}"
-print(f"a cell stopped from outside: the run interrupted, nothing failed, {len(b)} result rows equal after resuming")
+from results_check import assert_same_results
+n = assert_same_results(sys.argv[1], sys.argv[2], "the resumed run (the reference: an uninterrupted run)")
+print(f"a cell stopped from outside: the run interrupted, nothing failed, {n} result rows equal after resuming")
 PY

@@ -24,14 +24,13 @@ wait $two || rc2=$?
 grep -q "BUSY" one.log two.log || { cat one.log two.log; echo "the two runs never met on a cell: the test proves nothing" >&2; exit 1; }
 python3 - "$work" <<'PY'
 import sys
-from results_check import failed_cells, result_rows as rows
+from results_check import assert_same_results, failed_cells
 work = sys.argv[1]
 failed = failed_cells(f"{work}/shared/fixture/results.sqlite")
 assert not failed, f"failed cells in the store: {failed}"
-alone = rows(f"{work}/alone/fixture/report/results.csv")
-shared = rows(f"{work}/shared/fixture/report/results.csv")
-assert alone == shared, "the concurrent runs' results differ from a run alone"
-print(f"{len(shared)} result rows equal a run alone's; no failed cell")
+n = assert_same_results(f"{work}/alone/fixture/report/results.csv", f"{work}/shared/fixture/report/results.csv",
+                        "the concurrent runs (the reference: a run alone)")
+print(f"{n} result rows equal a run alone's; no failed cell")
 PY
 ran1=$(grep -c "^\[.*done   " one.log || true); ran2=$(grep -c "^\[.*done   " two.log || true)
 cells=$(grep -o -m1 "[0-9]* cells (" alone.log | grep -o "^[0-9]*")
@@ -58,12 +57,12 @@ grep -q "BUSY" pair-three.log pair-four.log ||
   { cat pair-three.log pair-four.log; echo "the two studies never met on a shared cell" >&2; exit 1; }
 python3 - "$work" <<'PY'
 import sys
-from results_check import failed_cells, result_rows as rows
+from results_check import assert_same_results, failed_cells
 work = sys.argv[1]
 for name in ("fixture", "fixture_four"):
     failed = failed_cells(f"{work}/pair/{name}/results.sqlite")
     assert not failed, f"{name}: failed cells in the store: {failed}"
-    assert rows(f"{work}/alone/{name}/report/results.csv") == rows(f"{work}/pair/{name}/report/results.csv"), \
-        f"{name}: the results of the two studies run at once differ from those run one after the other"
+    assert_same_results(f"{work}/alone/{name}/report/results.csv", f"{work}/pair/{name}/report/results.csv",
+                        f"{name}, run at once with the other study (the reference: one after the other)")
 print("two studies at once: the same rows as one after the other, no failed cell")
 PY

@@ -43,8 +43,8 @@ grep -q "DAMAGED.*content differs" four.log              # the flipped byte, by 
 ls -d "$work"/r/cache/*/*.damaged-* > /dev/null          # kept for inspection
 python3 - "$work/clean/fixture_four/report/results.csv" "$work/r/fixture_four/report/results.csv" <<'PY'
 import sys
-from results_check import result_rows as rows
-assert rows(sys.argv[1]) == rows(sys.argv[2]), "results after the damage differ from a clean run's"
+from results_check import assert_same_results
+assert_same_results(sys.argv[1], sys.argv[2], "the run after the damage (the reference: a clean run)")
 print("results after redoing the damaged cells equal a clean run's")
 PY
 

@@ -50,8 +50,8 @@ for percent in 70 15; do
   fi
   python3 - "$work/roomy/fixture/report/results.csv" "$small/fixture/report/results.csv" <<'PY'
 import sys
-from results_check import result_rows as rows
-assert rows(sys.argv[1]) == rows(sys.argv[2]), "the resumed run's results differ from a run on a roomy disk"
+from results_check import assert_same_results
+assert_same_results(sys.argv[1], sys.argv[2], "the resumed run (the reference: a run on a roomy disk)")
 PY
   echo "full at ${size_kb} KiB ($percent % of what the study needs): $(grep -m1 'no space' full-$percent.log | cut -c1-160)"
   umount "$small"

@@ -30,3 +30,11 @@ def row_differences(a, b, limit=3):
     if len(a) != len(b):
         out.append(f"{len(a)} rows against {len(b)}")
     return "; ".join(out)
+
+
+def assert_same_results(expected_csv, actual_csv, what):
+    """Asserts two reports' results.csv hold the same non-empty rows apart from wall times; `what` names
+    the run under test in the message, which shows the first differing rows. Returns the row count."""
+    a, b = result_rows(expected_csv), result_rows(actual_csv)
+    assert a and a == b, f"{what} differs from the reference run: {row_differences(a, b)}"
+    return len(b)
