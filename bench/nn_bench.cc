@@ -208,6 +208,21 @@ BENCHMARK(BM_NearestPoint)
     ->Args({1, 16, 1024, 4096})
     ->Unit(benchmark::kMillisecond);
 
+// The encoder's k = 8 nearest neighbours, at one thread as a quick cell runs them: LibTorch's topk (arg 0)
+// against the one-pass selection that gives the same indices (arg 1), both on the same distance matrix.
+// range: implementation, clouds B, points N. 16 clouds of 256 points: a quick pre-training step's two
+// views; one cloud of 1,024: `act` at the paper profile.
+static void BM_Knn(benchmark::State& state) {
+  torch::set_num_threads(1);
+  const auto x = torch::randn({state.range(1), state.range(2), 3});
+  for (auto _ : state) benchmark::DoNotOptimize((state.range(0) ? knn(x, 8) : knn_reference(x, 8)).data_ptr<int64_t>());
+  torch::set_num_threads(2);
+}
+BENCHMARK(BM_Knn)
+    ->ArgsProduct({{0, 1}, {16}, {256}})
+    ->ArgsProduct({{0, 1}, {1}, {1024}})
+    ->Unit(benchmark::kMillisecond);
+
 // PointInfoNCE forward and backward over B pairs of P points (D = 32): a loop over pairs (arg 0) or one
 // batched product (arg 1).
 static void BM_PointInfoNCE(benchmark::State& state) {

@@ -2,11 +2,14 @@
 
 #include "vn_fused.h"
 
+#include <ATen/AccumulateType.h>
 #include <ATen/Parallel.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 namespace equivbench::nn {
 
@@ -18,13 +21,108 @@ torch::Tensor safe_norm(const torch::Tensor& x, int64_t dim, bool keepdim) {
 
 torch::Tensor safe_normalize(const torch::Tensor& x, int64_t dim) { return x / safe_norm(x, dim, true); }
 
-torch::Tensor knn(const torch::Tensor& x, int64_t k) {
-  // squared distances from one batched product; d_ii = -1 makes each point its own first neighbour
+namespace {
+
+// Squared distances [B, N, N] from one batched product; d_ii = -1 makes each point its own first neighbour.
+torch::Tensor knn_distances(const torch::Tensor& x) {
+  torch::NoGradGuard no_grad;  // only indices leave knn
   const auto sq = (x * x).sum(-1);
   auto d = sq.unsqueeze(2) + sq.unsqueeze(1) - 2 * torch::bmm(x, x.transpose(1, 2));
-  const int64_t n = x.size(1);
   d.diagonal(0, 1, 2).fill_(-1);
-  return std::get<1>(d.topk(std::min(k, n), -1, /*largest=*/false, /*sorted=*/true));
+  return d;
+}
+
+// LibTorch's CPU topk of one row (smallest first, NaN as the largest value, values compared in the
+// accumulate type), step for step as aten/src/ATen/native/TopKImpl.h does it: where values tie, which
+// index comes first is what its std::nth_element or std::partial_sort makes of the row, so only the same
+// calls on the same sequence reproduce it.
+template <typename T>
+void topk_row_as_libtorch(const T* row, int64_t n, int64_t k,
+                          std::vector<std::pair<at::acc_type<T, false>, int64_t>>& queue, int64_t* out) {
+  using Elem = std::pair<at::acc_type<T, false>, int64_t>;
+  queue.resize(n);
+  for (int64_t j = 0; j < n; ++j) queue[j] = {row[j], j};
+  const auto smaller = [](const Elem& a, const Elem& b) {
+    return (!std::isnan(a.first) && std::isnan(b.first)) || (a.first < b.first);
+  };
+  if (k * 64 <= n) {
+    std::partial_sort(queue.begin(), queue.begin() + k, queue.end(), smaller);
+  } else {
+    std::nth_element(queue.begin(), queue.begin() + k - 1, queue.end(), smaller);
+    std::sort(queue.begin(), queue.begin() + k - 1, smaller);  // k - 1, as LibTorch sorts
+  }
+  for (int64_t j = 0; j < k; ++j) out[j] = queue[j].second;
+}
+
+// The k smallest of a row in one pass: the first k sorted, then each later value below the k-th inserted
+// (a block of 16 is skipped at once when none is below it, which is most blocks once the buffer holds
+// near neighbours). When the k values are distinct and no other value equals the k-th, the sorted answer
+// is unique, so it is topk's; otherwise (ties, NaN among the first k, fewer than k values) it returns
+// false and the row goes through topk_row_as_libtorch. A NaN after the first k is never below the k-th,
+// as topk ranks NaN last.
+template <typename T>
+bool smallest_k_if_unique(const T* __restrict__ row, int64_t n, int64_t k, T* __restrict__ vals,
+                          int64_t* __restrict__ out) {
+  if (n < k) return false;
+  const auto insert = [&](int64_t p, T v, int64_t j) {
+    for (; p > 0 && vals[p - 1] > v; --p) {
+      vals[p] = vals[p - 1];
+      out[p] = out[p - 1];
+    }
+    vals[p] = v;
+    out[p] = j;
+  };
+  for (int64_t j = 0; j < k; ++j) {
+    if (std::isnan(row[j])) return false;
+    insert(j, row[j], j);
+  }
+  constexpr int64_t kBlock = 16;
+  int64_t j = k;
+  for (; j + kBlock <= n; j += kBlock) {
+    const T kth = vals[k - 1];
+    int below = 0;
+    for (int64_t i = 0; i < kBlock; ++i) below += row[j + i] < kth;
+    if (!below) continue;
+    for (int64_t i = j; i < j + kBlock; ++i)
+      if (row[i] < vals[k - 1]) insert(k - 1, row[i], i);
+  }
+  for (; j < n; ++j)
+    if (row[j] < vals[k - 1]) insert(k - 1, row[j], j);
+  for (int64_t i = 1; i < k; ++i)
+    if (!(vals[i - 1] < vals[i])) return false;
+  int64_t at_most_kth = 0;
+  for (int64_t i = 0; i < n; ++i) at_most_kth += row[i] <= vals[k - 1];
+  return at_most_kth == k;
+}
+
+}  // namespace
+
+torch::Tensor knn_reference(const torch::Tensor& x, int64_t k) {
+  return std::get<1>(knn_distances(x).topk(std::min(k, x.size(1)), -1, /*largest=*/false, /*sorted=*/true));
+}
+
+torch::Tensor knn(const torch::Tensor& x, int64_t k) {
+  const bool supported = x.dim() == 3 && x.size(1) > 0 && k > 0 && k <= 64 && x.device().is_cpu() &&
+                         (x.scalar_type() == torch::kFloat || x.scalar_type() == torch::kDouble);
+  if (!supported) return knn_reference(x, k);
+  const auto d = knn_distances(x).contiguous();
+  const int64_t B = d.size(0), N = d.size(1), K = std::min(k, N);
+  auto idx = torch::empty({B, N, K}, torch::kLong);
+  AT_DISPATCH_FLOATING_TYPES(d.scalar_type(), "knn", [&] {
+    const auto* dp = d.data_ptr<scalar_t>();
+    auto* out = idx.data_ptr<int64_t>();
+    // rows of 256 distances take about a microsecond each: blocks of 64 rows per task
+    at::parallel_for(0, B * N, 64, [&](int64_t begin, int64_t end) {
+      std::vector<scalar_t> vals(K);
+      std::vector<std::pair<at::acc_type<scalar_t, false>, int64_t>> queue;
+      for (int64_t r = begin; r < end; ++r) {
+        const scalar_t* row = dp + r * N;
+        if (!smallest_k_if_unique(row, N, K, vals.data(), out + r * K))
+          topk_row_as_libtorch(row, N, K, queue, out + r * K);
+      }
+    });
+  });
+  return idx;
 }
 
 torch::Tensor gather_neighbours(const torch::Tensor& points, const torch::Tensor& idx) {

@@ -17,9 +17,12 @@ constexpr double kEps = 1e-12;
 torch::Tensor safe_norm(const torch::Tensor& x, int64_t dim, bool keepdim = true);
 torch::Tensor safe_normalize(const torch::Tensor& x, int64_t dim);
 
-// k nearest neighbours of each point of x [B, N, 3] (itself first), by one batched matrix product
-// and topk; returns indices [B, N, K].
+// k nearest neighbours of each point of x [B, N, 3] (itself first): indices [B, N, K], from squared
+// distances by one batched matrix product. knn_reference selects them with LibTorch's topk; knn with a
+// one-pass selection per row that gives topk's indices exactly (its own steps where distances tie), which
+// tests and the benchmark compare it with.
 torch::Tensor knn(const torch::Tensor& x, int64_t k);
+torch::Tensor knn_reference(const torch::Tensor& x, int64_t k);
 // Gathers points [B, N, D] at indices [B, N, K] -> [B, N, K, D].
 torch::Tensor gather_neighbours(const torch::Tensor& points, const torch::Tensor& idx);
 
