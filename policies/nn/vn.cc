@@ -33,7 +33,7 @@ torch::Tensor knn_distances(const torch::Tensor& x) {
 }
 
 // LibTorch's CPU topk of one row (smallest first, NaN as the largest value, values compared in the
-// accumulate type), step for step as aten/src/ATen/native/TopKImpl.h does it: where values tie, which
+// accumulate type), step for step as LibTorch's topk_impl_loop does it: where values tie, which
 // index comes first is what its std::nth_element or std::partial_sort makes of the row, so only the same
 // calls on the same sequence reproduce it.
 template <typename T>
