@@ -3,10 +3,10 @@
 # costs 7 min an encoder here. H33 found three times the rate worth about 3.3 times the steps in held-out
 # accuracy on Cloth Folding at the quick budget. If that carries over, a third of H28/H29's steps at 3e-3
 # reaches their accuracy and their policies at a third of the pre-training cost. Step 1 screens the
-# held-out accuracy (`--stage pretrain`, after `--stage data`); the policies then run on Object Covering
-# and Box Closing, the tasks whose Rot the shipped recipe fails. Seeds 0-2, ten episodes. The control is
-# H32's shipped `equivact` (40 pre-training episodes, so not in this study, whose data has 200), on the
-# same demonstrations and evaluation scenes:
+# held-out accuracy (`--stage pretrain`, after `--stage data`); the policies then run in every task and
+# setup. Seeds 0-2, ten episodes. The control is the shipped `equivact` of H32 (Object Covering, Box
+# Closing, Cloth Folding's Original and Rot) and H31 (Cloth Folding's Scale and Rot+Scale, twenty episodes),
+# 40 pre-training episodes, so not in this study, whose data has 200; the same demonstrations and scenes:
 #   equivbench compare results/h32-frozen-random-encoder results/h34-pretrain-third-steps-higher-rate --match equivact=equivact_pre1000_lr3e3
 study: h34-pretrain-third-steps-higher-rate
 title: "H34: the paper's pre-training data at a third of H28/H29's steps and three times the rate"
@@ -35,8 +35,8 @@ artefacts:
     tasks: [object_cover, box_close]
     methods: [equivact_pre1000_lr3e3]
     setups: [original, rot, scale, rot_scale]
-  - name: h34_cloth_screen
-    title: "H34: Cloth Folding (pre-training screen only)"
+  - name: h34_cloth
+    title: "H34: Cloth Folding"
     tasks: [cloth_fold]
     methods: [equivact_pre1000_lr3e3]
-    setups: [original]
+    setups: [original, rot, scale, rot_scale]
