@@ -309,7 +309,9 @@ void read_tasks(Checker& c, const YAML::Node& root, const PluginRegistry* regist
   std::map<std::string, const PluginDescriptor*> tasks;
   for (const auto& a : study.artefacts) {
     if (a.tasks.empty()) c.fail(root, a.name, "artefact '" + a.name + "' names no task");
-    if (a.methods.empty()) c.fail(root, a.name, "artefact '" + a.name + "' names no method");
+    // with the oracle on, an artefact of no method holds the experts alone (a physics or task study)
+    if (a.methods.empty() && !study.oracle)
+      c.fail(root, a.name, "artefact '" + a.name + "' names no method (and the study's oracle is off)");
     if (a.setups.empty()) c.fail(root, a.name, "artefact '" + a.name + "' names no setup");
   }
   for (const auto& task : study.all_tasks()) {

@@ -1,11 +1,10 @@
 # Issue 13's episode loop: what fewer cloth position-solver iterations (cloth.piterations, 10 as shipped)
 # cost the experts, and save per episode. An evaluation episode of a cloth task is about three quarters
 # Bullet's cloth solver, half of it PSolve_Links, whose cost is linear in the iterations. The oracle on both
-# cloth tasks, four setups, twenty episodes. The training method is there because an artefact must name
-# one; the measurement runs only the evaluation stage, whose oracle cells need no training:
-#   equivbench run studies/investigations/speed-cloth-solver-iterations.yaml --stage eval -j2
-# (exit 3: the pointnet_bc cells wait on training, which is not wanted here). The runs at 10, 3 and 2
-# iterations are this file with the two values changed (docs/performance.md, "The cloth solver's iterations").
+# cloth tasks, four setups, twenty episodes; the artefact names no method, so nothing is trained:
+#   equivbench run studies/investigations/speed-cloth-solver-iterations.yaml -j2
+# The runs at 10, 3 and 2 iterations are this file with the two values changed (docs/performance.md,
+# "The cloth solver's iterations").
 study: speed-cloth-solver-iterations
 title: "The experts with 5 cloth solver iterations"
 profile: quick
@@ -24,5 +23,5 @@ artefacts:
   - name: experts
     title: "Experts, 5 cloth solver iterations"
     tasks: [cloth_fold, object_cover]
-    methods: [pointnet_bc]
+    methods: []
     setups: [original, rot, scale, rot_scale]

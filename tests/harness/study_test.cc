@@ -232,6 +232,24 @@ TEST_F(StudyFiles, PlanKeysAreStableAndSharedWorkSharesAKey) {
     for (const auto& in : c.spec.inputs) EXPECT_LT(p1.index.at(in), p1.index.at(c.spec.key)) << "inputs come first";
 }
 
+// An artefact of no method evaluates the experts alone: only oracle evaluation cells, no data or training;
+// without the oracle it is refused, naming the artefact.
+TEST_F(StudyFiles, AnArtefactOfTheExpertsAloneNeedsTheOracle) {
+  const std::string artefact =
+      "artefacts:\n  - name: experts\n    tasks: [fixture_reach]\n    methods: []\n"
+      "    setups: [original, rot]\n";
+  Study s = load_study(write(std::string(kHeader) + artefact), registry_);
+  Plan plan = make_plan(s, *registry_);
+  ASSERT_EQ(plan.cells.size(), 2u);
+  for (const auto& c : plan.cells) {
+    EXPECT_EQ(c.spec.stage, Stage::eval);
+    EXPECT_TRUE(c.spec.oracle);
+    EXPECT_TRUE(c.spec.inputs.empty());
+  }
+  auto p = problems(std::string(kHeader) + "oracle: false\n" + artefact);
+  EXPECT_TRUE(any_contains(p, "artefact 'experts' names no method (and the study's oracle is off)")) << all(p);
+}
+
 // A study's variant is its base method with changed parameters: its own training cell, the base's
 // data; bad variants are refused with file, line and key, like any other study error.
 TEST_F(StudyFiles, VariantsChangeTheirBaseMethodAndAreChecked) {
