@@ -102,6 +102,7 @@ torch::Tensor knn_reference(const torch::Tensor& x, int64_t k) {
 }
 
 torch::Tensor knn(const torch::Tensor& x, int64_t k) {
+  // each insertion shifts up to k entries: for a large k topk's nth_element is the better selection
   const bool supported = x.dim() == 3 && x.size(1) > 0 && k > 0 && k <= 64 && x.device().is_cpu() &&
                          (x.scalar_type() == torch::kFloat || x.scalar_type() == torch::kDouble);
   if (!supported) return knn_reference(x, k);

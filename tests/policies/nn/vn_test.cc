@@ -316,35 +316,42 @@ TEST(PointInfoNCE, ABatchOfPairsIsTheMeanOfItsPairsAndSoIsItsGradient) {
   }
 }
 
+// Runs check at one thread and at two, in float32 and float64, then restores LibTorch's thread count:
+// the exact-index kernels (nearest_point, knn) must agree with their references in every combination.
+template <typename Check>
+void at_one_and_two_threads_in_both_dtypes(Check check) {
+  const int threads = torch::get_num_threads();
+  for (int t : {1, 2}) {
+    torch::set_num_threads(t);
+    for (auto dtype : {torch::kFloat, torch::kDouble}) check(dtype);
+  }
+  torch::set_num_threads(threads);
+}
+
 // nearest_point's loop returns the LibTorch formula's indices exactly: on random clouds, on a grid whose
 // queries sit on exact ties (argmin's first index), on views that are not contiguous, on a NaN point, in
 // float32 and float64, at one thread and at two.
 TEST(NearestPoint, GivesTheLibTorchFormulasIndicesExactly) {
   torch::manual_seed(7);
-  const int threads = torch::get_num_threads();
-  for (int t : {1, 2}) {
-    torch::set_num_threads(t);
-    for (auto dtype : {torch::kFloat, torch::kDouble}) {
-      for (auto [n, m] : std::vector<std::pair<int64_t, int64_t>>{{1, 5}, {7, 65}, {300, 200}, {1024, 130}}) {
-        const auto x = torch::randn({3, n, 3}, dtype), y = torch::randn({3, m, 3}, dtype) * 1.5;
-        EXPECT_TRUE(torch::equal(nearest_point(x, y), nearest_point_reference(x, y))) << n << " x " << m;
-      }
-      // integer grid points and half-integer queries: every query is equidistant from several points
-      const auto g = torch::arange(4, dtype);
-      const auto grid = torch::stack(torch::meshgrid({g, g, g}, "ij"), -1).reshape({1, 64, 3});
-      const auto ties = (torch::randint(0, 7, {1, 200, 3}, dtype) * 0.5).contiguous();
-      EXPECT_TRUE(torch::equal(nearest_point(grid, ties), nearest_point_reference(grid, ties)));
-      const auto shuffled = grid.index_select(1, torch::randperm(64));
-      EXPECT_TRUE(torch::equal(nearest_point(shuffled, ties), nearest_point_reference(shuffled, ties)));
-      // a view with strides of its own, and a NaN among the points
-      const auto wide = torch::randn({2, 3, 50}, dtype).transpose(1, 2), q = torch::randn({2, 9, 3}, dtype);
-      EXPECT_TRUE(torch::equal(nearest_point(wide, q), nearest_point_reference(wide, q)));
-      auto with_nan = torch::randn({2, 50, 3}, dtype);
-      with_nan[1][17][1] = std::nan("");
-      EXPECT_TRUE(torch::equal(nearest_point(with_nan, q), nearest_point_reference(with_nan, q)));
+  at_one_and_two_threads_in_both_dtypes([](torch::Dtype dtype) {
+    for (auto [n, m] : std::vector<std::pair<int64_t, int64_t>>{{1, 5}, {7, 65}, {300, 200}, {1024, 130}}) {
+      const auto x = torch::randn({3, n, 3}, dtype), y = torch::randn({3, m, 3}, dtype) * 1.5;
+      EXPECT_TRUE(torch::equal(nearest_point(x, y), nearest_point_reference(x, y))) << n << " x " << m;
     }
-  }
-  torch::set_num_threads(threads);
+    // integer grid points and half-integer queries: every query is equidistant from several points
+    const auto g = torch::arange(4, dtype);
+    const auto grid = torch::stack(torch::meshgrid({g, g, g}, "ij"), -1).reshape({1, 64, 3});
+    const auto ties = (torch::randint(0, 7, {1, 200, 3}, dtype) * 0.5).contiguous();
+    EXPECT_TRUE(torch::equal(nearest_point(grid, ties), nearest_point_reference(grid, ties)));
+    const auto shuffled = grid.index_select(1, torch::randperm(64));
+    EXPECT_TRUE(torch::equal(nearest_point(shuffled, ties), nearest_point_reference(shuffled, ties)));
+    // a view with strides of its own, and a NaN among the points
+    const auto wide = torch::randn({2, 3, 50}, dtype).transpose(1, 2), q = torch::randn({2, 9, 3}, dtype);
+    EXPECT_TRUE(torch::equal(nearest_point(wide, q), nearest_point_reference(wide, q)));
+    auto with_nan = torch::randn({2, 50, 3}, dtype);
+    with_nan[1][17][1] = std::nan("");
+    EXPECT_TRUE(torch::equal(nearest_point(with_nan, q), nearest_point_reference(with_nan, q)));
+  });
 }
 
 // knn's one-pass selection returns topk's indices exactly: on random clouds at both of topk's paths
@@ -353,39 +360,33 @@ TEST(NearestPoint, GivesTheLibTorchFormulasIndicesExactly) {
 // in float32 and float64, at one thread and at two.
 TEST(Knn, GivesTopksIndicesExactly) {
   torch::manual_seed(8);
-  const int threads = torch::get_num_threads();
-  for (int t : {1, 2}) {
-    torch::set_num_threads(t);
-    for (auto dtype : {torch::kFloat, torch::kDouble}) {
-      for (auto [n, k] :
-           std::vector<std::pair<int64_t, int64_t>>{{1, 8}, {5, 8}, {8, 8}, {256, 8}, {600, 8}, {1024, 8}, {300, 16}}) {
-        const auto x = torch::randn({3, n, 3}, dtype);
-        const auto fast = knn(x, k);
-        EXPECT_TRUE(torch::equal(fast, knn_reference(x, k))) << n << " points, k = " << k;
-        EXPECT_TRUE(torch::equal(fast.select(2, 0), torch::arange(n).expand({3, n}))) << "each point first";
-      }
-      const auto g = torch::arange(5, dtype);
-      const auto grid = torch::stack(torch::meshgrid({g, g, g}, "ij"), -1).reshape({1, 125, 3});
-      for (int64_t k : {1, 7, 8, 27}) {
-        EXPECT_TRUE(torch::equal(knn(grid, k), knn_reference(grid, k))) << "grid, k = " << k;
-        const auto shuffled = grid.index_select(1, torch::randperm(125));
-        EXPECT_TRUE(torch::equal(knn(shuffled, k), knn_reference(shuffled, k))) << "shuffled grid, k = " << k;
-      }
-      const auto big_grid =
-          torch::stack(torch::meshgrid({torch::arange(9, dtype), torch::arange(9, dtype), g}, "ij"), -1)
-              .reshape({1, 405, 3});  // 405 >= 8 * 64: topk's partial_sort path
-      EXPECT_TRUE(torch::equal(knn(big_grid, 6), knn_reference(big_grid, 6)));
-      auto doubled = torch::randn({2, 40, 3}, dtype);
-      doubled.slice(1, 20, 40).copy_(doubled.slice(1, 0, 20));
-      EXPECT_TRUE(torch::equal(knn(doubled, 8), knn_reference(doubled, 8)));
-      const auto wide = torch::randn({2, 3, 50}, dtype).transpose(1, 2);
-      EXPECT_TRUE(torch::equal(knn(wide, 8), knn_reference(wide, 8)));
-      auto with_nan = torch::randn({2, 50, 3}, dtype);
-      with_nan[1][17][1] = std::nan("");
-      EXPECT_TRUE(torch::equal(knn(with_nan, 8), knn_reference(with_nan, 8)));
+  at_one_and_two_threads_in_both_dtypes([](torch::Dtype dtype) {
+    for (auto [n, k] :
+         std::vector<std::pair<int64_t, int64_t>>{{1, 8}, {5, 8}, {8, 8}, {256, 8}, {600, 8}, {1024, 8}, {300, 16}}) {
+      const auto x = torch::randn({3, n, 3}, dtype);
+      const auto fast = knn(x, k);
+      EXPECT_TRUE(torch::equal(fast, knn_reference(x, k))) << n << " points, k = " << k;
+      EXPECT_TRUE(torch::equal(fast.select(2, 0), torch::arange(n).expand({3, n}))) << "each point first";
     }
-  }
-  torch::set_num_threads(threads);
+    const auto g = torch::arange(5, dtype);
+    const auto grid = torch::stack(torch::meshgrid({g, g, g}, "ij"), -1).reshape({1, 125, 3});
+    for (int64_t k : {1, 7, 8, 27}) {
+      EXPECT_TRUE(torch::equal(knn(grid, k), knn_reference(grid, k))) << "grid, k = " << k;
+      const auto shuffled = grid.index_select(1, torch::randperm(125));
+      EXPECT_TRUE(torch::equal(knn(shuffled, k), knn_reference(shuffled, k))) << "shuffled grid, k = " << k;
+    }
+    const auto big_grid = torch::stack(torch::meshgrid({torch::arange(9, dtype), torch::arange(9, dtype), g}, "ij"), -1)
+                              .reshape({1, 405, 3});  // 6 * 64 <= 405: topk's partial_sort path
+    EXPECT_TRUE(torch::equal(knn(big_grid, 6), knn_reference(big_grid, 6)));
+    auto doubled = torch::randn({2, 40, 3}, dtype);
+    doubled.slice(1, 20, 40).copy_(doubled.slice(1, 0, 20));
+    EXPECT_TRUE(torch::equal(knn(doubled, 8), knn_reference(doubled, 8)));
+    const auto wide = torch::randn({2, 3, 50}, dtype).transpose(1, 2);
+    EXPECT_TRUE(torch::equal(knn(wide, 8), knn_reference(wide, 8)));
+    auto with_nan = torch::randn({2, 50, 3}, dtype);
+    with_nan[1][17][1] = std::nan("");
+    EXPECT_TRUE(torch::equal(knn(with_nan, 8), knn_reference(with_nan, 8)));
+  });
 }
 
 }  // namespace
