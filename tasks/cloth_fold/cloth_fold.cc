@@ -110,7 +110,7 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::task;
   d.name = "cloth_fold";
-  d.version = "1.0.0";
+  d.version = "1.1.0";
   d.doc = "Cloth Folding: grasp the two +y corners and lay them on the -y corners (T = 50)";
   d.capabilities = {std::string(capability::cloth)};
   d.task.setups = evaluation_setups();

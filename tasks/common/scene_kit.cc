@@ -122,10 +122,13 @@ Status apply_observation_and_physics(const ParamMap& values, const std::vector<P
 }
 
 std::vector<ParamSpec> cloth_material_specs() {
+  // 5 solver iterations since cloth_fold and object_cover 1.1.0 (10 before): every expert keeps 0.97-1.00
+  // in every setup, the most stretched links stretch 2-3 points more, and a cloth episode costs 35-42 %
+  // less (docs/performance.md, "The cloth solver's iterations").
   return {
       {"cloth.k_lst", ParamType::number, "0.9", "linear stiffness of the cloth's links"},
       {"cloth.bending_k_lst", ParamType::number, "0.3", "stiffness of the bending links"},
-      {"cloth.piterations", ParamType::integer, "10", "cloth position-solver iterations"},
+      {"cloth.piterations", ParamType::integer, "5", "cloth position-solver iterations"},
       {"cloth.kdf", ParamType::number, "0.8", "cloth dynamic friction factor"},
       {"cloth.self_collision", ParamType::boolean, "false", "node-repulsion self-collision (off, as EquiBot)"},
   };

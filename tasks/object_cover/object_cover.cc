@@ -224,6 +224,10 @@ class ObjectCover final : public Task {
       for (double v : s.cloth_nodes[0]) xyz->push_back(static_cast<float>(v));
     append_box_lattice(e.scene.boxes[0].pose, e.scene.boxes[0].half_extents, 7, xyz);
   }
+  // The cloth's triangles, over the mesh's first kClothGrid^2 vertices; the box lattice after them has none.
+  std::vector<int32_t> mesh_triangles() const override {
+    return make_task_cloth(1, 1, 0, Placement{}, 1, {}).triangles;
+  }
 
  private:
   static ClothFrame unit_frame() { return {kClothHalfSide, kClothHalfSide, -1.5 * kClothHalfSide, Placement{}}; }
@@ -236,7 +240,7 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::task;
   d.name = "object_cover";
-  d.version = "1.0.0";
+  d.version = "1.1.0";
   d.doc = "Object Covering: drag a cloth over a box; reward = box volume inside the cloth's hull (T = 50)";
   d.capabilities = {std::string(capability::cloth), std::string(capability::rigid)};
   d.task.setups = evaluation_setups();
