@@ -7,7 +7,7 @@ seeds: [0]
 episodes: 10
 data:
   demos: 20
-  pretrain: 40
+  pretrain: 200
   tasks:
     box_close: {pretrain: 2000}
 include: [fig5-baselines.yaml, fig6-ablations.yaml, table1-real-protocol.yaml]

@@ -13,7 +13,7 @@ backend_config: {serve: bullet}
 episodes: 10
 data:
   demos: {smoke: 2, quick: 20, paper: 50}
-  pretrain: {smoke: 4, quick: 40, paper: 200}
+  pretrain: {smoke: 4, quick: 200, paper: 200}
   pretrain_backend: bullet
   tasks:
     box_close: {pretrain: {smoke: 8, quick: 2000, paper: 20000}}
