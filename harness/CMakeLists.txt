@@ -11,6 +11,7 @@ add_library(equivbench_core STATIC
   datagen.cc
   episode.cc
   fit.cc
+  mesh_stretch.cc
   picture.cc
   plan.cc
   progress_display.cc

@@ -1,5 +1,5 @@
-// The tools: data, record, act and fit here, expert, views and rollout in cli_episode_tools.cc; all seven
-// registered with their options in add_tool_commands.
+// The tools: data, stretch, record, act and fit here, expert, views and rollout in cli_episode_tools.cc;
+// all eight registered with their options in add_tool_commands.
 #include <signal.h>
 
 #include <fmt/format.h>
@@ -15,6 +15,7 @@
 #include "episode.h"
 #include "equivbench/params.h"
 #include "fit.h"
+#include "mesh_stretch.h"
 
 namespace equivbench {
 namespace {
@@ -61,6 +62,24 @@ int cmd_data(const DataArgs& a) {
                            summary["kept"].get<int>(), a.kind == "demos" ? "demonstrations" : "groups",
                            summary["attempts"].get<int>(), summary["discarded"].get<int>(),
                            summary["wall_s"].get<double>());
+  return 0;
+}
+
+int cmd_stretch(const std::string& dataset, bool json) {
+  LinkStretch st;
+  if (Status s = measure_link_stretch(dataset, &st); !s) throw std::runtime_error(s.message);
+  if (json) {
+    std::cout << nlohmann::json{{"dataset", dataset}, {"members", st.members}, {"frames", st.frames},
+                                {"links", st.links},  {"mean", st.mean},       {"p95_frame_max", st.p95_frame_max},
+                                {"max", st.max}}
+                     .dump(1)
+              << "\n";
+    return 0;
+  }
+  std::cout << fmt::format(
+      "{}: {} links over {} frames of {} members, each against the member's first frame\n"
+      "  mean link stretch {:.1f} %, 95th percentile of each frame's largest {:.1f} %, largest {:.1f} %\n",
+      dataset, st.links, st.frames, st.members, 100 * st.mean, 100 * st.p95_frame_max, 100 * st.max);
   return 0;
 }
 
@@ -180,6 +199,8 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
     ExpertArgs ea, va;
     DataArgs da;
     RecordArgs rca;
+    std::string stretch_dataset;
+    bool stretch_json = false;
     ActArgs aa;
     FitOptions fo;
     std::vector<std::string> fit_params;
@@ -238,6 +259,13 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
                    "demonstrations in the evaluation scenes of this setup (demo k = evaluation episode k), for "
                    "`fit` (default original: the canonical scene policies train on)");
 
+  auto* stretch = app.add_subcommand(
+      "stretch",
+      "how far a pre-training dataset's cloth links stretch from their lengths in each member's first frame");
+  stretch->add_option("dataset", o->stretch_dataset, "pre-training dataset (HDF5), e.g. a data cell's dataset.h5")
+      ->required();
+  stretch->add_flag("--json", o->stretch_json, "print JSON");
+
   auto* record = app.add_subcommand(
       "record", "record teleoperated demonstrations from a robot into a demonstrations file (docs/hardware.md)");
   record->add_option("--task", rca.task, "task plugin")->required();
@@ -291,6 +319,7 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   expert->callback([o, chosen] { *chosen = [o] { return cmd_expert(o->ea); }; });
   views->callback([o, chosen] { *chosen = [o] { return cmd_views(o->va); }; });
   data->callback([o, chosen] { *chosen = [o] { return cmd_data(o->da); }; });
+  stretch->callback([o, chosen] { *chosen = [o] { return cmd_stretch(o->stretch_dataset, o->stretch_json); }; });
   record->callback([o, chosen] { *chosen = [o] { return cmd_record(o->rca); }; });
   actc->callback([o, chosen] { *chosen = [o] { return cmd_act(o->aa); }; });
   rollout->callback([o, chosen] { *chosen = [o] { return cmd_rollout(o->ra); }; });

@@ -36,6 +36,7 @@ set(core_tests
   harness/eta_test.cc
   harness/picture_test.cc
   harness/episode_test.cc
+  harness/mesh_stretch_test.cc
   harness/runner_test.cc
   backends/backend_kit_test.cc)
 if(EQUIVBENCH_WITH_BULLET)

@@ -307,4 +307,13 @@ Status DatasetReader::read_member(int group, int member, PretrainMember* s) cons
   return Status::success();
 }
 
+Status DatasetReader::read_mesh_triangles(std::vector<int32_t>* triangles) const {
+  triangles->clear();
+  if (!exists(impl_->file.id, "mesh_triangles")) return Status::success();
+  std::vector<hsize_t> dims;
+  if (!read_array(impl_->file.id, "mesh_triangles", triangles, &dims) || dims.size() != 2 || dims[1] != 3)
+    return Status::error(impl_->path + ": mesh_triangles is incomplete or not [M, 3] (truncated?)");
+  return Status::success();
+}
+
 }  // namespace equivbench

@@ -76,6 +76,8 @@ class DatasetReader {
   int num_groups() const;
   int group_size(int group) const;
   Status read_member(int group, int member, PretrainMember* sample) const;
+  // The triangles over the members' mesh vertices, [M * 3]; empty (and success) when the task has none.
+  Status read_mesh_triangles(std::vector<int32_t>* triangles) const;
 
  private:
   struct Impl;
