@@ -95,9 +95,7 @@ class ClothFold final : public Task {
     xyz->assign(s.cloth_nodes.empty() ? 0 : s.cloth_nodes[0].size(), 0.f);
     for (size_t i = 0; i < xyz->size(); ++i) (*xyz)[i] = static_cast<float>(s.cloth_nodes[0][i]);
   }
-  std::vector<int32_t> mesh_triangles() const override {
-    return make_task_cloth(1, 1, 0, Placement{}, 1, {}).triangles;
-  }
+  std::vector<int32_t> mesh_triangles() const override { return task_cloth_triangles(); }
 
  private:
   static ClothFrame unit_frame() { return {kClothHalfSide, kClothHalfSide, 0.0, Placement{}}; }

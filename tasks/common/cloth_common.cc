@@ -11,6 +11,8 @@ ClothPatch make_task_cloth(double ax, double ay, double yc, const Placement& pl,
   return c;
 }
 
+std::vector<int32_t> task_cloth_triangles() { return make_task_cloth(1, 1, 0, Placement{}, 1, {}).triangles; }
+
 std::vector<SketchSegment> cloth_script_segments(const ClothScript& s, const ClothFrame& f, const ClothFrame& unit) {
   std::vector<SketchSegment> out;
   auto segment = [&](std::array<double, 3> left, std::array<double, 3> right, float gripper, int fixed = 0) {

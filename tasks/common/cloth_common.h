@@ -13,6 +13,8 @@ constexpr double kClothMargin = 0.005;     // m_c: the cloth rests one margin ab
 // The sheet with half-sides (ax, ay) centred at O (0, yc): node (i, j), index 21 j + i, at
 // (-ax + i ax / 10, yc - ay + j ay / 10, m_c) in O, mapped to W.
 ClothPatch make_task_cloth(double ax, double ay, double yc, const Placement& pl, double mass, const ParamMap& material);
+// Its triangles, the same at every size and placement: what a task's mesh_triangles() stores.
+std::vector<int32_t> task_cloth_triangles();
 
 // The shared draws of a pre-training group (stream `script` of the group seed).
 struct ClothScript {

@@ -225,9 +225,7 @@ class ObjectCover final : public Task {
     append_box_lattice(e.scene.boxes[0].pose, e.scene.boxes[0].half_extents, 7, xyz);
   }
   // The cloth's triangles, over the mesh's first kClothGrid^2 vertices; the box lattice after them has none.
-  std::vector<int32_t> mesh_triangles() const override {
-    return make_task_cloth(1, 1, 0, Placement{}, 1, {}).triangles;
-  }
+  std::vector<int32_t> mesh_triangles() const override { return task_cloth_triangles(); }
 
  private:
   static ClothFrame unit_frame() { return {kClothHalfSide, kClothHalfSide, -1.5 * kClothHalfSide, Placement{}}; }
