@@ -2,26 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
-#include <utility>
 #include <vector>
 
 #include "equivbench/dataset.h"
+#include "equivbench/geometry.h"
 
 namespace equivbench {
 
 namespace {
-
-// The undirected edges of a triangle list, each once.
-std::vector<std::pair<int32_t, int32_t>> triangle_edges(const std::vector<int32_t>& triangles) {
-  std::set<std::pair<int32_t, int32_t>> edges;
-  for (size_t t = 0; t + 2 < triangles.size(); t += 3)
-    for (int k = 0; k < 3; ++k) {
-      const int32_t a = triangles[t + k], b = triangles[t + (k + 1) % 3];
-      edges.insert({std::min(a, b), std::max(a, b)});
-    }
-  return {edges.begin(), edges.end()};
-}
 
 double distance(const float* xyz, int32_t a, int32_t b) {
   const double dx = xyz[3 * a] - xyz[3 * b], dy = xyz[3 * a + 1] - xyz[3 * b + 1], dz = xyz[3 * a + 2] - xyz[3 * b + 2];
@@ -37,7 +25,7 @@ Status measure_link_stretch(const std::string& path, LinkStretch* out) {
   if (Status s = reader.read_mesh_triangles(&triangles); !s) return s;
   if (reader.num_groups() == 0) return Status::error(path + ": no pre-training members (a demonstrations file?)");
   if (triangles.empty()) return Status::error(path + ": no mesh_triangles (the task stores none)");
-  const auto edges = triangle_edges(triangles);
+  const auto edges = geo::triangle_edges(triangles);
   const auto [lowest, highest] = std::minmax_element(triangles.begin(), triangles.end());
   *out = LinkStretch{};
   out->links = static_cast<int>(edges.size());

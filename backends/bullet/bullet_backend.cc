@@ -10,7 +10,6 @@
 #include <cmath>
 #include <map>
 #include <memory>
-#include <set>
 
 #include "backend_kit.h"
 #include "equivbench/cloth.h"
@@ -318,12 +317,9 @@ class BulletBackend final : public Backend {
                        static_cast<btScalar>(patch.rest_positions[3 * i + 1]),
                        static_cast<btScalar>(patch.rest_positions[3 * i + 2]));
     auto body = std::make_unique<btSoftBody>(&world_->getWorldInfo(), n, x.data(), masses.data());
-    std::set<std::pair<int, int>> edges;
-    for (size_t t = 0; t + 2 < patch.triangles.size(); t += 3) {
-      const int a = patch.triangles[t], b = patch.triangles[t + 1], c = patch.triangles[t + 2];
-      for (auto e : {std::minmax(a, b), std::minmax(b, c), std::minmax(c, a)}) edges.insert(e);
-      body->appendFace(a, b, c);
-    }
+    for (size_t t = 0; t + 2 < patch.triangles.size(); t += 3)
+      body->appendFace(patch.triangles[t], patch.triangles[t + 1], patch.triangles[t + 2]);
+    const auto edges = geo::triangle_edges(patch.triangles);
     for (const auto& e : edges) body->appendLink(e.first, e.second);
     btSoftBody::Material* mat = body->m_materials[0];
     mat->m_kLST = static_cast<btScalar>(m.number("k_lst"));

@@ -2,8 +2,11 @@
 // backend renders the same triangles: poses, quaternions, cuboid and icosphere meshes.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <set>
+#include <utility>
 #include <vector>
 
 #include "equivbench/interfaces.h"
@@ -123,6 +126,15 @@ inline void append_cloth(const std::vector<double>& nodes, const std::vector<int
       for (int d = 0; d < 3; ++d) soup->vertices.push_back(static_cast<float>(nodes[3 * triangles[t + k] + d]));
     soup->labels.push_back(label);
   }
+}
+
+// The undirected edges of a triangle list, each once, sorted: a cloth's structural links as a backend
+// builds them, and the links whose stretch `equivbench stretch` measures.
+inline std::vector<std::pair<int32_t, int32_t>> triangle_edges(const std::vector<int32_t>& triangles) {
+  std::set<std::pair<int32_t, int32_t>> edges;
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3)
+    for (int k = 0; k < 3; ++k) edges.insert(std::minmax(triangles[t + k], triangles[t + (k + 1) % 3]));
+  return {edges.begin(), edges.end()};
 }
 
 }  // namespace equivbench::geo
