@@ -1,4 +1,4 @@
-# Issue 13's episode loop: what fewer cloth position-solver iterations (cloth.piterations, 10 as shipped)
+# Issue 13's episode loop: what fewer cloth position-solver iterations (cloth.piterations, 10 before the cloth tasks 1.1.0, 5 since)
 # cost the experts, and save per episode. An evaluation episode of a cloth task is about three quarters
 # Bullet's cloth solver, half of it PSolve_Links, whose cost is linear in the iterations. The oracle on both
 # cloth tasks, four setups, twenty episodes; the artefact names no method, so nothing is trained:

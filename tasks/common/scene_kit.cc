@@ -123,7 +123,7 @@ Status apply_observation_and_physics(const ParamMap& values, const std::vector<P
 
 std::vector<ParamSpec> cloth_material_specs() {
   // 5 solver iterations since cloth_fold and object_cover 1.1.0 (10 before): every expert keeps 0.97-1.00
-  // in every setup, the most stretched links stretch 2-3 points more, and a cloth episode costs 35-42 %
+  // in every setup, the most stretched links stretch 2-4 points more, and a cloth episode costs 35-42 %
   // less (docs/performance.md, "The cloth solver's iterations").
   return {
       {"cloth.k_lst", ParamType::number, "0.9", "linear stiffness of the cloth's links"},
