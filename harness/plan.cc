@@ -138,6 +138,8 @@ class Builder {
     c.spec.episodes = study_.episodes;
     c.spec.method = m.name;
     c.spec.oracle = m.oracle;
+    if (auto it = m.eval_task_params.find(task); it != m.eval_task_params.end())
+      for (const auto& [key, value] : it->second) c.spec.task_params[key] = value;
     if (!m.oracle) {
       c.spec.inputs = {train_cell(task, m, seed, backend)};
       set_policy(m.plugin, m.params, seed, &c.spec);

@@ -38,7 +38,10 @@ struct MethodDef {
   std::string recipe;      // pre-training recipe of the same plugin ("" = none)
   ParamMap params;         // resolved for the study's profile
   ParamMap recipe_params;  // resolved for the study's profile
-  bool oracle = false;     // the task's scripted expert (no plugin)
+  // a variant's eval_tasks_config: task -> parameters merged over the study's tasks_config in its
+  // evaluation cells only, so that it evaluates the base method's trained policies in another world
+  std::map<std::string, ParamMap> eval_task_params;
+  bool oracle = false;  // the task's scripted expert (no plugin)
 };
 
 // One test of a claim (docs/study-files.md, "Claims"), over the artefact's tasks:

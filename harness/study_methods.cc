@@ -14,7 +14,25 @@ namespace {
 
 const std::set<std::string> kMethodKeys = {"label", "plugin", "color", "recipe", "recipe_params", "params", "doc"};
 // A study's own method variants: a catalogue method with some of its parameters changed.
-const std::set<std::string> kVariantKeys = {"base", "label", "color", "doc", "recipe_params", "params"};
+const std::set<std::string> kVariantKeys = {
+    "base", "label", "color", "doc", "params", "recipe_params", "eval_tasks_config"};
+
+// A variant's eval_tasks_config: per task, parameters of the task plugin for its evaluation cells alone
+// (its data, pre-training and training cells stay the base method's).
+void read_eval_tasks_config(Checker& c, const YAML::Node& node, const PluginRegistry* registry, const Study& study,
+                            MethodDef* m) {
+  if (!node || !c.expect_map(node, "eval_tasks_config", {})) return;
+  const std::vector<std::string> tasks = study.all_tasks();
+  for (const auto& kv : node) {
+    const std::string task = kv.first.as<std::string>();
+    if (std::find(tasks.begin(), tasks.end(), task) == tasks.end()) {
+      c.fail(kv.first, task, "eval_tasks_config names a task the study does not run");
+      continue;
+    }
+    const PluginDescriptor* t = find_plugin(registry, PluginKind::task, task);
+    check_params(c, kv.second, "task " + task, study.profile, t ? &t->params : nullptr, &m->eval_task_params[task]);
+  }
+}
 
 MethodDef oracle_method() {
   MethodDef o;
@@ -125,6 +143,7 @@ void read_methods(Checker& c, const YAML::Node& root, const PluginRegistry* regi
         if (variant["color"]) c.scalar(variant["color"], "color", &m.color);
         check_params(c, variant["params"], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);
         check_params(c, variant["recipe_params"], "recipe " + m.recipe, study.profile, recipe_specs, &m.recipe_params);
+        read_eval_tasks_config(c, variant["eval_tasks_config"], registry, study, &m);
       }
       if (overrides && overrides[name])
         check_params(c, overrides[name], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);

@@ -283,6 +283,50 @@ TEST_F(StudyFiles, VariantsChangeTheirBaseMethodAndAreChecked) {
   EXPECT_TRUE(any_contains(p, file() + ":10: 'kk': unknown parameter of plugin knn_bc")) << all(p);
 }
 
+// A variant's eval_tasks_config evaluates the base method's trained policy in another world: its
+// evaluation cells carry the study's task parameters with its own merged over them, and every other cell
+// (data, training) is the base's. Bad entries are refused with file, line and key.
+TEST_F(StudyFiles, AVariantsEvalTasksConfigChangesOnlyItsEvaluationCells) {
+  Study s = load_study(write(std::string(kHeader) + "oracle: false\n" +
+                             "tasks_config: {fixture_reach: {horizon: 12}}\n"
+                             "variants:\n  knn_far:\n    base: knn\n"
+                             "    eval_tasks_config: {fixture_reach: {standoff: 0.05}}\n"
+                             "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn, knn_far]\n"
+                             "    setups: [original]\n"),
+                       registry_);
+  ASSERT_TRUE(s.methods.count("knn_far"));
+  EXPECT_EQ(s.methods.at("knn_far").eval_task_params.at("fixture_reach").at("standoff"), "0.05");
+  EXPECT_TRUE(s.methods.at("knn").eval_task_params.empty());
+  Plan plan = make_plan(s, *registry_);
+  EXPECT_EQ(plan.count(Stage::data), 2u);
+  EXPECT_EQ(plan.count(Stage::train), 1u) << "the variant's training cell is the base's";
+  std::map<std::string, const Cell*> eval;
+  for (const auto& c : plan.cells) {
+    if (c.spec.stage == Stage::eval) eval[c.method] = &c;
+    if (c.spec.stage == Stage::data) {
+      EXPECT_EQ(c.spec.task_params.at("horizon"), "12");
+      EXPECT_FALSE(c.spec.task_params.count("standoff")) << "data cells keep the study's task parameters";
+    }
+  }
+  ASSERT_TRUE(eval.count("knn") && eval.count("knn_far"));
+  EXPECT_EQ(eval["knn_far"]->spec.task_params.at("horizon"), "12");
+  EXPECT_EQ(eval["knn_far"]->spec.task_params.at("standoff"), "0.05");
+  EXPECT_FALSE(eval["knn"]->spec.task_params.count("standoff"));
+  EXPECT_EQ(eval["knn_far"]->spec.inputs, eval["knn"]->spec.inputs) << "the same trained policy";
+  EXPECT_NE(eval["knn_far"]->spec.key, eval["knn"]->spec.key);
+
+  auto p = problems(std::string(kHeader) +
+                    "variants:\n  b:\n    base: knn\n"
+                    "    eval_tasks_config: {no_such_task: {horizon: 3}, fixture_reach: {standof: 0.05}}\n"
+                    "  c:\n    base: knn\n    eval_tasks_config: {fixture_reach: {horizon: soon}}\n"
+                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [b, c]\n"
+                    "    setups: [original]\n");
+  EXPECT_TRUE(any_contains(p, file() + ":8: 'no_such_task': eval_tasks_config names a task the study does not run"))
+      << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":8: 'standof': unknown parameter of task fixture_reach")) << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":11: 'horizon'")) << all(p);
+}
+
 // data.demo_noise changes only the demonstrations' cells, and only when it differs from the default;
 // data.pretrain_backend must name a simulator.
 TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
