@@ -118,7 +118,8 @@ class Builder {
     c.spec.inputs = {data_cell(task, "demos", backend)};
     // methods that use the pre-training data as a count (or to augment) read it too
     c.spec.inputs.push_back(data_cell(task, "pretrain", pretrain_backend(backend)));
-    if (!m.recipe.empty()) c.spec.inputs.push_back(pretrain_cell(task, m, seed, backend));
+    if (!m.recipe.empty())
+      c.spec.inputs.push_back(pretrain_cell(task, m, m.pretrain_seed >= 0 ? m.pretrain_seed : seed, backend));
     c.spec.task.name = task;
     c.spec.method = m.name;  // for its logs; not keyed (two names of one training share the cell)
     set_policy(m.plugin, m.params, seed, &c.spec);

@@ -41,6 +41,9 @@ struct MethodDef {
   // a variant's eval_tasks_config: task -> parameters merged over the study's tasks_config in its
   // evaluation cells only, so that it evaluates the base method's trained policies in another world
   std::map<std::string, ParamMap> eval_task_params;
+  // a variant's pretrain_seed: the seed of the pre-training cell its training cells read, whatever their
+  // own seed (-1: their own), so that heads of one seed can be trained on the encoder of another
+  int pretrain_seed = -1;
   bool oracle = false;  // the task's scripted expert (no plugin)
 };
 

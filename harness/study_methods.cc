@@ -15,7 +15,7 @@ namespace {
 const std::set<std::string> kMethodKeys = {"label", "plugin", "color", "recipe", "recipe_params", "params", "doc"};
 // A study's own method variants: a catalogue method with some of its parameters changed.
 const std::set<std::string> kVariantKeys = {
-    "base", "label", "color", "doc", "params", "recipe_params", "eval_tasks_config"};
+    "base", "label", "color", "doc", "params", "recipe_params", "eval_tasks_config", "pretrain_seed"};
 
 // A variant's eval_tasks_config: per task, parameters of the task plugin for its evaluation cells alone
 // (its data, pre-training and training cells stay the base method's).
@@ -144,6 +144,17 @@ void read_methods(Checker& c, const YAML::Node& root, const PluginRegistry* regi
         check_params(c, variant["params"], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);
         check_params(c, variant["recipe_params"], "recipe " + m.recipe, study.profile, recipe_specs, &m.recipe_params);
         read_eval_tasks_config(c, variant["eval_tasks_config"], registry, study, &m);
+        if (const YAML::Node ps = variant["pretrain_seed"]) {
+          std::string text;
+          if (!c.scalar(ps, "pretrain_seed", &text))
+            ;  // reported
+          else if (m.recipe.empty())
+            c.fail(ps, "pretrain_seed", "method '" + base + "' has no pre-training recipe to take a seed of");
+          else if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text.size() > 9)
+            c.fail(ps, "pretrain_seed", "expected a seed (an integer >= 0), got '" + text + "'");
+          else
+            m.pretrain_seed = std::stoi(text);
+        }
       }
       if (overrides && overrides[name])
         check_params(c, overrides[name], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);

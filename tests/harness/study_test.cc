@@ -327,6 +327,44 @@ TEST_F(StudyFiles, AVariantsEvalTasksConfigChangesOnlyItsEvaluationCells) {
   EXPECT_TRUE(any_contains(p, file() + ":11: 'horizon'")) << all(p);
 }
 
+// A variant's pretrain_seed trains heads of every study seed on the encoder of one seed: its training
+// cells read that pre-training cell (the base's own, shared) and keep their own seeds.
+TEST_F(StudyFiles, AVariantsPretrainSeedPicksTheEncoderItsHeadsTrainOn) {
+  Study s = load_study(write(std::string(kHeader) + "oracle: false\nseeds: [0, 1, 2]\n" +
+                             "variants:\n  enc2: {base: faulty_ok, pretrain_seed: 2}\n"
+                             "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [faulty_ok, enc2]\n"
+                             "    setups: [original]\n"),
+                       registry_);
+  EXPECT_EQ(s.methods.at("enc2").pretrain_seed, 2);
+  EXPECT_EQ(s.methods.at("faulty_ok").pretrain_seed, -1);
+  Plan plan = make_plan(s, *registry_);
+  EXPECT_EQ(plan.count(Stage::pretrain), 3u) << "the variant reads the base's pre-training cells";
+  std::map<int, std::string> encoder_of_seed;  // pre-training cells by seed
+  for (const auto& c : plan.cells)
+    if (c.spec.stage == Stage::pretrain) encoder_of_seed[c.seed] = c.spec.key;
+  ASSERT_EQ(encoder_of_seed.size(), 3u);
+  int trained_on_2 = 0;
+  for (const auto& c : plan.cells) {
+    if (c.spec.stage != Stage::train) continue;
+    const auto& in = c.spec.inputs;
+    const bool on_2 = std::find(in.begin(), in.end(), encoder_of_seed[2]) != in.end();
+    const bool on_own = std::find(in.begin(), in.end(), encoder_of_seed[c.seed]) != in.end();
+    EXPECT_TRUE(on_own || on_2) << c.label();
+    trained_on_2 += on_2;
+  }
+  // the base's three (one of them on encoder 2) and the variant's heads 0 and 1 on encoder 2 (its head 2
+  // on encoder 2 is the base's cell)
+  EXPECT_EQ(plan.count(Stage::train), 5u);
+  EXPECT_EQ(trained_on_2, 3);
+
+  auto p = problems(std::string(kHeader) +
+                    "variants:\n  a: {base: knn, pretrain_seed: 1}\n  b: {base: faulty_ok, pretrain_seed: -1}\n"
+                    "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [a, b]\n"
+                    "    setups: [original]\n");
+  EXPECT_TRUE(any_contains(p, file() + ":6: 'pretrain_seed': method 'knn' has no pre-training recipe")) << all(p);
+  EXPECT_TRUE(any_contains(p, file() + ":7: 'pretrain_seed': expected a seed (an integer >= 0), got '-1'")) << all(p);
+}
+
 // data.demo_noise changes only the demonstrations' cells, and only when it differs from the default;
 // data.pretrain_backend must name a simulator.
 TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
