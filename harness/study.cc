@@ -345,16 +345,7 @@ void read_tasks(Checker& c, const YAML::Node& root, const PluginRegistry* regist
                    "task '" + task + "' has no evaluation setup '" + setup + "' (it has: " + join(info.setups, ", ") +
                        ")");
   }
-  if (const auto tc = root["tasks_config"]; tc && c.expect_map(tc, "tasks_config", {}))
-    for (const auto& kv : tc) {
-      std::string task = kv.first.as<std::string>();
-      if (!tasks.count(task)) {
-        c.fail(kv.first, task, "tasks_config names a task the study does not run");
-        continue;
-      }
-      check_params(c, kv.second, "task " + task, study.profile, tasks[task] ? &tasks[task]->params : nullptr,
-                   &study.task_params[task]);
-    }
+  check_task_params(c, root["tasks_config"], "tasks_config", study, registry, &study.task_params);
   for (const auto& [task, _] : study.demos_files)
     if (!tasks.count(task))
       c.fail(root["data"]["demos_files"], task, "data.demos_files names a task the study does not run");

@@ -17,23 +17,6 @@ const std::set<std::string> kMethodKeys = {"label", "plugin", "color", "recipe",
 const std::set<std::string> kVariantKeys = {
     "base", "label", "color", "doc", "params", "recipe_params", "eval_tasks_config", "pretrain_seed"};
 
-// A variant's eval_tasks_config: per task, parameters of the task plugin for its evaluation cells alone
-// (its data, pre-training and training cells stay the base method's).
-void read_eval_tasks_config(Checker& c, const YAML::Node& node, const PluginRegistry* registry, const Study& study,
-                            MethodDef* m) {
-  if (!node || !c.expect_map(node, "eval_tasks_config", {})) return;
-  const std::vector<std::string> tasks = study.all_tasks();
-  for (const auto& kv : node) {
-    const std::string task = kv.first.as<std::string>();
-    if (std::find(tasks.begin(), tasks.end(), task) == tasks.end()) {
-      c.fail(kv.first, task, "eval_tasks_config names a task the study does not run");
-      continue;
-    }
-    const PluginDescriptor* t = find_plugin(registry, PluginKind::task, task);
-    check_params(c, kv.second, "task " + task, study.profile, t ? &t->params : nullptr, &m->eval_task_params[task]);
-  }
-}
-
 MethodDef oracle_method() {
   MethodDef o;
   o.name = "oracle";
@@ -143,17 +126,17 @@ void read_methods(Checker& c, const YAML::Node& root, const PluginRegistry* regi
         if (variant["color"]) c.scalar(variant["color"], "color", &m.color);
         check_params(c, variant["params"], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);
         check_params(c, variant["recipe_params"], "recipe " + m.recipe, study.profile, recipe_specs, &m.recipe_params);
-        read_eval_tasks_config(c, variant["eval_tasks_config"], registry, study, &m);
-        if (const YAML::Node ps = variant["pretrain_seed"]) {
-          std::string text;
-          if (!c.scalar(ps, "pretrain_seed", &text))
-            ;  // reported
-          else if (m.recipe.empty())
+        // task parameters of the variant's evaluation cells alone (its other cells stay the base's)
+        check_task_params(c, variant["eval_tasks_config"], "eval_tasks_config", study, registry, &m.eval_task_params);
+        int seed = 0;
+        if (const YAML::Node ps = variant["pretrain_seed"];
+            ps && c.as(ps, "pretrain_seed", &seed, "a seed (an integer >= 0)")) {
+          if (m.recipe.empty())
             c.fail(ps, "pretrain_seed", "method '" + base + "' has no pre-training recipe to take a seed of");
-          else if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text.size() > 9)
-            c.fail(ps, "pretrain_seed", "expected a seed (an integer >= 0), got '" + text + "'");
+          else if (seed < 0)
+            c.fail(ps, "pretrain_seed", "expected a seed (an integer >= 0), got '" + ps.as<std::string>() + "'");
           else
-            m.pretrain_seed = std::stoi(text);
+            m.pretrain_seed = seed;
         }
       }
       if (overrides && overrides[name])

@@ -67,6 +67,21 @@ void check_params(Checker& c, const YAML::Node& node, const std::string& owner, 
   }
 }
 
+void check_task_params(Checker& c, const YAML::Node& node, const std::string& key, const Study& study,
+                       const PluginRegistry* registry, std::map<std::string, ParamMap>* out) {
+  if (!node || !c.expect_map(node, key, {})) return;
+  const std::vector<std::string> tasks = study.all_tasks();
+  for (const auto& kv : node) {
+    const std::string task = kv.first.as<std::string>();
+    if (std::find(tasks.begin(), tasks.end(), task) == tasks.end()) {
+      c.fail(kv.first, task, key + " names a task the study does not run");
+      continue;
+    }
+    const PluginDescriptor* t = find_plugin(registry, PluginKind::task, task);
+    check_params(c, kv.second, "task " + task, study.profile, t ? &t->params : nullptr, &(*out)[task]);
+  }
+}
+
 bool parse_count(const std::string& text, int* out) {
   std::string why;
   if (!param_text_valid(ParamType::integer, text, &why)) return false;

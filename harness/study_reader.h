@@ -95,6 +95,11 @@ bool resolve_param(Checker& c, const YAML::Node& node, const std::string& key, P
 void check_params(Checker& c, const YAML::Node& node, const std::string& owner, Profile profile,
                   const std::vector<ParamSpec>* specs, ParamMap* out);
 
+// A mapping task -> task parameters (`tasks_config`, a variant's `eval_tasks_config`): each task one the
+// study's artefacts run, each parameter checked against that task plugin's declarations.
+void check_task_params(Checker& c, const YAML::Node& node, const std::string& key, const Study& study,
+                       const PluginRegistry* registry, std::map<std::string, ParamMap>* out);
+
 // A positive integer count.
 bool parse_count(const std::string& text, int* out);
 
