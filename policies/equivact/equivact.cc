@@ -380,28 +380,30 @@ class EquivAct final : public Policy {
     if (center_noise < 0) return Status::error("equivact: encoder.center_noise_std must be >= 0");
     Trainer trainer(net.parameters(), p.number("pretrain.lr"), steps);
     double first_loss = -1, last_loss = 0;
+    // one pair's two clouds and their matched mesh vertices, drawn from r (the training batches' draw order)
+    auto draw_pair = [&](const PretrainData::Pair& pair, Rng& r, std::vector<torch::Tensor>* a,
+                         std::vector<torch::Tensor>* b, std::vector<torch::Tensor>* c, std::vector<torch::Tensor>* d) {
+      const int first = static_cast<int>(r.below(2));  // which member anchors
+      torch::Tensor p1 = data.points[pair.group][first][pair.frame],
+                    p2 = data.points[pair.group][1 - first][pair.frame];
+      torch::Tensor q1 = data.mesh[pair.group][first][pair.frame], q2 = data.mesh[pair.group][1 - first][pair.frame];
+      if (augment) {  // Siamese: each member its own pose + scale, its mesh with it
+        const SimTransform t1 = random_transform(r, true, true, true), t2 = random_transform(r, true, true, true);
+        p1 = t1.points(p1);
+        q1 = t1.points(q1);
+        p2 = t2.points(p2);
+        q2 = t2.points(q2);
+      }
+      const auto verts = sample_indices(q1.size(0), nverts, r);  // the same vertices in both views
+      a->push_back(sample_rows(p1, npts, r));
+      b->push_back(sample_rows(p2, npts, r));
+      c->push_back(q1.index_select(0, verts));
+      d->push_back(q2.index_select(0, verts));
+    };
     auto make_batch = [&](const std::vector<size_t>& pool, Rng& r, torch::Tensor* x1, torch::Tensor* x2,
                           torch::Tensor* m1, torch::Tensor* m2) {
       std::vector<torch::Tensor> a, b, c, d;
-      for (int64_t k = 0; k < batch; ++k) {
-        const auto& pair = data.pairs[pool[r.below(pool.size())]];
-        const int first = static_cast<int>(r.below(2));  // which member anchors
-        torch::Tensor p1 = data.points[pair.group][first][pair.frame],
-                      p2 = data.points[pair.group][1 - first][pair.frame];
-        torch::Tensor q1 = data.mesh[pair.group][first][pair.frame], q2 = data.mesh[pair.group][1 - first][pair.frame];
-        if (augment) {  // Siamese: each member its own pose + scale, its mesh with it
-          const SimTransform t1 = random_transform(r, true, true, true), t2 = random_transform(r, true, true, true);
-          p1 = t1.points(p1);
-          q1 = t1.points(q1);
-          p2 = t2.points(p2);
-          q2 = t2.points(q2);
-        }
-        const auto verts = sample_indices(q1.size(0), nverts, r);  // the same vertices in both views
-        a.push_back(sample_rows(p1, npts, r));
-        b.push_back(sample_rows(p2, npts, r));
-        c.push_back(q1.index_select(0, verts));
-        d.push_back(q2.index_select(0, verts));
-      }
+      for (int64_t k = 0; k < batch; ++k) draw_pair(data.pairs[pool[r.below(pool.size())]], r, &a, &b, &c, &d);
       *x1 = torch::stack(a);
       *x2 = torch::stack(b);
       *m1 = torch::stack(c);
@@ -428,6 +430,72 @@ class EquivAct final : public Policy {
       net.train();
       return accuracy;
     };
+    // The same accuracy on every held-out pair, each drawn once from its own stream, and apart by what the
+    // pair's members share: a view pair is one instance under two cameras (equal meshes), an instance pair
+    // two instances in one state (pretrain.pairs). The one batch above is a noisy estimate of the first (H39).
+    // On view pairs it also measures how far the features the heads read move with the camera alone: the
+    // relative change of the global feature Theta_R and of the local features V at the observed points
+    // nearest the matched vertices (VN encoder only; both clouds are in one world frame).
+    struct HeldOutProbe {
+      double all = 0, views = 0, instances = 0, view_global_error = 0, view_local_error = 0;
+      int64_t pairs = 0, view_pairs = 0;
+    };
+    auto relative_change = [](const torch::Tensor& a, const torch::Tensor& b) {  // per batch row
+      const auto dims = std::vector<int64_t>{1, 2, 3};
+      const auto sq = [&](const torch::Tensor& t) { return (t * t).sum(dims).sqrt(); };
+      return 2 * sq(a - b) / torch::clamp_min(sq(a) + sq(b), 1e-12);
+    };
+    auto probe_held_out = [&] {
+      HeldOutProbe probe;
+      if (holdout.empty()) return probe;
+      torch::NoGradGuard no_grad;
+      net.eval();
+      Rng probe_rng(ctx.seed, "pretrain_probe");
+      for (size_t start = 0; start < holdout.size(); start += batch) {
+        std::vector<torch::Tensor> a, b, c, d;
+        std::vector<bool> view;
+        for (size_t i = start; i < std::min(holdout.size(), start + batch); ++i) {
+          const auto& pair = data.pairs[holdout[i]];
+          const auto& mesh = data.mesh[pair.group];
+          view.push_back(torch::equal(mesh[0][pair.frame], mesh[1][pair.frame]));
+          draw_pair(pair, probe_rng, &a, &b, &c, &d);
+        }
+        const auto z1 = net.features(torch::stack(a), torch::stack(c)),
+                   z2 = net.features(torch::stack(b), torch::stack(d));
+        torch::Tensor global_change, local_change;
+        if (!net.encoder->scalar) {
+          const auto x1 = torch::stack(a), x2 = torch::stack(b), verts = torch::stack(c);
+          const Latent l1 = net.encoder->vn->forward(x1), l2 = net.encoder->vn->forward(x2);
+          global_change = relative_change(l1.R.unsqueeze(3), l2.R.unsqueeze(3));
+          auto at_vertices = [&](const Latent& l, const torch::Tensor& x) {  // V at the point nearest each vertex
+            const auto nearest = torch::cdist(verts, x).argmin(2);           // [B, M]
+            const auto sizes = l.V.sizes();
+            return l.V.gather(3, nearest.view({sizes[0], 1, 1, -1}).expand({sizes[0], sizes[1], sizes[2], -1}));
+          };
+          local_change = relative_change(at_vertices(l1, x1), at_vertices(l2, x2));
+        }
+        for (int64_t k = 0; k < z1.size(0); ++k) {
+          if (view[k] && global_change.defined()) {
+            probe.view_global_error += global_change[k].item<double>();
+            probe.view_local_error += local_change[k].item<double>();
+          }
+          const double acc = correspondence_accuracy(z1[k], z2[k]);
+          probe.all += acc;
+          (view[k] ? probe.views : probe.instances) += acc;
+          probe.view_pairs += view[k];
+          ++probe.pairs;
+        }
+      }
+      probe.all /= probe.pairs;
+      if (probe.view_pairs) {
+        probe.views /= probe.view_pairs;
+        probe.view_global_error /= probe.view_pairs;
+        probe.view_local_error /= probe.view_pairs;
+      }
+      if (probe.pairs > probe.view_pairs) probe.instances /= probe.pairs - probe.view_pairs;
+      net.train();
+      return probe;
+    };
     std::ofstream metrics(fs::path(ctx.out_dir) / kMetricsFile);
     const int64_t measure_every = std::max<int64_t>(1, steps / 10);
     double accuracy = 0;
@@ -450,11 +518,27 @@ class EquivAct final : public Policy {
                 << std::endl;
       }
     }
+    const HeldOutProbe probe = probe_held_out();
+    auto final_metric = [&](const std::string& name, double value) {
+      metrics << json{{"name", name}, {"fraction", 1.0}, {"value", value}}.dump() << std::endl;
+    };
+    if (probe.pairs) final_metric("held_out_accuracy_all", probe.all);
+    if (probe.view_pairs) final_metric("held_out_accuracy_views", probe.views);
+    if (probe.view_pairs && !net.encoder->scalar) {
+      final_metric("view_global_change", probe.view_global_error);
+      final_metric("view_local_change", probe.view_local_error);
+    }
+    if (probe.pairs > probe.view_pairs) final_metric("held_out_accuracy_instances", probe.instances);
     net.eval();
     if (ctx.log)
       ctx.log("pre-training " + ctx.recipe + ": loss " + std::to_string(first_loss) + " -> " +
               std::to_string(last_loss) + ", held-out correspondence accuracy " + std::to_string(accuracy) +
-              " (chance " + std::to_string(1.0 / std::min<int64_t>(nverts, data.mesh[0][0].size(1))) + ")");
+              " (chance " + std::to_string(1.0 / std::min<int64_t>(nverts, data.mesh[0][0].size(1))) +
+              "); on every held-out pair " + std::to_string(probe.all) + " over " + std::to_string(probe.pairs) +
+              ", view pairs " + std::to_string(probe.views) + " over " + std::to_string(probe.view_pairs) +
+              ", instance pairs " + std::to_string(probe.instances) + " over " +
+              std::to_string(probe.pairs - probe.view_pairs) + "; relative change with the view: global feature " +
+              std::to_string(probe.view_global_error) + ", local features " + std::to_string(probe.view_local_error));
     *checkpoint = (fs::path(ctx.out_dir) / "encoder.pt").string();
     json config = {{"kind", "equivact_pretrain"},
                    {"recipe", ctx.recipe},
@@ -467,6 +551,13 @@ class EquivAct final : public Policy {
                    {"first_loss", first_loss},
                    {"last_loss", last_loss},
                    {"holdout_accuracy", accuracy},
+                   {"holdout_pairs", probe.pairs},
+                   {"holdout_accuracy_all", probe.all},
+                   {"holdout_view_pairs", probe.view_pairs},
+                   {"holdout_accuracy_views", probe.views},
+                   {"holdout_accuracy_instances", probe.instances},
+                   {"view_global_change", probe.view_global_error},
+                   {"view_local_change", probe.view_local_error},
                    {"skipped_steps", trainer.skipped()},
                    {"seed", ctx.seed}};
     return save_checkpoint(*checkpoint, net, config);

@@ -2,6 +2,7 @@
 // its demonstrations, the trained policy is SIM(3)-equivariant, the ablation without equivariance
 // measurably is not, and a damaged checkpoint is refused.
 #include <fstream>
+#include <set>
 
 #include "fit.h"
 #include "policy_fixture.h"
@@ -99,6 +100,67 @@ TEST_F(EquivActPlugin, PretrainingLowersTheLossAndRetrievesCorrespondencesAboveC
   const double first = std::stod(m[1]), last = std::stod(m[2]), accuracy = std::stod(m[3]), chance = std::stod(m[4]);
   EXPECT_LT(last, 0.8 * first) << log;
   EXPECT_GT(accuracy, 5 * chance) << log;  // a measured retrieval accuracy, not a print
+}
+
+// The probe at the end of pre-training scores every held-out pair and tells the two kinds apart by their
+// meshes: on mixed pairs (group 0 one instance under two cameras, group 1 two instances) with all pairs
+// but one held out, the view pairs counted are group 0's frames (one fewer if the training pair is one of
+// them), and the metrics file holds the three accuracies.
+TEST_F(EquivActPlugin, TheHeldOutProbeScoresEveryHeldOutPairAndSplitsViewPairsFromInstancePairs) {
+  if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
+  DataRequest r;
+  r.task = find(PluginKind::task, "cloth_fold");
+  r.backend = find(PluginKind::backend, "bullet");
+  r.task_params = {{"obs.n_points", "256"}, {"pretrain.pairs", "mixed"}};
+  r.kind = "pretrain";
+  r.count = 4;
+  r.path = (dir_ / "pretrain_mixed.h5").string();
+  nlohmann::json summary;
+  ASSERT_TRUE(generate_dataset(r, nullptr, &summary).ok);
+  DatasetReader reader;
+  ASSERT_TRUE(reader.open(r.path).ok);
+  ASSERT_EQ(reader.num_groups(), 2);
+  int64_t frames[2];
+  for (int g = 0; g < 2; ++g) {
+    PretrainMember a, b;
+    ASSERT_TRUE(reader.read_member(g, 0, &a).ok && reader.read_member(g, 1, &b).ok);
+    frames[g] = std::min(a.frames, b.frames);
+  }
+
+  ParamMap p = sizes();
+  p.insert({{"decoder.hidden", "32"},
+            {"decoder.out_dim", "16"},
+            {"nce.points", "64"},
+            {"pretrain.steps", "20"},
+            {"pretrain.batch", "4"},
+            {"pretrain.holdout", "0.99"}});
+  std::string log;
+  TrainContext ctx = context("pre_probe", p, &log);
+  ctx.recipe = "vn_psi";
+  ctx.pretrain_datasets = {r.path};
+  std::string ckpt;
+  auto policy = find(PluginKind::policy, "equivact")->create_policy();
+  ASSERT_TRUE(policy->pretrain(ctx, &ckpt).ok);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m,
+                                std::regex(R"(on every held-out pair ([0-9.]+) over ([0-9]+), view pairs ([0-9.]+) )"
+                                           R"(over ([0-9]+), instance pairs ([0-9.]+) over ([0-9]+))")))
+      << log;
+  const int64_t pairs = std::stoll(m[2]), views = std::stoll(m[4]), instances = std::stoll(m[6]);
+  EXPECT_EQ(pairs, frames[0] + frames[1] - 1) << log;
+  EXPECT_EQ(views + instances, pairs);
+  EXPECT_GE(views, frames[0] - 1) << log;
+  EXPECT_LE(views, frames[0]) << log;
+  for (int k : {1, 3, 5}) {
+    EXPECT_GE(std::stod(m[k]), 0.0);
+    EXPECT_LE(std::stod(m[k]), 1.0);
+  }
+  std::ifstream metrics(fs::path(ctx.out_dir) / kMetricsFile);
+  std::set<std::string> names;
+  for (std::string line; std::getline(metrics, line);) names.insert(nlohmann::json::parse(line).at("name"));
+  for (const char* name :
+       {"held_out_accuracy", "held_out_accuracy_all", "held_out_accuracy_views", "held_out_accuracy_instances"})
+    EXPECT_TRUE(names.count(name)) << name;
 }
 
 TEST_F(EquivActPlugin, PolicyReproducesTheDemonstratedActionsAndIsSim3Equivariant) {
