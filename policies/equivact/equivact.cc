@@ -530,15 +530,19 @@ class EquivAct final : public Policy {
     }
     if (probe.pairs > probe.view_pairs) final_metric("held_out_accuracy_instances", probe.instances);
     net.eval();
-    if (ctx.log)
-      ctx.log("pre-training " + ctx.recipe + ": loss " + std::to_string(first_loss) + " -> " +
-              std::to_string(last_loss) + ", held-out correspondence accuracy " + std::to_string(accuracy) +
-              " (chance " + std::to_string(1.0 / std::min<int64_t>(nverts, data.mesh[0][0].size(1))) +
-              "); on every held-out pair " + std::to_string(probe.all) + " over " + std::to_string(probe.pairs) +
-              ", view pairs " + std::to_string(probe.views) + " over " + std::to_string(probe.view_pairs) +
-              ", instance pairs " + std::to_string(probe.instances) + " over " +
-              std::to_string(probe.pairs - probe.view_pairs) + "; relative change with the view: global feature " +
-              std::to_string(probe.view_global_error) + ", local features " + std::to_string(probe.view_local_error));
+    if (ctx.log) {
+      std::string line = "pre-training " + ctx.recipe + ": loss " + std::to_string(first_loss) + " -> " +
+                         std::to_string(last_loss) + ", held-out correspondence accuracy " + std::to_string(accuracy) +
+                         " (chance " + std::to_string(1.0 / std::min<int64_t>(nverts, data.mesh[0][0].size(1))) +
+                         "); on every held-out pair " + std::to_string(probe.all) + " over " +
+                         std::to_string(probe.pairs) + ", view pairs " + std::to_string(probe.views) + " over " +
+                         std::to_string(probe.view_pairs) + ", instance pairs " + std::to_string(probe.instances) +
+                         " over " + std::to_string(probe.pairs - probe.view_pairs);
+      if (probe.view_pairs && !net.encoder->scalar)
+        line += "; relative change with the view: global feature " + std::to_string(probe.view_global_error) +
+                ", local features " + std::to_string(probe.view_local_error);
+      ctx.log(line);
+    }
     *checkpoint = (fs::path(ctx.out_dir) / "encoder.pt").string();
     json config = {{"kind", "equivact_pretrain"},
                    {"recipe", ctx.recipe},
