@@ -367,12 +367,14 @@ void add_study_commands(CLI::App& app, CommandRun* chosen, const std::string& co
   };
   auto st = std::make_shared<StrataArgs>();
   auto* strata = app.add_subcommand(
-      "strata", "a results store's evaluation rewards split by a property of the scene (a scene value or a ratio)");
+      "strata",
+      "a results store's evaluation rewards split by a property of the scene (a scene value, a ratio or an angle)");
   strata->add_option("results", st->results, "results folder of a study (or its results.sqlite)")->required();
   strata
       ->add_option("--by", st->by,
-                   "a scene value the task records, or KEY/KEY for their ratio (e.g. scale_cloth_y/scale_cloth_x; "
-                   "the report's episodes.csv lists them as scene_*)")
+                   "a scene value the task records, KEY/KEY for their ratio (e.g. scale_cloth_y/scale_cloth_x), or "
+                   "angle:KEY for an angle's distance from 0 in degrees (e.g. angle:psi, how far a scene is turned; "
+                   "the report's episodes.csv lists the values as scene_*)")
       ->required();
   strata->add_option("--cuts", st->cuts, "ascending cut points, comma-separated (e.g. 0.909,1.1)")
       ->required()

@@ -39,10 +39,18 @@ std::string cut_text(double c) { return fmt::format("{:g}", c); }
 
 Strata strata_of(const ResultsStore& store, const std::string& by, std::vector<double> cuts, const std::string& task,
                  const std::string& method) {
-  const auto slash = by.find('/');
-  const std::string num = by.substr(0, slash), den = slash == std::string::npos ? "" : by.substr(slash + 1);
-  if (num.empty() || (slash != std::string::npos && (den.empty() || den.find('/') != std::string::npos)))
-    throw std::runtime_error("--by " + by + ": expected a scene key or KEY/KEY (e.g. scale_cloth_y/scale_cloth_x)");
+  // angle:KEY is an angle in radians read as its distance from 0 in degrees, 0-180: a Rot scene's yaw as
+  // how far the scene is turned from the demonstrations' view, whichever way
+  static const std::string kAngle = "angle:";
+  const bool angle = by.rfind(kAngle, 0) == 0;
+  const std::string value_key = angle ? by.substr(kAngle.size()) : by;
+  const auto slash = value_key.find('/');
+  const std::string num = value_key.substr(0, slash),
+                    den = slash == std::string::npos ? "" : value_key.substr(slash + 1);
+  if (num.empty() || (slash != std::string::npos && (angle || den.empty() || den.find('/') != std::string::npos)))
+    throw std::runtime_error("--by " + by +
+                             ": expected a scene key, KEY/KEY (e.g. scale_cloth_y/scale_cloth_x) or angle:KEY (e.g. "
+                             "angle:psi)");
   if (cuts.empty()) throw std::runtime_error("--cuts: give at least one cut point");
   for (double c : cuts)
     if (!std::isfinite(c)) throw std::runtime_error("--cuts: every cut point must be a finite number");
@@ -70,7 +78,7 @@ Strata strata_of(const ResultsStore& store, const std::string& by, std::vector<d
         ++out.without_value;
         continue;
       }
-      const double value = *a / *b;
+      const double value = angle ? std::abs(std::remainder(*a, 2 * M_PI)) * 180 / M_PI : *a / *b;
       const int bin = static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), value) - cuts.begin());
       groups[{c.spec.backend.name, c.task, c.method, c.setup, bin}][c.seed].push_back(*e.reward);
     }

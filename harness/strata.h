@@ -1,6 +1,7 @@
 // `equivbench strata RESULTS --by KEY[/KEY] --cuts C,...`: a results store's evaluation episodes split by
-// a property of their scene (one recorded scene value, or the ratio of two, e.g. a cloth's length along
-// the fold over its width), and each part's mean reward with its bootstrap interval. A setup's mean
+// a property of their scene (one recorded scene value, the ratio of two, e.g. a cloth's length along the
+// fold over its width, or with angle:KEY an angle's distance from 0 in degrees, e.g. how far a Rot scene
+// is turned), and each part's mean reward with its bootstrap interval. A setup's mean
 // mixes easy and hard scenes in the proportions its draw happened to give; this shows the mix.
 #pragma once
 
@@ -21,7 +22,7 @@ struct StratumRow {
 };
 
 struct Strata {
-  std::string by;                   // "KEY" or "KEY/KEY" as given
+  std::string by;                   // "KEY", "KEY/KEY" or "angle:KEY" as given
   std::vector<double> cuts;         // ascending
   std::vector<std::string> labels;  // one per bin: "< c1", "[c1, c2)", ..., ">= cn"
   std::vector<StratumRow> rows;     // in (backend, task, method, setup, bin) order; empty bins left out

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "plugin_loader.h"
 #include "report.h"
 #include "report_parts.h"
@@ -175,6 +177,47 @@ TEST(Strata, BinsEpisodesByASceneRatioAndMeansOverSeedsThenEpisodes) {
     EXPECT_THROW(strata_of(s, "a//b", {1.0}), std::runtime_error);
     EXPECT_THROW(strata_of(s, "scale_cloth_y", {1.1, 0.9}), std::runtime_error);
     EXPECT_THROW(strata_of(s, "scale_cloth_y", {}), std::runtime_error);
+  }
+  fs::remove_all(dir);
+}
+
+// angle:psi reads a yaw in radians as its distance from 0 in degrees, either way round: 10 and 350 deg
+// are both 10 from the view, 170 and 190 both 170; hand-binned at 90.
+TEST(Strata, AnAngleIsBinnedByItsDistanceFromZeroEitherWay) {
+  const fs::path dir = fs::temp_directory_path() / ("eb_strata_angle_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    ResultsStore s((dir / "r.sqlite").string());
+    CellRow c;
+    c.key = "eval_rot";
+    c.stage = "eval";
+    c.status = "done";
+    c.task = "object_cover";
+    c.method = "equivact";
+    c.setup = "rot";
+    c.seed = 0;
+    c.spec.stage = Stage::eval;
+    c.spec.backend = {"bullet", "1.0.0"};
+    const double degrees[] = {10, 350, 170, 190, 89, 271};
+    const double rewards[] = {1.0, 0.8, 0.0, 0.2, 0.6, 0.1};  // 271 deg is 89 from the view
+    std::vector<EpisodeRow> eps;
+    for (int e = 0; e < 6; ++e) {
+      EpisodeRow r;
+      r.episode = e;
+      r.info["scene"]["psi"] = fmt::format("{:.17g}", degrees[e] * M_PI / 180);
+      r.reward = rewards[e];
+      eps.push_back(r);
+    }
+    s.commit_cell(c, eps);
+    const Strata st = strata_of(s, "angle:psi", {90});
+    ASSERT_EQ(st.rows.size(), 2u);
+    EXPECT_EQ(st.rows[0].episodes, 4);  // 10, 350, 89, 271
+    EXPECT_NEAR(st.rows[0].mean, (1.0 + 0.8 + 0.6 + 0.1) / 4, 1e-12);
+    EXPECT_EQ(st.rows[1].episodes, 2);  // 170, 190
+    EXPECT_NEAR(st.rows[1].mean, 0.1, 1e-12);
+    EXPECT_EQ(st.without_value, 0);
+    EXPECT_THROW(strata_of(s, "angle:psi/psi", {90}), std::runtime_error);
+    EXPECT_THROW(strata_of(s, "angle:", {90}), std::runtime_error);
   }
   fs::remove_all(dir);
 }
