@@ -121,6 +121,21 @@ TEST(ResultsStore, CommitReplacesRowsOfTheSameKeyAndKeepsNulls) {
   fs::remove_all(dir);
 }
 
+// A finished EquivAct evaluation cell on Bullet, for the strata tests' hand-made stores.
+CellRow done_eval_cell(const std::string& key, const std::string& task, const std::string& setup, int seed) {
+  CellRow c;
+  c.key = key;
+  c.stage = "eval";
+  c.status = "done";
+  c.task = task;
+  c.method = "equivact";
+  c.setup = setup;
+  c.seed = seed;
+  c.spec.stage = Stage::eval;
+  c.spec.backend = {"bullet", "1.0.0"};
+  return c;
+}
+
 // `strata` puts each scored episode in the bin of its scene's ratio and means over seeds, then episodes:
 // hand-computed here for two seeds whose episodes alternate long and wide scenes.
 TEST(Strata, BinsEpisodesByASceneRatioAndMeansOverSeedsThenEpisodes) {
@@ -129,16 +144,7 @@ TEST(Strata, BinsEpisodesByASceneRatioAndMeansOverSeedsThenEpisodes) {
   {
     ResultsStore s((dir / "r.sqlite").string());
     for (int seed : {0, 1}) {
-      CellRow c;
-      c.key = "eval" + std::to_string(seed);
-      c.stage = "eval";
-      c.status = "done";
-      c.task = "cloth_fold";
-      c.method = "equivact";
-      c.setup = "scale";
-      c.seed = seed;
-      c.spec.stage = Stage::eval;
-      c.spec.backend = {"bullet", "1.0.0"};
+      const CellRow c = done_eval_cell("eval" + std::to_string(seed), "cloth_fold", "scale", seed);
       std::vector<EpisodeRow> eps;
       for (int e = 0; e < 4; ++e) {
         EpisodeRow r;
@@ -188,16 +194,7 @@ TEST(Strata, AnAngleIsBinnedByItsDistanceFromZeroEitherWay) {
   fs::create_directories(dir);
   {
     ResultsStore s((dir / "r.sqlite").string());
-    CellRow c;
-    c.key = "eval_rot";
-    c.stage = "eval";
-    c.status = "done";
-    c.task = "object_cover";
-    c.method = "equivact";
-    c.setup = "rot";
-    c.seed = 0;
-    c.spec.stage = Stage::eval;
-    c.spec.backend = {"bullet", "1.0.0"};
+    const CellRow c = done_eval_cell("eval_rot", "object_cover", "rot", 0);
     const double degrees[] = {10, 350, 170, 190, 89, 271};
     const double rewards[] = {1.0, 0.8, 0.0, 0.2, 0.6, 0.1};  // 271 deg is 89 from the view
     std::vector<EpisodeRow> eps;
