@@ -153,12 +153,17 @@ struct PretrainNet : torch::nn::Module {
     else
       vdec = register_module("vdec", ImplicitDecoder(encoder->channels(), dec));
   }
-  // z at query points [B, M, 3] of clouds [B, N, 3]; center_noise_std > 0 draws a centroid shift per cloud
-  torch::Tensor features(const torch::Tensor& cloud, const torch::Tensor& queries, double center_noise_std = 0) {
+  // z at query points [B, M, 3] of clouds [B, N, 3]; center_noise_std > 0 draws a centroid shift per cloud.
+  // latent, if given, receives the VN encoder's output the decoder read (left empty for the scalar twin).
+  torch::Tensor features(const torch::Tensor& cloud, const torch::Tensor& queries, double center_noise_std = 0,
+                         Latent* latent = nullptr) {
     if (encoder->scalar) return sdec->forward(encoder->twin->forward(cloud), queries);
     torch::Tensor offset;
     if (center_noise_std > 0) offset = center_noise_std * torch::randn({cloud.size(0), 3}, cloud.options());
-    return vdec->forward(encoder->vn->forward(cloud, {}, offset), queries);
+    Latent l = encoder->vn->forward(cloud, {}, offset);
+    auto z = vdec->forward(l, queries);
+    if (latent) *latent = std::move(l);
+    return z;
   }
   std::shared_ptr<Encoder> encoder;
   ImplicitDecoder vdec{nullptr};
@@ -437,7 +442,7 @@ class EquivAct final : public Policy {
     // relative change of the global feature Theta_R and of the local features V at the observed points
     // nearest the matched vertices (VN encoder only; both clouds are in one world frame).
     struct HeldOutProbe {
-      double all = 0, views = 0, instances = 0, view_global_error = 0, view_local_error = 0;
+      double all = 0, views = 0, instances = 0, view_global_change = 0, view_local_change = 0;
       int64_t pairs = 0, view_pairs = 0;
     };
     auto relative_change = [](const torch::Tensor& a, const torch::Tensor& b) {  // per batch row
@@ -460,12 +465,11 @@ class EquivAct final : public Policy {
           view.push_back(torch::equal(mesh[0][pair.frame], mesh[1][pair.frame]));
           draw_pair(pair, probe_rng, &a, &b, &c, &d);
         }
-        const auto z1 = net.features(torch::stack(a), torch::stack(c)),
-                   z2 = net.features(torch::stack(b), torch::stack(d));
+        const auto x1 = torch::stack(a), x2 = torch::stack(b), verts = torch::stack(c);
+        Latent l1, l2;
+        const auto z1 = net.features(x1, verts, 0, &l1), z2 = net.features(x2, torch::stack(d), 0, &l2);
         torch::Tensor global_change, local_change;
         if (!net.encoder->scalar) {
-          const auto x1 = torch::stack(a), x2 = torch::stack(b), verts = torch::stack(c);
-          const Latent l1 = net.encoder->vn->forward(x1), l2 = net.encoder->vn->forward(x2);
           global_change = relative_change(l1.R.unsqueeze(3), l2.R.unsqueeze(3));
           auto at_vertices = [&](const Latent& l, const torch::Tensor& x) {  // V at the point nearest each vertex
             const auto nearest = torch::cdist(verts, x).argmin(2);           // [B, M]
@@ -476,8 +480,8 @@ class EquivAct final : public Policy {
         }
         for (int64_t k = 0; k < z1.size(0); ++k) {
           if (view[k] && global_change.defined()) {
-            probe.view_global_error += global_change[k].item<double>();
-            probe.view_local_error += local_change[k].item<double>();
+            probe.view_global_change += global_change[k].item<double>();
+            probe.view_local_change += local_change[k].item<double>();
           }
           const double acc = correspondence_accuracy(z1[k], z2[k]);
           probe.all += acc;
@@ -489,8 +493,8 @@ class EquivAct final : public Policy {
       probe.all /= probe.pairs;
       if (probe.view_pairs) {
         probe.views /= probe.view_pairs;
-        probe.view_global_error /= probe.view_pairs;
-        probe.view_local_error /= probe.view_pairs;
+        probe.view_global_change /= probe.view_pairs;
+        probe.view_local_change /= probe.view_pairs;
       }
       if (probe.pairs > probe.view_pairs) probe.instances /= probe.pairs - probe.view_pairs;
       net.train();
@@ -525,8 +529,8 @@ class EquivAct final : public Policy {
     if (probe.pairs) final_metric("held_out_accuracy_all", probe.all);
     if (probe.view_pairs) final_metric("held_out_accuracy_views", probe.views);
     if (probe.view_pairs && !net.encoder->scalar) {
-      final_metric("view_global_change", probe.view_global_error);
-      final_metric("view_local_change", probe.view_local_error);
+      final_metric("view_global_change", probe.view_global_change);
+      final_metric("view_local_change", probe.view_local_change);
     }
     if (probe.pairs > probe.view_pairs) final_metric("held_out_accuracy_instances", probe.instances);
     net.eval();
@@ -539,8 +543,8 @@ class EquivAct final : public Policy {
                          std::to_string(probe.view_pairs) + ", instance pairs " + std::to_string(probe.instances) +
                          " over " + std::to_string(probe.pairs - probe.view_pairs);
       if (probe.view_pairs && !net.encoder->scalar)
-        line += "; relative change with the view: global feature " + std::to_string(probe.view_global_error) +
-                ", local features " + std::to_string(probe.view_local_error);
+        line += "; relative change with the view: global feature " + std::to_string(probe.view_global_change) +
+                ", local features " + std::to_string(probe.view_local_change);
       ctx.log(line);
     }
     *checkpoint = (fs::path(ctx.out_dir) / "encoder.pt").string();
@@ -560,8 +564,8 @@ class EquivAct final : public Policy {
                    {"holdout_view_pairs", probe.view_pairs},
                    {"holdout_accuracy_views", probe.views},
                    {"holdout_accuracy_instances", probe.instances},
-                   {"view_global_change", probe.view_global_error},
-                   {"view_local_change", probe.view_local_error},
+                   {"view_global_change", probe.view_global_change},
+                   {"view_local_change", probe.view_local_change},
                    {"skipped_steps", trainer.skipped()},
                    {"seed", ctx.seed}};
     return save_checkpoint(*checkpoint, net, config);
