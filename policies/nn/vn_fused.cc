@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <vector>
 
 #include "vn.h"
 
@@ -50,22 +51,66 @@ struct EdgeTiles {
   }
 };
 
-// One tile's VN-LeakyReLU quantities at (h, e): k_hat, <q, k_hat>, and |k| (clamped at eps).
+// The edge layer's VN-LeakyReLU and mean over K on one output channel of one tile: rows of TE edges, xyz a
+// stride TE apart. Written as the VN-LeakyReLU rows below are (restrict pointers, selects instead of
+// branches, so that GCC vectorises the loop), with the same float operations in the same order as the
+// per-edge code they replaced (k_hat = k / |k| by division, a and s summed from 0 over xyz), so the layer's
+// values and gradients did not change. Out: o = (q + G(a) k_hat) / K per edge.
 template <typename T>
-struct Direction {
-  T khat[3], a, norm;
-  bool clamped;
-  Direction(const T* Q, const T* D, int64_t stride) {
-    const T sq = D[0] * D[0] + D[stride] * D[stride] + D[2 * stride] * D[2 * stride];
-    clamped = !(sq > static_cast<T>(kEps * kEps));
-    norm = clamped ? static_cast<T>(kEps) : std::sqrt(sq);
-    a = 0;
-    for (int d = 0; d < 3; ++d) {
-      khat[d] = D[d * stride] / norm;
-      a += Q[d * stride] * khat[d];
-    }
+void edge_forward_row(const T* __restrict__ q0, const T* __restrict__ k0, T* __restrict__ o0, int64_t TE, T slope,
+                      T inv_k) {
+  const T eps = static_cast<T>(kEps), eps2 = static_cast<T>(kEps * kEps);
+  const T *q1 = q0 + TE, *q2 = q0 + 2 * TE, *k1 = k0 + TE, *k2 = k0 + 2 * TE;
+  T *o1 = o0 + TE, *o2 = o0 + 2 * TE;
+  for (int64_t e = 0; e < TE; ++e) {
+    const T sq = k0[e] * k0[e] + k1[e] * k1[e] + k2[e] * k2[e];
+    const T norm = sq > eps2 ? std::sqrt(sq) : eps;  // |k| clamped at eps (also for a NaN)
+    const T h0 = k0[e] / norm, h1 = k1[e] / norm, h2 = k2[e] / norm;
+    T a = T(0) + q0[e] * h0;
+    a += q1[e] * h1;
+    a += q2[e] * h2;
+    const T G = a > 0 ? T(0) : slope * a;  // LeakyReLU(a) - a
+    o0[e] = (q0[e] + G * h0) * inv_k;
+    o1[e] = (q1[e] + G * h1) * inv_k;
+    o2[e] = (q2[e] + G * h2) * inv_k;
   }
-};
+}
+
+// Its backward on one row: g is the upstream gradient already divided by K and spread over each point's K
+// edges; writes dq and dk (the gradient at the direction map's output).
+template <typename T>
+void edge_backward_row(const T* __restrict__ q0, const T* __restrict__ k0, const T* __restrict__ g0,
+                       T* __restrict__ dq0, T* __restrict__ dk0, int64_t TE, T slope) {
+  const T eps = static_cast<T>(kEps), eps2 = static_cast<T>(kEps * kEps);
+  const T *q1 = q0 + TE, *q2 = q0 + 2 * TE, *k1 = k0 + TE, *k2 = k0 + 2 * TE, *g1 = g0 + TE, *g2 = g0 + 2 * TE;
+  T *dq1 = dq0 + TE, *dq2 = dq0 + 2 * TE, *dk1 = dk0 + TE, *dk2 = dk0 + 2 * TE;
+  for (int64_t e = 0; e < TE; ++e) {
+    const T sq = k0[e] * k0[e] + k1[e] * k1[e] + k2[e] * k2[e];
+    const bool clamped = !(sq > eps2);
+    const T norm = clamped ? eps : std::sqrt(sq);
+    const T h0 = k0[e] / norm, h1 = k1[e] / norm, h2 = k2[e] / norm;
+    T a = T(0) + q0[e] * h0;
+    a += q1[e] * h1;
+    a += q2[e] * h2;
+    const bool negative = !(a > 0);
+    const T G = negative ? slope * a : T(0), Gp = negative ? slope : T(0);
+    T s = T(0) + g0[e] * h0;
+    s += g1[e] * h1;
+    s += g2[e] * h2;
+    // out = q + G(a) k_hat, a = <q, k_hat>: through q directly, and through k_hat = k / |k|
+    dq0[e] = g0[e] + Gp * s * h0;
+    dq1[e] = g1[e] + Gp * s * h1;
+    dq2[e] = g2[e] + Gp * s * h2;
+    const T d0 = G * g0[e] + Gp * s * q0[e], d1 = G * g1[e] + Gp * s * q1[e], d2 = G * g2[e] + Gp * s * q2[e];
+    T dot = T(0) + d0 * h0;
+    dot += d1 * h1;
+    dot += d2 * h2;
+    // no projection where |k| is clamped
+    dk0[e] = clamped ? d0 / norm : (d0 - h0 * dot) / norm;
+    dk1[e] = clamped ? d1 / norm : (d1 - h1 * dot) / norm;
+    dk2[e] = clamped ? d2 / norm : (d2 - h2 * dot) / norm;
+  }
+}
 
 template <typename T>
 void edge_forward(const torch::Tensor& x, const torch::Tensor& idx, const torch::Tensor& W, const torch::Tensor& U,
@@ -75,20 +120,24 @@ void edge_forward(const torch::Tensor& x, const torch::Tensor& idx, const torch:
   T* out = y.data_ptr<T>();
   const T inv_k = static_cast<T>(1.0 / K), slope = static_cast<T>(alpha - 1);
   at::parallel_for(0, g.tiles, 1, [&](int64_t begin, int64_t end) {
+    std::vector<T> o(3 * kTilePoints * K);
     for (int64_t t = begin; t < end; ++t) {
       const int64_t TE = g.count(t) * K;
       auto E = torch::empty({3, 3 * TE}, x.options());
       g.channels(t, E.data_ptr<T>());
       const auto Q = torch::mm(W, E), D = torch::mm(U, Q);  // [H, 3 TE]
       const T *q = Q.data_ptr<T>(), *dk = D.data_ptr<T>();
-      for (int64_t h = 0; h < H; ++h)
-        for (int64_t e = 0; e < TE; ++e) {
-          const int64_t at = h * 3 * TE + e;
-          const Direction<T> dir(q + at, dk + at, TE);
-          const T G = dir.a > 0 ? T(0) : slope * dir.a;  // LeakyReLU(a) - a
-          const int64_t gp = g.first(t) + e / K, b = gp / N, n = gp % N;
-          for (int d = 0; d < 3; ++d) out[((b * H + h) * 3 + d) * N + n] += (q[at + d * TE] + G * dir.khat[d]) * inv_k;
+      for (int64_t h = 0; h < H; ++h) {
+        edge_forward_row(q + h * 3 * TE, dk + h * 3 * TE, o.data(), TE, slope, inv_k);
+        for (int64_t p = 0; p < g.count(t); ++p) {  // the mean over the point's K edges, in edge order
+          const int64_t gp = g.first(t) + p, b = gp / N, n = gp % N;
+          for (int d = 0; d < 3; ++d) {
+            T sum = T(0);
+            for (int64_t k = 0; k < K; ++k) sum += o[d * TE + p * K + k];
+            out[((b * H + h) * 3 + d) * N + n] = sum;
+          }
         }
+      }
     }
   });
 }
@@ -104,6 +153,7 @@ void edge_backward(const torch::Tensor& x, const torch::Tensor& idx, const torch
   std::mutex sum;
   at::parallel_for(0, g.tiles, 1, [&](int64_t begin, int64_t end) {
     auto dW_local = torch::zeros_like(W), dU_local = torch::zeros_like(U);
+    std::vector<T> go(3 * kTilePoints * K);
     for (int64_t t = begin; t < end; ++t) {
       const int64_t TE = g.count(t) * K;
       auto E = torch::empty({3, 3 * TE}, x.options());
@@ -112,28 +162,17 @@ void edge_backward(const torch::Tensor& x, const torch::Tensor& idx, const torch
       auto dQ = torch::empty_like(Q), dD = torch::empty_like(Q);
       const T *q = Q.data_ptr<T>(), *dk = D.data_ptr<T>();
       T *dq = dQ.data_ptr<T>(), *dd = dD.data_ptr<T>();
-      for (int64_t h = 0; h < H; ++h)
-        for (int64_t e = 0; e < TE; ++e) {
-          const int64_t at = h * 3 * TE + e;
-          const Direction<T> dir(q + at, dk + at, TE);
-          const bool negative = !(dir.a > 0);
-          const T G = negative ? slope * dir.a : T(0), Gp = negative ? slope : T(0);
-          const int64_t gp = g.first(t) + e / K, b = gp / N, n = gp % N;
-          T go[3], s = 0;
+      for (int64_t h = 0; h < H; ++h) {
+        for (int64_t p = 0; p < g.count(t); ++p) {  // each point's gradient of the mean, on its K edges
+          const int64_t gp = g.first(t) + p, b = gp / N, n = gp % N;
           for (int d = 0; d < 3; ++d) {
-            go[d] = grad[((b * H + h) * 3 + d) * N + n] * inv_k;
-            s += go[d] * dir.khat[d];
+            const T v = grad[((b * H + h) * 3 + d) * N + n] * inv_k;
+            for (int64_t k = 0; k < K; ++k) go[d * TE + p * K + k] = v;
           }
-          // out = q + G(a) k_hat, a = <q, k_hat>: through q directly, and through k_hat = k / |k|
-          T dkhat[3], dot = 0;
-          for (int d = 0; d < 3; ++d) {
-            dq[at + d * TE] = go[d] + Gp * s * dir.khat[d];
-            dkhat[d] = G * go[d] + Gp * s * q[at + d * TE];
-            dot += dkhat[d] * dir.khat[d];
-          }
-          for (int d = 0; d < 3; ++d)
-            dd[at + d * TE] = dir.clamped ? dkhat[d] / dir.norm : (dkhat[d] - dir.khat[d] * dot) / dir.norm;
         }
+        const int64_t at = h * 3 * TE;
+        edge_backward_row(q + at, dk + at, go.data(), dq + at, dd + at, TE, slope);
+      }
       dQ.addmm_(Ut, dD);  // k = U q
       dU_local.addmm_(dD, Q.t());
       dW_local.addmm_(dQ, E.t());  // q = W e
@@ -150,7 +189,7 @@ struct EdgeLayerFunction : torch::autograd::Function<EdgeLayerFunction> {
     const auto xc = x.contiguous(), ic = idx.to(torch::kLong).contiguous(), Wc = W.contiguous(), Uc = U.contiguous();
     ctx->save_for_backward({xc, ic, Wc, Uc});
     ctx->saved_data["alpha"] = alpha;
-    auto y = torch::zeros({x.size(0), W.size(0), 3, x.size(1)}, x.options());
+    auto y = torch::empty({x.size(0), W.size(0), 3, x.size(1)}, x.options());  // every entry written once
     AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "fused_edge_layer",
                                [&] { edge_forward<scalar_t>(xc, ic, Wc, Uc, alpha, y); });
     return y;
