@@ -6,11 +6,14 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "atomic_file.h"
 #include "report_parts.h"
+#include "strata.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -146,6 +149,68 @@ void write_task_metrics(const Study& study, const Artefact& a,
   }
 }
 
+// The setups that turn the scene (some scored scene beyond 90 degrees of the demonstrations' yaw), each split
+// at 90 degrees: a Rot setup's mean is mostly the share of its scenes the policies hold, those within 90
+// degrees (the fidelity investigation, H44), which a draw of ten scenes sets as much as the training does.
+void write_yaw_split(const Study& study, const ReportData& data, const Artefact& a,
+                     const std::vector<std::string>& rows, Page& page) {
+  const std::set<std::string> tasks(a.tasks.begin(), a.tasks.end()), methods(rows.begin(), rows.end()),
+      setups(a.setups.begin(), a.setups.end());
+  std::vector<StrataEpisode> episodes;
+  for (const auto& e : data.episodes)
+    if (e.reward && e.backend == a.backend && tasks.count(e.task) && methods.count(e.method) && setups.count(e.setup))
+      episodes.push_back({e.backend, e.task, e.method, e.setup, e.seed, *e.reward, e.scene});
+  const Strata st = strata_of(episodes, "angle:psi", {90});
+  std::map<std::tuple<std::string, std::string, std::string, int>, const StratumRow*> at;  // task, method, setup, bin
+  std::map<std::string, std::set<std::string>> turned;  // task -> its setups with a scene beyond 90 degrees
+  for (const auto& r : st.rows) {
+    at[{r.task, r.method, r.setup, r.bin}] = &r;
+    if (r.bin == 1) turned[r.task].insert(r.setup);
+  }
+  if (turned.empty()) return;
+  Table t;
+  t.caption =
+      "The setups that turn the scene, split by how far each scene is turned from the demonstrations' view (the yaw's "
+      "distance from 0, in degrees): mean final reward with its 95% bootstrap interval (seeds, then episodes) and the "
+      "scored episodes. A setup's mean mixes the two in the proportions its draw gave (`equivbench strata --by "
+      "angle:psi` splits any store finer).";
+  t.head = {"method"};
+  std::vector<std::pair<std::string, std::string>> columns;  // (task, setup)
+  for (const auto& task : a.tasks) {
+    std::vector<std::string> list;
+    for (const auto& s : a.setups)  // in the artefact's order
+      if (turned.count(task) && turned[task].count(s)) list.push_back(s);
+    if (list.empty()) continue;
+    t.groups.push_back({task, static_cast<int>(2 * list.size())});
+    for (const auto& s : list) {
+      columns.push_back({task, s});
+      t.head.push_back(setup_label(s) + ", within 90°");
+      t.head.push_back(setup_label(s) + ", beyond 90°");
+    }
+  }
+  for (const auto& m : rows) {
+    std::vector<Entry> row{Entry(label_of(study, m))};
+    bool any = false;
+    for (const auto& [task, setup] : columns)
+      for (int bin : {0, 1}) {
+        auto it = at.find({task, m, setup, bin});
+        if (it == at.end()) {
+          row.push_back(Entry("—"));
+          continue;
+        }
+        any = true;
+        const StratumRow& r = *it->second;
+        row.push_back(
+            Entry(fmt::format("{} {} <sub>n={}</sub>", num(r.mean), interval(r.lo, r.hi), r.episodes),
+                  fmt::format("{} {}<br><small>n={}</small>", num(r.mean), interval(r.lo, r.hi), r.episodes)));
+      }
+    if (!any) continue;
+    t.rows.push_back(row);
+    t.row_colors.push_back(color_of(study, m));
+  }
+  page.emit(t);
+}
+
 // One artefact: its results and success tables, the task metrics, the aggregates, the cost, the paper's
 // numbers and a bar chart per task.
 void write_artefact(const Study& study, const ReportData& data, const Artefact& a, Page& page, Files& files) {
@@ -191,6 +256,7 @@ void write_artefact(const Study& study, const ReportData& data, const Artefact& 
   page.emit(results);
   page.emit(success);
   write_task_metrics(study, a, by_task, rows, page);
+  write_yaw_split(study, data, a, rows, page);
   // across tasks and setups: IQM and the probability of improvement over EquivAct
   if (data.aggregates.count(a.name)) {
     const auto& agg = data.aggregates.at(a.name);

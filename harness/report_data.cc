@@ -244,9 +244,7 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
                 if (e.info.contains("metrics") && e.info["metrics"].is_object())
                   for (const auto& [name, v] : e.info["metrics"].items())
                     if (v.is_number()) x.metrics[name] = v.get<double>();
-                if (e.info.contains("scene") && e.info["scene"].is_object())
-                  for (const auto& [k, v] : e.info["scene"].items())
-                    x.scene[k] = v.is_string() ? v.get<std::string>() : v.dump();
+                x.scene = e.scene();
                 data.episodes.push_back(std::move(x));
               }
               if (!rewards.empty()) row.wall_s = seed_wall / rewards.size();

@@ -8,6 +8,14 @@
 #include <thread>
 
 namespace equivbench {
+
+std::map<std::string, std::string> EpisodeRow::scene() const {
+  std::map<std::string, std::string> out;
+  if (info.contains("scene") && info["scene"].is_object())
+    for (const auto& [k, v] : info["scene"].items()) out[k] = v.is_string() ? v.get<std::string>() : v.dump();
+  return out;
+}
+
 namespace {
 
 constexpr int kStoreSchemaVersion = 1;

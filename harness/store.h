@@ -2,6 +2,7 @@
 // only writer; a cell counts as done only once its row is committed here.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,10 @@ struct EpisodeRow {
   std::optional<double> wall_s;
   std::string failure;                             // "", "physics_failure: ...", "cell failed: ..."
   nlohmann::json info = nlohmann::json::object();  // reward curve summary, empty-cloud events, ...
+
+  // The sampled scene values (info.scene: psi, dx, dy, scale_*) as the task wrote them, exact text; numbers
+  // of older rows as their JSON text. Empty when the episode records none.
+  std::map<std::string, std::string> scene() const;
 };
 
 struct CellRow {

@@ -17,13 +17,11 @@
 namespace equivbench {
 namespace {
 
-// A recorded scene value: the tasks write them as exact text (EpisodeScene::info), older rows as numbers.
-std::optional<double> scene_number(const nlohmann::json& info, const std::string& key) {
-  if (!info.contains("scene") || !info["scene"].is_object() || !info["scene"].contains(key)) return std::nullopt;
-  const auto& v = info["scene"][key];
-  if (v.is_number()) return v.get<double>();
-  if (!v.is_string()) return std::nullopt;
-  const std::string& text = v.get_ref<const std::string&>();
+// A recorded scene value: the tasks write them as exact text (EpisodeScene::info).
+std::optional<double> scene_number(const std::map<std::string, std::string>& scene, const std::string& key) {
+  auto it = scene.find(key);
+  if (it == scene.end()) return std::nullopt;
+  const std::string& text = it->second;
   size_t used = 0;
   try {
     const double x = std::stod(text, &used);
@@ -37,8 +35,7 @@ std::string cut_text(double c) { return fmt::format("{:g}", c); }
 
 }  // namespace
 
-Strata strata_of(const ResultsStore& store, const std::string& by, std::vector<double> cuts, const std::string& task,
-                 const std::string& method) {
+Strata strata_of(const std::vector<StrataEpisode>& episodes, const std::string& by, std::vector<double> cuts) {
   // angle:KEY is an angle in radians read as its distance from 0 in degrees, 0-180: a Rot scene's yaw as
   // how far the scene is turned from the demonstrations' view, whichever way
   static const std::string kAngle = "angle:";
@@ -68,20 +65,16 @@ Strata strata_of(const ResultsStore& store, const std::string& by, std::vector<d
   // (backend, task, method, setup, bin) -> seed -> scored rewards
   using Id = std::tuple<std::string, std::string, std::string, std::string, int>;
   std::map<Id, std::map<int, stats::Group>> groups;
-  for (const auto& c : store.cells()) {
-    if (c.stage != "eval" || (!task.empty() && c.task != task) || (!method.empty() && c.method != method)) continue;
-    for (const auto& e : store.episodes(c.key)) {
-      if (!e.reward) continue;
-      const auto a = scene_number(e.info, num);
-      const auto b = den.empty() ? std::optional<double>(1.0) : scene_number(e.info, den);
-      if (!a || !b || *b == 0) {
-        ++out.without_value;
-        continue;
-      }
-      const double value = angle ? std::abs(std::remainder(*a, 2 * M_PI)) * 180 / M_PI : *a / *b;
-      const int bin = static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), value) - cuts.begin());
-      groups[{c.spec.backend.name, c.task, c.method, c.setup, bin}][c.seed].push_back(*e.reward);
+  for (const auto& e : episodes) {
+    const auto a = scene_number(e.scene, num);
+    const auto b = den.empty() ? std::optional<double>(1.0) : scene_number(e.scene, den);
+    if (!a || !b || *b == 0) {
+      ++out.without_value;
+      continue;
     }
+    const double value = angle ? std::abs(std::remainder(*a, 2 * M_PI)) * 180 / M_PI : *a / *b;
+    const int bin = static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), value) - cuts.begin());
+    groups[{e.backend, e.task, e.method, e.setup, bin}][e.seed].push_back(e.reward);
   }
   for (const auto& [id, by_seed] : groups) {
     StratumRow r;
@@ -100,6 +93,19 @@ Strata strata_of(const ResultsStore& store, const std::string& by, std::vector<d
     out.rows.push_back(std::move(r));
   }
   return out;
+}
+
+Strata strata_of(const ResultsStore& store, const std::string& by, std::vector<double> cuts, const std::string& task,
+                 const std::string& method) {
+  std::vector<StrataEpisode> episodes;
+  for (const auto& c : store.cells()) {
+    if (c.stage != "eval" || (!task.empty() && c.task != task) || (!method.empty() && c.method != method)) continue;
+    for (const auto& e : store.episodes(c.key)) {
+      if (!e.reward) continue;  // only scored episodes are counted
+      episodes.push_back({c.spec.backend.name, c.task, c.method, c.setup, c.seed, *e.reward, e.scene()});
+    }
+  }
+  return strata_of(episodes, by, std::move(cuts));
 }
 
 std::string strata_text(const Strata& s) {

@@ -5,6 +5,7 @@
 // mixes easy and hard scenes in the proportions its draw happened to give; this shows the mix.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,17 @@ struct Strata {
   int without_value = 0;            // scored episodes whose scene lacks a key (or has a zero denominator)
 };
 
-// Throws on a malformed `by` or unsorted cuts. `task` and `method`, when not empty, keep only those cells.
+// One scored evaluation episode and its recorded scene values (as the tasks write them, exact text).
+struct StrataEpisode {
+  std::string backend, task, method, setup;
+  int seed = 0;
+  double reward = 0;
+  std::map<std::string, std::string> scene;
+};
+
+// Throws on a malformed `by` or unsorted cuts.
+Strata strata_of(const std::vector<StrataEpisode>& episodes, const std::string& by, std::vector<double> cuts);
+// The same over a store's evaluation cells; `task` and `method`, when not empty, keep only those cells.
 Strata strata_of(const ResultsStore& store, const std::string& by, std::vector<double> cuts,
                  const std::string& task = "", const std::string& method = "");
 std::string strata_text(const Strata& s);

@@ -31,14 +31,17 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-// A synthetic store for the fixture study: deterministic rewards, one failed cell, one missing.
+// A synthetic store for the fixture study: deterministic rewards, one failed cell, one missing. With
+// `yaws`, the episodes record their scene's yaw as the tasks do: 0 in Original and Scale, and in Rot 30,
+// 120 and 200 degrees for episodes 0, 1 and 2.
+constexpr double kRotYawsDegrees[] = {30, 120, 200};
 struct SyntheticResults {
   fs::path dir;
   Study study;
   std::unique_ptr<ResultsStore> store;
   std::map<std::tuple<std::string, std::string, int>, std::vector<double>> rewards;  // (method, setup, seed)
 
-  SyntheticResults() {
+  explicit SyntheticResults(bool yaws = false) {
     dir = fs::temp_directory_path() / ("eb_report_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
@@ -78,6 +81,8 @@ struct SyntheticResults {
             } else {
               const double v = std::fmod(0.37 * k + 0.11 * e + (method == "oracle" ? 0.6 : 0.0), 1.0);
               r.reward = v;
+              if (yaws)
+                r.info["scene"]["psi"] = setup == "rot" ? fmt::format("{:.17g}", kRotYawsDegrees[e] * M_PI / 180) : "0";
               r.steps = 12;
               r.wall_s = 0.5;
               if (method == "knn") r.info["metrics"]["fixture_measure"] = v / 2;  // a task metric (Task::metrics)
@@ -249,6 +254,43 @@ TEST(Report, MatchesGoldenFiles) {
     ASSERT_TRUE(fs::exists(golden / name))
         << "missing golden file " << (golden / name) << " (regenerate with EQUIVBENCH_UPDATE_GOLDEN=1)";
     EXPECT_EQ(got, slurp(golden / name)) << name << " differs from " << (golden / name);
+  }
+}
+
+// The report splits the setups that turn the scene at 90 degrees of yaw, each part's mean over seeds of
+// the mean over episodes, hand-computed here; Original and Scale turn nothing and get no column.
+TEST(Report, SplitsTheSetupsThatTurnTheSceneAt90DegreesOfYaw) {
+  SyntheticResults r(true);
+  const fs::path out = r.dir / "report";
+  write_report(r.study, collect_report(r.study, *r.store), out.string());
+  const std::string md = slurp(out / "report.md");
+  const size_t table = md.find("split by how far each scene is turned");
+  ASSERT_NE(table, std::string::npos) << md;
+  const size_t head = md.find("Rot, within 90°", table);
+  ASSERT_NE(head, std::string::npos);
+  EXPECT_NE(md.find("Rot, beyond 90°", head), std::string::npos);
+  const size_t table_end = md.find("\n\n", head);
+  EXPECT_EQ(md.substr(table, table_end - table).find("Original"), std::string::npos);
+  EXPECT_EQ(md.substr(table, table_end - table).find("Scale"), std::string::npos);
+  for (const std::string method : {"knn", "faulty_ok"}) {
+    double within = 0, beyond = 0;
+    int seeds = 0;
+    for (int seed : {0, 1}) {
+      auto it = r.rewards.find({method, "rot", seed});
+      if (it == r.rewards.end()) continue;            // faulty_ok's seed 0 failed: no scored episode
+      within += it->second[0];                        // 30 degrees
+      beyond += (it->second[1] + it->second[2]) / 2;  // 120 and 200 (160 from the view)
+      ++seeds;
+    }
+    const size_t row = md.find("| " + report::label_of(r.study, method) + " |", head);
+    ASSERT_NE(row, std::string::npos) << method;
+    const std::string line = md.substr(row, md.find('\n', row) - row);
+    const size_t a = line.find(report::num(within / seeds) + " ["), b = line.find(report::num(beyond / seeds) + " [");
+    EXPECT_NE(a, std::string::npos) << line;
+    EXPECT_NE(b, std::string::npos) << line;
+    EXPECT_LT(a, b) << line;
+    EXPECT_NE(line.find(fmt::format("n={}", seeds)), std::string::npos) << line;
+    EXPECT_NE(line.find(fmt::format("n={}", 2 * seeds)), std::string::npos) << line;
   }
 }
 
