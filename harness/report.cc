@@ -172,8 +172,8 @@ void write_yaw_split(const Study& study, const ReportData& data, const Artefact&
   t.caption =
       "The setups that turn the scene, split by how far each scene is turned from the demonstrations' view (the yaw's "
       "distance from 0, in degrees): mean final reward with its 95% bootstrap interval (seeds, then episodes) and the "
-      "scored episodes. A setup's mean mixes the two in the proportions its draw gave (`equivbench strata --by "
-      "angle:psi` splits any store finer).";
+      "scored episodes. A setup's mean mixes the two in the proportions its draw gave; equivbench strata --by "
+      "angle:psi splits any store finer.";
   t.head = {"method"};
   std::vector<std::pair<std::string, std::string>> columns;  // (task, setup)
   for (const auto& task : a.tasks) {
