@@ -60,7 +60,7 @@ struct Page {
     html << "<h2>" << html_escape(heading) << "</h2>\n";
     if (intro.empty()) return;
     md << intro << "\n\n";
-    html << "<p>" << html_escape(intro) << "</p>\n";
+    html << "<p>" << inline_html(intro) << "</p>\n";
   }
 };
 
@@ -91,10 +91,6 @@ void write_head(const Study& study, const ReportData& data, Page& page) {
       "of at least {}. The statistics are defined in docs/results.md.",
       num(study.report.success_threshold, 2));
   page.md << "# " << title << "\n\n" << provenance << "\n\n" << reading << "\n\n";
-  auto plain = [](std::string s) {  // the Markdown backticks are not wanted in the HTML
-    s.erase(std::remove(s.begin(), s.end(), '`'), s.end());
-    return s;
-  };
   page.html
       << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html_escape(title)
       << "</title>\n<style>body{font-family:Helvetica,Arial,sans-serif;max-width:1200px;margin:2em auto;padding:0 "
@@ -106,8 +102,8 @@ void write_head(const Study& study, const ReportData& data, Page& page) {
          "width:10px;"
          "height:10px;margin-right:6px}.gallery{display:flex;flex-wrap:wrap;gap:8px}figure{margin:4px}"
          "figcaption{font-size:11px;color:#444;max-width:256px}</style></head><body>\n";
-  page.html << "<h1>" << html_escape(title) << "</h1>\n<p>" << html_escape(plain(provenance)) << "</p>\n<p>"
-            << html_escape(reading) << "</p>\n";
+  page.html << "<h1>" << html_escape(title) << "</h1>\n<p>" << inline_html(provenance) << "</p>\n<p>"
+            << inline_html(reading) << "</p>\n";
 }
 
 // One table per task metric the artefact's cells recorded (Task::metrics: Table I's flaps_closed and
@@ -172,8 +168,8 @@ void write_yaw_split(const Study& study, const ReportData& data, const Artefact&
   t.caption =
       "The setups that turn the scene, split by how far each scene is turned from the demonstrations' view (the yaw's "
       "distance from 0, in degrees): mean final reward with its 95% bootstrap interval (seeds, then episodes) and the "
-      "scored episodes. A setup's mean mixes the two in the proportions its draw gave; equivbench strata --by "
-      "angle:psi splits any store finer.";
+      "scored episodes. A setup's mean mixes the two in the proportions its draw gave; `equivbench strata --by "
+      "angle:psi` splits any store finer.";
   t.head = {"method"};
   std::vector<std::pair<std::string, std::string>> columns;  // (task, setup)
   for (const auto& task : a.tasks) {
@@ -409,13 +405,7 @@ void write_claims(const ReportData& data, Page& page) {
     for (const auto& c : data.claims) {
       const std::string text = claim_text(c);
       page.md << "- " << text << "\n";
-      std::string h = html_escape(text);
-      for (bool open = true;; open = !open) {  // **x** -> <b>x</b>
-        const size_t p = h.find("**");
-        if (p == std::string::npos) break;
-        h.replace(p, 2, open ? "<b>" : "</b>");
-      }
-      page.html << "<li>" << h << "</li>\n";
+      page.html << "<li>" << inline_html(text) << "</li>\n";
     }
     page.md << "\n";
     page.html << "</ul>\n";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 #include "report_parts.h"
 
@@ -39,6 +40,22 @@ std::string html_escape(const std::string& s) {
     }
   }
   return out;
+}
+
+std::string inline_html(const std::string& s) {
+  std::string h = html_escape(s);
+  for (const auto& [mark, open_tag, close_tag] :
+       {std::tuple<std::string, std::string, std::string>{"**", "<b>", "</b>"}, {"`", "<code>", "</code>"}}) {
+    size_t at = 0;
+    for (bool open = true;; open = !open) {  // marks pair up in order; a lone last one is kept as typed
+      const size_t p = h.find(mark, at);
+      if (p == std::string::npos) break;
+      if (open && h.find(mark, p + mark.size()) == std::string::npos) break;
+      h.replace(p, mark.size(), open ? open_tag : close_tag);
+      at = p + (open ? open_tag : close_tag).size();
+    }
+  }
+  return h;
 }
 
 std::vector<std::string> rows_of(const Study& study, const Artefact& a) {
@@ -99,7 +116,7 @@ std::string to_markdown(const Table& t) {
 
 std::string to_html(const Table& t) {
   std::ostringstream o;
-  if (!t.caption.empty()) o << "<p>" << html_escape(t.caption) << "</p>\n";
+  if (!t.caption.empty()) o << "<p>" << inline_html(t.caption) << "</p>\n";
   o << "<table>\n";
   if (!t.groups.empty()) {
     o << "<tr><th rowspan=\"2\">" << html_escape(t.head.empty() ? "" : t.head[0]) << "</th>";

@@ -12,6 +12,8 @@ namespace equivbench::report {
 
 std::string num(double v, int digits = 3);
 std::string html_escape(const std::string& s);
+// A line of the report's Markdown as HTML: escaped, **bold** as <b>, `code` as <code>.
+std::string inline_html(const std::string& s);
 std::string interval(double lo, double hi, int digits = 2);  // "[0.41, 0.66]"
 
 // Methods of an artefact as its rows: the study's order, then the oracle.

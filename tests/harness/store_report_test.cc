@@ -294,6 +294,14 @@ TEST(Report, SplitsTheSetupsThatTurnTheSceneAt90DegreesOfYaw) {
   }
 }
 
+// The HTML report renders the Markdown's inline marks: escaped first, then pairs of ** and ` in order; an
+// unpaired last mark stays as typed.
+TEST(Report, InlineMarkdownBecomesHtml) {
+  EXPECT_EQ(report::inline_html("a **b** `c<d>` e"), "a <b>b</b> <code>c&lt;d&gt;</code> e");
+  EXPECT_EQ(report::inline_html("**x** and **y**: `z`, `w"), "<b>x</b> and <b>y</b>: <code>z</code>, `w");
+  EXPECT_EQ(report::inline_html("no marks & more"), "no marks &amp; more");
+}
+
 TEST(Report, JsonAndCsvParseBackToTheStoredNumbers) {
   SyntheticResults r;
   const fs::path out = r.dir / "report";
