@@ -25,11 +25,11 @@ psi_recipe: &psi_recipe
   decoder.out_dim: {smoke: 8, quick: 16, paper: 32}
   nce.points: {smoke: 32, quick: 256, paper: 4096}
   nce.tau: 0.07
-  # [ours] The quick budget (docs/policies.md): 1,000 steps at 3e-3 on the paper's 200 cloth pre-training
-  # episodes (the quick studies' data) reach H28/H29's accuracy and rewards (3,000 steps at 1e-3) at a third
-  # of their cost (H34); 300 steps at 1e-3 on 40 episodes, the earlier budget, scored as the encoder's
-  # random initialisation (H32).
-  pretrain.steps: {smoke: 5, quick: 1000, paper: 20000}
+  # [ours] The quick budget (docs/policies.md): 5,000 steps at 3e-3 on the paper's 200 cloth pre-training
+  # episodes (the quick studies' data). Five times the 1,000 steps of H34 lift Object Covering's and Box
+  # Closing's Rot and Rot+Scale by 0.13-0.34 beyond noise (H47, H48); 300 steps at 1e-3 on 40 episodes,
+  # an earlier budget, scored as the encoder's random initialisation (H32).
+  pretrain.steps: {smoke: 5, quick: 5000, paper: 20000}
   pretrain.batch: {smoke: 2, quick: 8, paper: 16}
   pretrain.lr: {smoke: 0.001, quick: 0.003, paper: 0.0003}
 # The fused VN kernels, edge layer and VN-LeakyReLU (docs/performance.md, "Fused kernels"): the same
