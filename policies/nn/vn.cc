@@ -3,10 +3,14 @@
 #include "vn_fused.h"
 
 #include <ATen/AccumulateType.h>
+#include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
+
+#include <immintrin.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -95,6 +99,123 @@ bool smallest_k_if_unique(const T* __restrict__ row, int64_t n, int64_t k, T* __
   return at_most_kth == k;
 }
 
+// One row of knn_distances without the [B, N, N] tensor: d_j = (|x_i|^2 + |x_j|^2) - 2 <x_i, x_j> in the
+// operations LibTorch and OpenBLAS use for it (the squared norms as LibTorch sums them, passed in; the
+// K = 3 inner product as OpenBLAS's FMA kernels accumulate it, a multiply-add chain from zero over xyz;
+// doubling is exact), so the distances are the same floats and the neighbours the same indices. xs, ys,
+// zs and sq are one cloud's coordinates and squared norms, a contiguous array each so the loop vectorises.
+__attribute__((target("avx2,fma"))) void knn_distance_row_fma(const float* __restrict__ xs,
+                                                              const float* __restrict__ ys,
+                                                              const float* __restrict__ zs,
+                                                              const float* __restrict__ sq, int64_t n, int64_t i,
+                                                              float* __restrict__ d) {
+  const float xi = xs[i], yi = ys[i], zi = zs[i], si = sq[i];
+  for (int64_t j = 0; j < n; ++j) {
+    const float dot = __builtin_fmaf(zi, zs[j], __builtin_fmaf(yi, ys[j], __builtin_fmaf(xi, xs[j], 0.0f)));
+    d[j] = (si + sq[j]) - 2.0f * dot;
+  }
+  d[i] = -1;
+}
+
+// The k smallest of a row of floats (n >= k), as smallest_k_if_unique answers (false where the answer is
+// not unique or a value is NaN), by a bound instead of a running insertion. The row is split into groups
+// (32 strided ones, j mod 32, whose minima are four eight-wide vertical minimums, and one group per
+// element of the tail); the k-th smallest of the groups' minima is at least the k-th smallest value (k
+// values are at or below it), so the k smallest are among the values at or below it, a dozen or so of
+// hundreds, gathered from comparison masks and sorted by insertion. Every value equal to the k-th is
+// among them, so the k-th is unique exactly when the next gathered value is larger.
+__attribute__((target("avx2,fma"))) bool smallest_k_by_bound(const float* __restrict__ d, int64_t n, int64_t k,
+                                                             std::vector<std::pair<float, int64_t>>& cand,
+                                                             std::vector<float>& minima, int64_t* __restrict__ out) {
+  constexpr int64_t kLanes = 8, kVectors = 4, kStride = kLanes * kVectors;
+  const int64_t strided = n / kStride * kStride;
+  __m256 lo[kVectors], unordered = _mm256_setzero_ps();
+  for (int64_t v = 0; v < kVectors; ++v) lo[v] = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  for (int64_t j = 0; j < strided; j += kStride)
+    for (int64_t v = 0; v < kVectors; ++v) {
+      const __m256 x = _mm256_loadu_ps(d + j + v * kLanes);
+      lo[v] = _mm256_min_ps(lo[v], x);
+      unordered = _mm256_or_ps(unordered, _mm256_cmp_ps(x, x, _CMP_UNORD_Q));
+    }
+  bool nan = _mm256_movemask_ps(unordered) != 0;
+  float bound;
+  if (strided == n && k <= kStride) {
+    // the k-th smallest of the 32 minima without branches: the largest minimum with fewer than k below it
+    __m256i below[kVectors];
+    for (int64_t v = 0; v < kVectors; ++v) below[v] = _mm256_setzero_si256();
+    alignas(32) float m[kStride];
+    for (int64_t v = 0; v < kVectors; ++v) _mm256_store_ps(m + v * kLanes, lo[v]);
+    for (int64_t j = 0; j < kStride; ++j) {
+      const __m256 mj = _mm256_set1_ps(m[j]);
+      for (int64_t v = 0; v < kVectors; ++v)  // a true comparison is -1 as an integer
+        below[v] = _mm256_sub_epi32(below[v], _mm256_castps_si256(_mm256_cmp_ps(mj, lo[v], _CMP_LT_OQ)));
+    }
+    const __m256i kk = _mm256_set1_epi32(static_cast<int>(k));
+    __m256 best = _mm256_set1_ps(-std::numeric_limits<float>::infinity());
+    for (int64_t v = 0; v < kVectors; ++v)
+      best = _mm256_max_ps(best, _mm256_blendv_ps(best, lo[v], _mm256_castsi256_ps(_mm256_cmpgt_epi32(kk, below[v]))));
+    alignas(32) float b8[kLanes];
+    _mm256_store_ps(b8, best);
+    bound = *std::max_element(b8, b8 + kLanes);
+  } else {
+    minima.resize(strided ? kStride : 0);
+    for (int64_t v = 0; v < (strided ? kVectors : 0); ++v) _mm256_storeu_ps(minima.data() + v * kLanes, lo[v]);
+    for (int64_t j = strided; j < n; ++j) {
+      nan |= d[j] != d[j];
+      minima.push_back(d[j]);
+    }
+    if (nan || static_cast<int64_t>(minima.size()) < k) return false;  // fewer groups than k: no bound
+    std::nth_element(minima.begin(), minima.begin() + (k - 1), minima.end());
+    bound = minima[k - 1];
+  }
+  if (nan) return false;
+  cand.clear();
+  const __m256 vb = _mm256_set1_ps(bound);
+  int64_t j = 0;
+  for (; j + 8 <= n; j += 8) {
+    unsigned mask = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(d + j), vb, _CMP_LE_OQ)));
+    for (; mask; mask &= mask - 1) {
+      const int64_t at = j + __builtin_ctz(mask);
+      cand.emplace_back(d[at], at);
+    }
+  }
+  for (; j < n; ++j)
+    if (d[j] <= bound) cand.emplace_back(d[j], j);
+  if (static_cast<int64_t>(cand.size()) < k) return false;
+  for (size_t a = 1; a < cand.size(); ++a)  // by value; gathered in index order, so stable in index
+    for (size_t b = a; b > 0 && cand[b - 1].first > cand[b].first; --b) std::swap(cand[b - 1], cand[b]);
+  for (int64_t i = 1; i < k; ++i)
+    if (!(cand[i - 1].first < cand[i].first)) return false;
+  if (static_cast<int64_t>(cand.size()) > k && !(cand[k - 1].first < cand[k].first)) return false;
+  for (int64_t i = 0; i < k; ++i) out[i] = cand[i].second;
+  return true;
+}
+
+// Whether knn_distance_row_fma gives knn_distances' floats on this machine: the CPU has FMA and OpenBLAS's
+// product agrees bit for bit on a probe cloud of varied magnitudes (a BLAS without an FMA kernel, or one
+// that sums in another order, fails it), checked once per process.
+bool fma_distances_match_blas() {
+  static const bool match = [] {
+    if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return false;
+    const int64_t n = 96;
+    auto gen = at::make_generator<at::CPUGeneratorImpl>(20261222);  // not the global generator
+    const auto x = (torch::randn({2, n, 3}, gen) * torch::exp(2 * torch::randn({2, n, 1}, gen))).contiguous();
+    const auto expected = knn_distances(x);
+    const auto sq = (x * x).sum(-1).contiguous();
+    const auto soa = x.permute({0, 2, 1}).contiguous();  // [B, 3, N]
+    std::vector<float> row(n);
+    for (int64_t b = 0; b < 2; ++b) {
+      const float* c = soa.data_ptr<float>() + b * 3 * n;
+      for (int64_t i = 0; i < n; ++i) {
+        knn_distance_row_fma(c, c + n, c + 2 * n, sq.data_ptr<float>() + b * n, n, i, row.data());
+        if (std::memcmp(row.data(), expected[b][i].data_ptr<float>(), n * sizeof(float)) != 0) return false;
+      }
+    }
+    return true;
+  }();
+  return match;
+}
+
 }  // namespace
 
 torch::Tensor knn_reference(const torch::Tensor& x, int64_t k) {
@@ -106,9 +227,31 @@ torch::Tensor knn(const torch::Tensor& x, int64_t k) {
   const bool supported = x.dim() == 3 && x.size(1) > 0 && k > 0 && k <= 64 && x.device().is_cpu() &&
                          (x.scalar_type() == torch::kFloat || x.scalar_type() == torch::kDouble);
   if (!supported) return knn_reference(x, k);
-  const auto d = knn_distances(x).contiguous();
-  const int64_t B = d.size(0), N = d.size(1), K = std::min(k, N);
+  const int64_t B = x.size(0), N = x.size(1), K = std::min(k, N);
   auto idx = torch::empty({B, N, K}, torch::kLong);
+  if (x.scalar_type() == torch::kFloat && fma_distances_match_blas()) {
+    // each row's distances computed where they are selected: no [B, N, N] tensor, no thin GEMM
+    torch::NoGradGuard no_grad;
+    const auto xc = x.contiguous();
+    const auto sq = (xc * xc).sum(-1).contiguous();
+    const auto soa = xc.permute({0, 2, 1}).contiguous();  // [B, 3, N]
+    const float *c = soa.data_ptr<float>(), *s = sq.data_ptr<float>();
+    auto* out = idx.data_ptr<int64_t>();
+    at::parallel_for(0, B * N, 64, [&](int64_t begin, int64_t end) {
+      std::vector<float> row(N), minima;
+      std::vector<std::pair<float, int64_t>> cand;
+      std::vector<std::pair<at::acc_type<float, false>, int64_t>> queue;
+      for (int64_t r = begin; r < end; ++r) {
+        const int64_t b = r / N;
+        const float* cb = c + b * 3 * N;
+        knn_distance_row_fma(cb, cb + N, cb + 2 * N, s + b * N, N, r % N, row.data());
+        if (!smallest_k_by_bound(row.data(), N, K, cand, minima, out + r * K))
+          topk_row_as_libtorch(row.data(), N, K, queue, out + r * K);
+      }
+    });
+    return idx;
+  }
+  const auto d = knn_distances(x).contiguous();
   AT_DISPATCH_FLOATING_TYPES(d.scalar_type(), "knn", [&] {
     const auto* dp = d.data_ptr<scalar_t>();
     auto* out = idx.data_ptr<int64_t>();

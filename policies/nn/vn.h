@@ -19,8 +19,9 @@ torch::Tensor safe_normalize(const torch::Tensor& x, int64_t dim);
 
 // k nearest neighbours of each point of x [B, N, 3] (itself first): indices [B, N, K], from squared
 // distances by one batched matrix product. knn_reference selects them with LibTorch's topk; knn with a
-// one-pass selection per row that gives topk's indices exactly (its own steps where distances tie), which
-// tests and the benchmark compare it with.
+// selection per row that gives topk's indices exactly (its own steps where distances tie), which tests
+// and the benchmark compare it with. In float32 on a CPU with FMA, knn computes each row's distances
+// itself, as the same floats (checked once per process against the product), without the [B, N, N] tensor.
 torch::Tensor knn(const torch::Tensor& x, int64_t k);
 torch::Tensor knn_reference(const torch::Tensor& x, int64_t k);
 // Gathers points [B, N, D] at indices [B, N, K] -> [B, N, K, D].

@@ -357,12 +357,13 @@ TEST(NearestPoint, GivesTheLibTorchFormulasIndicesExactly) {
 // knn's one-pass selection returns topk's indices exactly: on random clouds at both of topk's paths
 // (nth_element for k * 64 > N, partial_sort otherwise) and k >= N, on integer grids where most distances
 // tie (topk's own order decides), on duplicated points, on views that are not contiguous, on a NaN point,
-// in float32 and float64, at one thread and at two.
+// in float32 and float64, at one thread and at two. In float32 on a CPU with FMA knn computes each row's
+// distances itself, so this also checks that they are knn_reference's floats.
 TEST(Knn, GivesTopksIndicesExactly) {
   torch::manual_seed(8);
   at_one_and_two_threads_in_both_dtypes([](torch::Dtype dtype) {
-    for (auto [n, k] :
-         std::vector<std::pair<int64_t, int64_t>>{{1, 8}, {5, 8}, {8, 8}, {256, 8}, {600, 8}, {1024, 8}, {300, 16}}) {
+    for (auto [n, k] : std::vector<std::pair<int64_t, int64_t>>{
+             {1, 8}, {5, 8}, {8, 8}, {256, 8}, {600, 8}, {1024, 8}, {300, 16}, {256, 40}}) {
       const auto x = torch::randn({3, n, 3}, dtype);
       const auto fast = knn(x, k);
       EXPECT_TRUE(torch::equal(fast, knn_reference(x, k))) << n << " points, k = " << k;
@@ -386,6 +387,20 @@ TEST(Knn, GivesTopksIndicesExactly) {
     auto with_nan = torch::randn({2, 50, 3}, dtype);
     with_nan[1][17][1] = std::nan("");
     EXPECT_TRUE(torch::equal(knn(with_nan, 8), knn_reference(with_nan, 8)));
+    // rows of a multiple of 32 points take the float32 path's vector bound: a task-sized cloud off the
+    // origin (distances of centimetres beside norms of decimetres), a tied grid and a NaN there too
+    for (int64_t n : {256, 1024}) {
+      const auto cloud = torch::randn({2, n, 3}, dtype) * 0.05 + torch::tensor({0.3, -0.2, 0.1}, dtype);
+      EXPECT_TRUE(torch::equal(knn(cloud, 8), knn_reference(cloud, 8))) << "cloud of " << n;
+    }
+    const auto grid256 =
+        torch::stack(torch::meshgrid({torch::arange(4, dtype), torch::arange(8, dtype), torch::arange(8, dtype)}, "ij"),
+                     -1)
+            .reshape({1, 256, 3});
+    EXPECT_TRUE(torch::equal(knn(grid256, 8), knn_reference(grid256, 8)));
+    auto nan256 = torch::randn({2, 256, 3}, dtype);
+    nan256[0][200][2] = std::nan("");
+    EXPECT_TRUE(torch::equal(knn(nan256, 8), knn_reference(nan256, 8)));
   });
 }
 
