@@ -1,10 +1,12 @@
 #include "vn_fused.h"
 
+#include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
 
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <type_traits>
 #include <vector>
 
 #include "vn.h"
@@ -112,6 +114,49 @@ void edge_backward_row(const T* __restrict__ q0, const T* __restrict__ k0, const
   }
 }
 
+// C [m, n] = A [m, 3] B [3, n], as OpenBLAS's FMA kernels compute a float product of inner dimension 3:
+// a multiply-add chain from zero over the three terms (every entry of 16 x 3 by 3 x 768 products equal
+// when this was written). OpenBLAS takes 7 us for the edge layer's 16 x 3 by 3 x 768 tile product, of
+// which this takes under one; the 16 x 16 products after it keep OpenBLAS, whose rounding there depends
+// on the shapes.
+__attribute__((target("avx2,fma"))) void mm_k3_fma(const float* __restrict__ a, const float* __restrict__ b,
+                                                   float* __restrict__ c, int64_t m, int64_t n) {
+  for (int64_t i = 0; i < m; ++i) {
+    const float a0 = a[3 * i], a1 = a[3 * i + 1], a2 = a[3 * i + 2];
+    float* ci = c + i * n;
+    for (int64_t j = 0; j < n; ++j)
+      ci[j] = __builtin_fmaf(a2, b[2 * n + j], __builtin_fmaf(a1, b[n + j], __builtin_fmaf(a0, b[j], 0.0f)));
+  }
+}
+
+// Whether mm_k3_fma gives torch::mm's floats in this process (a CPU with FMA, and a BLAS that agrees bit
+// for bit on a probe product of varied magnitudes), checked once; otherwise torch::mm is used.
+bool mm_k3_matches_blas() {
+  static const bool match = [] {
+    if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return false;
+    auto gen = at::make_generator<at::CPUGeneratorImpl>(20261222);  // not the global generator
+    const auto a = (torch::randn({16, 3}, gen) * torch::exp(2 * torch::randn({16, 1}, gen))).contiguous();
+    const auto b = (torch::randn({3, 200}, gen) * torch::exp(2 * torch::randn({1, 200}, gen))).contiguous();
+    auto c = torch::empty({16, 200});
+    mm_k3_fma(a.data_ptr<float>(), b.data_ptr<float>(), c.data_ptr<float>(), 16, 200);
+    return torch::equal(c, torch::mm(a, b));
+  }();
+  return match;
+}
+
+// W [H, 3] times a tile's edge channels E [3, 3 TE]: torch::mm's floats, by mm_k3_fma where it gives them.
+template <typename T>
+torch::Tensor edge_channels_product(const torch::Tensor& W, const torch::Tensor& E) {
+  if constexpr (std::is_same_v<T, float>) {
+    if (mm_k3_matches_blas()) {
+      auto Q = torch::empty({W.size(0), E.size(1)}, E.options());
+      mm_k3_fma(W.data_ptr<float>(), E.data_ptr<float>(), Q.data_ptr<float>(), W.size(0), E.size(1));
+      return Q;
+    }
+  }
+  return torch::mm(W, E);
+}
+
 template <typename T>
 void edge_forward(const torch::Tensor& x, const torch::Tensor& idx, const torch::Tensor& W, const torch::Tensor& U,
                   double alpha, torch::Tensor& y) {
@@ -125,7 +170,7 @@ void edge_forward(const torch::Tensor& x, const torch::Tensor& idx, const torch:
       const int64_t TE = g.count(t) * K;
       auto E = torch::empty({3, 3 * TE}, x.options());
       g.channels(t, E.data_ptr<T>());
-      const auto Q = torch::mm(W, E), D = torch::mm(U, Q);  // [H, 3 TE]
+      const torch::Tensor Q = edge_channels_product<T>(W, E), D = torch::mm(U, Q);  // [H, 3 TE]
       const T *q = Q.data_ptr<T>(), *dk = D.data_ptr<T>();
       for (int64_t h = 0; h < H; ++h) {
         edge_forward_row(q + h * 3 * TE, dk + h * 3 * TE, o.data(), TE, slope, inv_k);
@@ -158,7 +203,7 @@ void edge_backward(const torch::Tensor& x, const torch::Tensor& idx, const torch
       const int64_t TE = g.count(t) * K;
       auto E = torch::empty({3, 3 * TE}, x.options());
       g.channels(t, E.data_ptr<T>());
-      const auto Q = torch::mm(W, E), D = torch::mm(U, Q);
+      const torch::Tensor Q = edge_channels_product<T>(W, E), D = torch::mm(U, Q);
       auto dQ = torch::empty_like(Q), dD = torch::empty_like(Q);
       const T *q = Q.data_ptr<T>(), *dk = D.data_ptr<T>();
       T *dq = dQ.data_ptr<T>(), *dd = dD.data_ptr<T>();
