@@ -626,6 +626,66 @@ void nearest_rows(const T* __restrict__ x, const T* __restrict__ y, int64_t n, i
   }
 }
 
+// nearest_rows in float32, eight points at a time: the cloud as three arrays, each lane keeping its own
+// smallest distance and first index (strict <), then the smallest distance over the lanes and, among the
+// lanes at it, the smallest index, which is argmin's first. The same multiply and adds as nearest_rows
+// (intrinsics, compiled without FMA, so nothing is contracted); a query whose distances hold a NaN goes
+// through nearest_rows for argmin's first-NaN rule.
+__attribute__((target("avx2"))) void nearest_rows_avx2(const float* __restrict__ soa, const float* __restrict__ aos,
+                                                       const float* __restrict__ y, int64_t n, int64_t rows,
+                                                       int64_t* __restrict__ out) {
+  const float *xs = soa, *ys = soa + n, *zs = soa + 2 * n;
+  const int64_t vectors = n / 8 * 8;
+  for (int64_t m = 0; m < rows; ++m) {
+    const float qx = y[3 * m], qy = y[3 * m + 1], qz = y[3 * m + 2];
+    const __m256 vx = _mm256_set1_ps(qx), vy = _mm256_set1_ps(qy), vz = _mm256_set1_ps(qz);
+    __m256 best = _mm256_set1_ps(std::numeric_limits<float>::infinity()), unordered = _mm256_setzero_ps();
+    __m256i arg = _mm256_setzero_si256(), at = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256i eight = _mm256_set1_epi32(8);
+    for (int64_t i = 0; i < vectors; i += 8, at = _mm256_add_epi32(at, eight)) {
+      const __m256 dx = _mm256_sub_ps(vx, _mm256_loadu_ps(xs + i)), dy = _mm256_sub_ps(vy, _mm256_loadu_ps(ys + i)),
+                   dz = _mm256_sub_ps(vz, _mm256_loadu_ps(zs + i));
+      __m256 d = _mm256_mul_ps(dx, dx);
+      d = _mm256_add_ps(d, _mm256_mul_ps(dy, dy));
+      d = _mm256_add_ps(d, _mm256_mul_ps(dz, dz));
+      unordered = _mm256_or_ps(unordered, _mm256_cmp_ps(d, d, _CMP_UNORD_Q));
+      const __m256 lt = _mm256_cmp_ps(d, best, _CMP_LT_OQ);
+      best = _mm256_blendv_ps(best, d, lt);
+      arg = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(arg), _mm256_castsi256_ps(at), lt));
+    }
+    if (_mm256_movemask_ps(unordered)) {
+      nearest_rows(aos, y + 3 * m, n, 1, out + m);
+      continue;
+    }
+    alignas(32) float lane_best[8];
+    alignas(32) int32_t lane_arg[8];
+    _mm256_store_ps(lane_best, best);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(lane_arg), arg);
+    float low = std::numeric_limits<float>::infinity();
+    int64_t first = 0;
+    for (int l = 0; l < 8; ++l)
+      if (lane_best[l] < low || (lane_best[l] == low && lane_arg[l] < first)) {
+        low = lane_best[l];
+        first = lane_arg[l];
+      }
+    for (int64_t i = vectors; i < n; ++i) {  // the tail after every lane's points, so a tie keeps the lanes'
+      const float dx = qx - xs[i], dy = qy - ys[i], dz = qz - zs[i];
+      float d = dx * dx;
+      d = d + dy * dy;
+      d = d + dz * dz;
+      if (std::isnan(d)) {
+        first = i;
+        break;
+      }
+      if (d < low) {
+        low = d;
+        first = i;
+      }
+    }
+    out[m] = first;
+  }
+}
+
 }  // namespace
 
 torch::Tensor nearest_point(const torch::Tensor& x, const torch::Tensor& y) {
@@ -636,12 +696,24 @@ torch::Tensor nearest_point(const torch::Tensor& x, const torch::Tensor& y) {
   const auto xc = x.detach().contiguous(), yc = y.detach().contiguous();
   const int64_t B = x.size(0), N = x.size(1), M = y.size(1);
   auto idx = torch::empty({B, M}, torch::kLong);
+  // one task per (cloud, block of queries); a block of 64 queries over 1,024 points is about 0.2 ms
+  const int64_t block = 64, blocks = (M + block - 1) / block;
+  if (x.scalar_type() == torch::kFloat && __builtin_cpu_supports("avx2")) {
+    const auto soa = xc.permute({0, 2, 1}).contiguous();  // [B, 3, N]
+    const float *sp = soa.data_ptr<float>(), *xp = xc.data_ptr<float>(), *yp = yc.data_ptr<float>();
+    auto* out = idx.data_ptr<int64_t>();
+    at::parallel_for(0, B * blocks, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t t = begin; t < end; ++t) {
+        const int64_t b = t / blocks, m0 = (t % blocks) * block, rows = std::min(block, M - m0);
+        nearest_rows_avx2(sp + b * 3 * N, xp + b * N * 3, yp + (b * M + m0) * 3, N, rows, out + b * M + m0);
+      }
+    });
+    return idx;
+  }
   AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "nearest_point", [&] {
     const auto* xp = xc.data_ptr<scalar_t>();
     const auto* yp = yc.data_ptr<scalar_t>();
     auto* out = idx.data_ptr<int64_t>();
-    // one task per (cloud, block of queries); a block of 64 queries over 1,024 points is about 0.2 ms
-    const int64_t block = 64, blocks = (M + block - 1) / block;
     at::parallel_for(0, B * blocks, 1, [&](int64_t begin, int64_t end) {
       for (int64_t t = begin; t < end; ++t) {
         const int64_t b = t / blocks, m0 = (t % blocks) * block, rows = std::min(block, M - m0);

@@ -351,6 +351,20 @@ TEST(NearestPoint, GivesTheLibTorchFormulasIndicesExactly) {
     auto with_nan = torch::randn({2, 50, 3}, dtype);
     with_nan[1][17][1] = std::nan("");
     EXPECT_TRUE(torch::equal(nearest_point(with_nan, q), nearest_point_reference(with_nan, q)));
+    // float32 takes eight points at a time: task-sized clouds off the origin, a NaN inside the vector part
+    // and one in the tail, and points duplicated in other lanes (the first index must win)
+    for (int64_t n : {256, 259}) {
+      const auto cloud = torch::randn({2, n, 3}, dtype) * 0.05 + torch::tensor({0.3, -0.2, 0.1}, dtype);
+      const auto near = torch::randn({2, 256, 3}, dtype) * 0.06 + torch::tensor({0.3, -0.2, 0.1}, dtype);
+      EXPECT_TRUE(torch::equal(nearest_point(cloud, near), nearest_point_reference(cloud, near))) << n;
+      auto nan_in = cloud.clone();
+      nan_in[0][100][0] = std::nan("");
+      nan_in[1][n - 1][2] = std::nan("");
+      EXPECT_TRUE(torch::equal(nearest_point(nan_in, near), nearest_point_reference(nan_in, near))) << n;
+      auto twice = cloud.clone();
+      twice.slice(1, 9, 17).copy_(twice.slice(1, 0, 8));  // index 7 (lane 7) again at 16 (lane 0)
+      EXPECT_TRUE(torch::equal(nearest_point(twice, twice), nearest_point_reference(twice, twice))) << n;
+    }
   });
 }
 
