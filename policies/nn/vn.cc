@@ -601,28 +601,32 @@ namespace {
 // d = (q - p)_x^2, then + (q - p)_y^2, then + (q - p)_z^2: LibTorch's order for a sum over three
 // contiguous elements, so each distance is bitwise the reference's (vn.cc is built without FMA
 // contraction for this); the strict < keeps argmin's first index on a tie.
+// Scans points [begin, n) of x (xyz triples) for query q, from the best distance and index so far.
+template <typename T>
+void scan_nearest(const T* __restrict__ x, const T* q, int64_t begin, int64_t n, T& best, int64_t& arg) {
+  for (int64_t i = begin; i < n; ++i) {
+    const T dx = q[0] - x[3 * i], dy = q[1] - x[3 * i + 1], dz = q[2] - x[3 * i + 2];
+    T d = dx * dx;
+    d = d + dy * dy;
+    d = d + dz * dz;
+    if (std::isnan(d)) {  // argmin takes the first NaN as the minimum
+      arg = i;
+      return;
+    }
+    if (d < best) {
+      best = d;
+      arg = i;
+    }
+  }
+}
+
 template <typename T>
 void nearest_rows(const T* __restrict__ x, const T* __restrict__ y, int64_t n, int64_t rows,
                   int64_t* __restrict__ out) {
   for (int64_t m = 0; m < rows; ++m) {
-    const T qx = y[3 * m], qy = y[3 * m + 1], qz = y[3 * m + 2];
     T best = std::numeric_limits<T>::infinity();
-    int64_t arg = 0;
-    for (int64_t i = 0; i < n; ++i) {
-      const T dx = qx - x[3 * i], dy = qy - x[3 * i + 1], dz = qz - x[3 * i + 2];
-      T d = dx * dx;
-      d = d + dy * dy;
-      d = d + dz * dz;
-      if (std::isnan(d)) {  // argmin takes the first NaN as the minimum
-        arg = i;
-        break;
-      }
-      if (d < best) {
-        best = d;
-        arg = i;
-      }
-    }
-    out[m] = arg;
+    out[m] = 0;
+    scan_nearest(x, y + 3 * m, 0, n, best, out[m]);
   }
 }
 
@@ -668,20 +672,7 @@ __attribute__((target("avx2"))) void nearest_rows_avx2(const float* __restrict__
         low = lane_best[l];
         first = lane_arg[l];
       }
-    for (int64_t i = vectors; i < n; ++i) {  // the tail after every lane's points, so a tie keeps the lanes'
-      const float dx = qx - xs[i], dy = qy - ys[i], dz = qz - zs[i];
-      float d = dx * dx;
-      d = d + dy * dy;
-      d = d + dz * dz;
-      if (std::isnan(d)) {
-        first = i;
-        break;
-      }
-      if (d < low) {
-        low = d;
-        first = i;
-      }
-    }
+    scan_nearest(aos, y + 3 * m, vectors, n, low, first);  // the tail comes after every lane's points
     out[m] = first;
   }
 }
