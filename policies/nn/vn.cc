@@ -25,6 +25,16 @@ torch::Tensor safe_norm(const torch::Tensor& x, int64_t dim, bool keepdim) {
 
 torch::Tensor safe_normalize(const torch::Tensor& x, int64_t dim) { return x / safe_norm(x, dim, true); }
 
+__attribute__((target("avx2,fma"))) void mm_k3_fma(const float* __restrict__ a, const float* __restrict__ b,
+                                                   float* __restrict__ c, int64_t m, int64_t n) {
+  for (int64_t i = 0; i < m; ++i) {
+    const float a0 = a[3 * i], a1 = a[3 * i + 1], a2 = a[3 * i + 2];
+    float* ci = c + i * n;
+    for (int64_t j = 0; j < n; ++j)
+      ci[j] = __builtin_fmaf(a2, b[2 * n + j], __builtin_fmaf(a1, b[n + j], __builtin_fmaf(a0, b[j], 0.0f)));
+  }
+}
+
 namespace {
 
 // Squared distances [B, N, N] from one batched product; d_ii = -1 makes each point its own first neighbour.
@@ -101,19 +111,13 @@ bool smallest_k_if_unique(const T* __restrict__ row, int64_t n, int64_t k, T* __
 
 // One row of knn_distances without the [B, N, N] tensor: d_j = (|x_i|^2 + |x_j|^2) - 2 <x_i, x_j> in the
 // operations LibTorch and OpenBLAS use for it (the squared norms as LibTorch sums them, passed in; the
-// K = 3 inner product as OpenBLAS's FMA kernels accumulate it, a multiply-add chain from zero over xyz;
-// doubling is exact), so the distances are the same floats and the neighbours the same indices. xs, ys,
-// zs and sq are one cloud's coordinates and squared norms, a contiguous array each so the loop vectorises.
-__attribute__((target("avx2,fma"))) void knn_distance_row_fma(const float* __restrict__ xs,
-                                                              const float* __restrict__ ys,
-                                                              const float* __restrict__ zs,
-                                                              const float* __restrict__ sq, int64_t n, int64_t i,
-                                                              float* __restrict__ d) {
-  const float xi = xs[i], yi = ys[i], zi = zs[i], si = sq[i];
-  for (int64_t j = 0; j < n; ++j) {
-    const float dot = __builtin_fmaf(zi, zs[j], __builtin_fmaf(yi, ys[j], __builtin_fmaf(xi, xs[j], 0.0f)));
-    d[j] = (si + sq[j]) - 2.0f * dot;
-  }
+// inner product by mm_k3_fma; doubling is exact), so the distances are the same floats and the neighbours
+// the same indices. soa is one cloud's coordinates [3, n], sq its squared norms.
+__attribute__((target("avx2"))) void knn_distance_row(const float* soa, const float* sq, int64_t n, int64_t i,
+                                                      float* d) {
+  const float xi[3] = {soa[i], soa[n + i], soa[2 * n + i]};
+  mm_k3_fma(xi, soa, d, 1, n);
+  for (int64_t j = 0; j < n; ++j) d[j] = (sq[i] + sq[j]) - 2.0f * d[j];
   d[i] = -1;
 }
 
@@ -191,7 +195,7 @@ __attribute__((target("avx2,fma"))) bool smallest_k_by_bound(const float* __rest
   return true;
 }
 
-// Whether knn_distance_row_fma gives knn_distances' floats on this machine: the CPU has FMA and OpenBLAS's
+// Whether knn_distance_row gives knn_distances' floats on this machine: the CPU has FMA and OpenBLAS's
 // product agrees bit for bit on a probe cloud of varied magnitudes (a BLAS without an FMA kernel, or one
 // that sums in another order, fails it), checked once per process.
 bool fma_distances_match_blas() {
@@ -207,7 +211,7 @@ bool fma_distances_match_blas() {
     for (int64_t b = 0; b < 2; ++b) {
       const float* c = soa.data_ptr<float>() + b * 3 * n;
       for (int64_t i = 0; i < n; ++i) {
-        knn_distance_row_fma(c, c + n, c + 2 * n, sq.data_ptr<float>() + b * n, n, i, row.data());
+        knn_distance_row(c, sq.data_ptr<float>() + b * n, n, i, row.data());
         if (std::memcmp(row.data(), expected[b][i].data_ptr<float>(), n * sizeof(float)) != 0) return false;
       }
     }
@@ -243,8 +247,7 @@ torch::Tensor knn(const torch::Tensor& x, int64_t k) {
       std::vector<std::pair<at::acc_type<float, false>, int64_t>> queue;
       for (int64_t r = begin; r < end; ++r) {
         const int64_t b = r / N;
-        const float* cb = c + b * 3 * N;
-        knn_distance_row_fma(cb, cb + N, cb + 2 * N, s + b * N, N, r % N, row.data());
+        knn_distance_row(c + b * 3 * N, s + b * N, N, r % N, row.data());
         if (!smallest_k_by_bound(row.data(), N, K, cand, minima, out + r * K))
           topk_row_as_libtorch(row.data(), N, K, queue, out + r * K);
       }
@@ -598,10 +601,10 @@ torch::Tensor nearest_point_reference(const torch::Tensor& x, const torch::Tenso
 
 namespace {
 
+// Scans points [begin, n) of x (xyz triples) for query q, from the best distance and index so far.
 // d = (q - p)_x^2, then + (q - p)_y^2, then + (q - p)_z^2: LibTorch's order for a sum over three
 // contiguous elements, so each distance is bitwise the reference's (vn.cc is built without FMA
 // contraction for this); the strict < keeps argmin's first index on a tie.
-// Scans points [begin, n) of x (xyz triples) for query q, from the best distance and index so far.
 template <typename T>
 void scan_nearest(const T* __restrict__ x, const T* q, int64_t begin, int64_t n, T& best, int64_t& arg) {
   for (int64_t i = begin; i < n; ++i) {

@@ -24,6 +24,13 @@ torch::Tensor safe_normalize(const torch::Tensor& x, int64_t dim);
 // itself, as the same floats (checked once per process against the product), without the [B, N, N] tensor.
 torch::Tensor knn(const torch::Tensor& x, int64_t k);
 torch::Tensor knn_reference(const torch::Tensor& x, int64_t k);
+
+// C [m, n] = A [m, 3] B [3, n] (row-major float arrays) as OpenBLAS's FMA kernels compute a product of
+// inner dimension 3: a multiply-add chain from zero over the three terms (every entry of 16 x 3 by
+// 3 x 768 and of knn's 256 x 256 products equal when this was written; at inner dimension 8 or more
+// OpenBLAS's rounding depends on its blocking, so only K = 3 products can be reproduced this way).
+// Needs a CPU with AVX2 and FMA; each caller checks once that it gives its own BLAS call's floats.
+__attribute__((target("avx2,fma"))) void mm_k3_fma(const float* a, const float* b, float* c, int64_t m, int64_t n);
 // Gathers points [B, N, D] at indices [B, N, K] -> [B, N, K, D].
 torch::Tensor gather_neighbours(const torch::Tensor& points, const torch::Tensor& idx);
 

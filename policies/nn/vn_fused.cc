@@ -114,21 +114,6 @@ void edge_backward_row(const T* __restrict__ q0, const T* __restrict__ k0, const
   }
 }
 
-// C [m, n] = A [m, 3] B [3, n], as OpenBLAS's FMA kernels compute a float product of inner dimension 3:
-// a multiply-add chain from zero over the three terms (every entry of 16 x 3 by 3 x 768 products equal
-// when this was written). OpenBLAS takes 7 us for the edge layer's 16 x 3 by 3 x 768 tile product, of
-// which this takes under one; the 16 x 16 products after it keep OpenBLAS, whose rounding there depends
-// on the shapes.
-__attribute__((target("avx2,fma"))) void mm_k3_fma(const float* __restrict__ a, const float* __restrict__ b,
-                                                   float* __restrict__ c, int64_t m, int64_t n) {
-  for (int64_t i = 0; i < m; ++i) {
-    const float a0 = a[3 * i], a1 = a[3 * i + 1], a2 = a[3 * i + 2];
-    float* ci = c + i * n;
-    for (int64_t j = 0; j < n; ++j)
-      ci[j] = __builtin_fmaf(a2, b[2 * n + j], __builtin_fmaf(a1, b[n + j], __builtin_fmaf(a0, b[j], 0.0f)));
-  }
-}
-
 // Whether mm_k3_fma gives torch::mm's floats in this process (a CPU with FMA, and a BLAS that agrees bit
 // for bit on a probe product of varied magnitudes), checked once; otherwise torch::mm is used.
 bool mm_k3_matches_blas() {
