@@ -104,7 +104,7 @@ class Builder {
     c.spec.inputs = {data_cell(task, "pretrain", pretrain_backend(backend))};
     c.spec.task.name = task;
     c.spec.recipe = m.recipe;
-    set_policy(m.plugin, m.recipe_params, seed, &c.spec);
+    set_policy(m.plugin, m.recipe_params_for(task), seed, &c.spec);
     return add(std::move(c));
   }
 
@@ -122,7 +122,7 @@ class Builder {
       c.spec.inputs.push_back(pretrain_cell(task, m, m.pretrain_seed >= 0 ? m.pretrain_seed : seed, backend));
     c.spec.task.name = task;
     c.spec.method = m.name;  // for its logs; not keyed (two names of one training share the cell)
-    set_policy(m.plugin, m.params, seed, &c.spec);
+    set_policy(m.plugin, m.params_for(task), seed, &c.spec);
     return add(std::move(c));
   }
 
@@ -143,7 +143,7 @@ class Builder {
       for (const auto& [key, value] : it->second) c.spec.task_params[key] = value;
     if (!m.oracle) {
       c.spec.inputs = {train_cell(task, m, seed, backend)};
-      set_policy(m.plugin, m.params, seed, &c.spec);
+      set_policy(m.plugin, m.params_for(task), seed, &c.spec);
     }
     add(std::move(c));
   }

@@ -66,6 +66,22 @@ ProfileDefaults defaults_for(Profile p) {
 
 }  // namespace
 
+namespace {
+
+ParamMap merged(ParamMap base, const std::map<std::string, ParamMap>& per_task, const std::string& task) {
+  if (auto it = per_task.find(task); it != per_task.end())
+    for (const auto& [key, value] : it->second) base[key] = value;
+  return base;
+}
+
+}  // namespace
+
+ParamMap MethodDef::params_for(const std::string& task) const { return merged(params, task_params, task); }
+
+ParamMap MethodDef::recipe_params_for(const std::string& task) const {
+  return merged(recipe_params, task_recipe_params, task);
+}
+
 std::vector<std::string> Study::all_tasks() const {
   std::vector<std::string> out;
   for (const auto& a : artefacts)

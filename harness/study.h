@@ -38,6 +38,9 @@ struct MethodDef {
   std::string recipe;      // pre-training recipe of the same plugin ("" = none)
   ParamMap params;         // resolved for the study's profile
   ParamMap recipe_params;  // resolved for the study's profile
+  // `task_params` / `task_recipe_params`: task -> parameters merged over params / recipe_params in that
+  // task's cells, for a budget measured to suit one task (docs/study-files.md, "Methods")
+  std::map<std::string, ParamMap> task_params, task_recipe_params;
   // a variant's eval_tasks_config: task -> parameters merged over the study's tasks_config in its
   // evaluation cells only, so that it evaluates the base method's trained policies in another world
   std::map<std::string, ParamMap> eval_task_params;
@@ -45,6 +48,10 @@ struct MethodDef {
   // own seed (-1: their own), so that heads of one seed can be trained on the encoder of another
   int pretrain_seed = -1;
   bool oracle = false;  // the task's scripted expert (no plugin)
+
+  // the parameters of the method's training and evaluation cells, and of its pre-training cells, in `task`
+  ParamMap params_for(const std::string& task) const;
+  ParamMap recipe_params_for(const std::string& task) const;
 };
 
 // One test of a claim (docs/study-files.md, "Claims"), over the artefact's tasks:

@@ -12,10 +12,45 @@ namespace equivbench::study_file {
 
 namespace {
 
-const std::set<std::string> kMethodKeys = {"label", "plugin", "color", "recipe", "recipe_params", "params", "doc"};
+const std::set<std::string> kMethodKeys = {
+    "label", "plugin", "color", "recipe", "recipe_params", "params", "task_params", "task_recipe_params", "doc"};
 // A study's own method variants: a catalogue method with some of its parameters changed.
-const std::set<std::string> kVariantKeys = {
-    "base", "label", "color", "doc", "params", "recipe_params", "eval_tasks_config", "pretrain_seed"};
+const std::set<std::string> kVariantKeys = {"base",
+                                            "label",
+                                            "color",
+                                            "doc",
+                                            "params",
+                                            "recipe_params",
+                                            "task_params",
+                                            "task_recipe_params",
+                                            "eval_tasks_config",
+                                            "pretrain_seed"};
+
+// `task_params` / `task_recipe_params`: task -> parameters, merged over the method's own in that task's
+// cells. A catalogue serves many studies, so a task need not be one this study runs, but it must be a
+// task plugin; each parameter is checked as the method's own are.
+void check_per_task_params(Checker& c, const YAML::Node& node, const std::string& key, const std::string& owner,
+                           Profile profile, const PluginRegistry* registry, const std::vector<ParamSpec>* specs,
+                           std::map<std::string, ParamMap>* out) {
+  if (!node || !c.expect_map(node, key, {})) return;
+  for (const auto& kv : node) {
+    const std::string task = kv.first.as<std::string>();
+    if (registry && !find_plugin(registry, PluginKind::task, task)) {
+      c.fail(kv.first, task, key + " names no task plugin (" + available(registry, PluginKind::task) + ")");
+      continue;
+    }
+    check_params(c, kv.second, owner, profile, specs, &(*out)[task]);
+  }
+}
+
+// A variant's or a study's own value of a parameter is meant for every task: it replaces the base
+// method's per-task values of that key as well as its value.
+void set_everywhere(const ParamMap& own, ParamMap* params, std::map<std::string, ParamMap>* per_task) {
+  for (const auto& [key, value] : own) {
+    (*params)[key] = value;
+    for (auto& t : *per_task) t.second.erase(key);
+  }
+}
 
 MethodDef oracle_method() {
   MethodDef o;
@@ -119,13 +154,26 @@ void read_methods(Checker& c, const YAML::Node& root, const PluginRegistry* regi
                       "' (it has: " + (names.empty() ? "none" : join(names, ", ")) + ")");
         }
       }
-      check_params(mc, node["params"], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);
-      check_params(mc, node["recipe_params"], "recipe " + m.recipe, study.profile, recipe_specs, &m.recipe_params);
+      const std::vector<ParamSpec>* policy_specs = p ? &p->params : nullptr;
+      const std::string policy_owner = "plugin " + m.plugin, recipe_owner = "recipe " + m.recipe;
+      check_params(mc, node["params"], policy_owner, study.profile, policy_specs, &m.params);
+      check_params(mc, node["recipe_params"], recipe_owner, study.profile, recipe_specs, &m.recipe_params);
+      check_per_task_params(mc, node["task_params"], "task_params", policy_owner, study.profile, registry, policy_specs,
+                            &m.task_params);
+      check_per_task_params(mc, node["task_recipe_params"], "task_recipe_params", recipe_owner, study.profile, registry,
+                            recipe_specs, &m.task_recipe_params);
       if (variant) {
         if (variant["label"]) c.scalar(variant["label"], "label", &m.label);
         if (variant["color"]) c.scalar(variant["color"], "color", &m.color);
-        check_params(c, variant["params"], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);
-        check_params(c, variant["recipe_params"], "recipe " + m.recipe, study.profile, recipe_specs, &m.recipe_params);
+        ParamMap own, own_recipe;
+        check_params(c, variant["params"], policy_owner, study.profile, policy_specs, &own);
+        check_params(c, variant["recipe_params"], recipe_owner, study.profile, recipe_specs, &own_recipe);
+        set_everywhere(own, &m.params, &m.task_params);
+        set_everywhere(own_recipe, &m.recipe_params, &m.task_recipe_params);
+        check_per_task_params(c, variant["task_params"], "task_params", policy_owner, study.profile, registry,
+                              policy_specs, &m.task_params);
+        check_per_task_params(c, variant["task_recipe_params"], "task_recipe_params", recipe_owner, study.profile,
+                              registry, recipe_specs, &m.task_recipe_params);
         // task parameters of the variant's evaluation cells alone (its other cells stay the base's)
         check_task_params(c, variant["eval_tasks_config"], "eval_tasks_config", study, registry, &m.eval_task_params);
         int seed = 0;
@@ -139,8 +187,11 @@ void read_methods(Checker& c, const YAML::Node& root, const PluginRegistry* regi
             m.pretrain_seed = seed;
         }
       }
-      if (overrides && overrides[name])
-        check_params(c, overrides[name], "plugin " + m.plugin, study.profile, p ? &p->params : nullptr, &m.params);
+      if (overrides && overrides[name]) {
+        ParamMap own;
+        check_params(c, overrides[name], policy_owner, study.profile, policy_specs, &own);
+        set_everywhere(own, &m.params, &m.task_params);
+      }
       study.methods[name] = m;
     }
   if (study.oracle && !study.methods.count("oracle")) study.methods["oracle"] = oracle_method();

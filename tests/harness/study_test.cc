@@ -365,6 +365,60 @@ TEST_F(StudyFiles, AVariantsPretrainSeedPicksTheEncoderItsHeadsTrainOn) {
   EXPECT_TRUE(any_contains(p, file() + ":7: 'pretrain_seed': expected a seed (an integer >= 0), got '-1'")) << all(p);
 }
 
+// A method's task_params and task_recipe_params change its cells in that task alone; a variant's own value
+// of a key, and a study's method_overrides, replace the base's per-task values of that key too, so that a
+// variant means the same change in every task. Per-task entries are checked like the method's own.
+TEST_F(StudyFiles, PerTaskParametersChangeOnlyThatTasksCells) {
+  std::ofstream(dir_ / "methods.yaml")
+      << "methods:\n  timed:\n    plugin: fixture_faulty\n    recipe: fixture_recipe\n"
+         "    params: {policy.steps: 40, step_ms: 20}\n    recipe_params: {pretrain.steps: 30, step_ms: 20}\n"
+         "    task_params: {cloth_fold: {policy.steps: {smoke: 50, quick: 500}}}\n"
+         "    task_recipe_params: {cloth_fold: {pretrain.steps: 60, step_ms: 10}, object_cover: {step_ms: 5}}\n";
+  const std::string header = "study: t\nprofile: smoke\nbackend: bullet\nmethods_file: methods.yaml\noracle: false\n";
+  Study s = load_study(
+      write(header + "variants:\n  short:\n    base: timed\n    recipe_params: {pretrain.steps: 7}\n"
+                     "method_overrides: {short: {policy.steps: 9}}\n"
+                     "artefacts:\n  - name: a\n    tasks: [cloth_fold, box_close]\n    methods: [timed, short]\n"
+                     "    setups: [original]\n"),
+      registry_);
+  const MethodDef& timed = s.methods.at("timed");
+  EXPECT_EQ(timed.params_for("cloth_fold").at("policy.steps"), "50") << "resolved for the study's profile";
+  EXPECT_EQ(timed.params_for("box_close").at("policy.steps"), "40");
+  EXPECT_EQ(timed.recipe_params_for("cloth_fold").at("pretrain.steps"), "60");
+  EXPECT_EQ(timed.recipe_params_for("cloth_fold").at("step_ms"), "10");
+  EXPECT_EQ(timed.recipe_params_for("box_close").at("pretrain.steps"), "30");
+  EXPECT_EQ(timed.recipe_params_for("object_cover").at("step_ms"), "5") << "a task the study does not run";
+  const MethodDef& variant = s.methods.at("short");
+  EXPECT_EQ(variant.recipe_params_for("cloth_fold").at("pretrain.steps"), "7") << "the variant's own value wins";
+  EXPECT_EQ(variant.recipe_params_for("cloth_fold").at("step_ms"), "10") << "the base's other per-task values stay";
+  EXPECT_EQ(variant.params_for("cloth_fold").at("policy.steps"), "9") << "method_overrides win too";
+
+  Plan plan = make_plan(s, *registry_);
+  std::map<std::pair<std::string, std::string>, ParamMap> pretrain, train;  // (task, method) -> params
+  for (const auto& c : plan.cells) {
+    if (c.spec.stage == Stage::pretrain) pretrain[{c.task, c.spec.params.at("pretrain.steps")}] = c.spec.params;
+    if (c.spec.stage == Stage::train) train[{c.task, c.method}] = c.spec.params;
+  }
+  EXPECT_EQ(plan.count(Stage::pretrain), 4u);
+  EXPECT_TRUE(pretrain.count({"cloth_fold", "60"}) && pretrain.count({"box_close", "30"}));
+  EXPECT_TRUE(pretrain.count({"cloth_fold", "7"}) && pretrain.count({"box_close", "7"}));
+  EXPECT_EQ((train[{"cloth_fold", "timed"}].at("policy.steps")), "50");
+  EXPECT_EQ((train[{"box_close", "timed"}].at("policy.steps")), "40");
+  EXPECT_EQ((train[{"box_close", "short"}].at("policy.steps")), "9");
+
+  std::ofstream(dir_ / "methods.yaml")
+      << "methods:\n  timed:\n    plugin: fixture_faulty\n    recipe: fixture_recipe\n"
+         "    task_params: {no_such_task: {policy.steps: 5}, cloth_fold: {policy.stepz: 5}}\n"
+         "    task_recipe_params: {cloth_fold: {pretrain.steps: many}}\n";
+  auto p = problems(header +
+                    "artefacts:\n  - name: a\n    tasks: [cloth_fold]\n    methods: [timed]\n"
+                    "    setups: [original]\n");
+  const std::string methods = fs::canonical(dir_ / "methods.yaml").string();
+  EXPECT_TRUE(any_contains(p, methods + ":5: 'no_such_task': task_params names no task plugin")) << all(p);
+  EXPECT_TRUE(any_contains(p, methods + ":5: 'policy.stepz': unknown parameter of plugin fixture_faulty")) << all(p);
+  EXPECT_TRUE(any_contains(p, methods + ":6: 'pretrain.steps'")) << all(p);
+}
+
 // data.demo_noise changes only the demonstrations' cells, and only when it differs from the default;
 // data.pretrain_backend must name a simulator.
 TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
