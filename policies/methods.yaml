@@ -32,6 +32,13 @@ psi_recipe: &psi_recipe
   pretrain.steps: {smoke: 5, quick: 5000, paper: 20000}
   pretrain.batch: {smoke: 2, quick: 8, paper: 16}
   pretrain.lr: {smoke: 0.001, quick: 0.003, paper: 0.0003}
+# [ours] Cloth Folding's quick budget (docs/policies.md): 2,500 steps of 16 pairs, the same pairs in all and
+# about the cost of 5,000 steps of 8. On Cloth Folding 16 pairs a step lift Scale and Rot+Scale (H51: 0.85 /
+# 0.77 -> 0.98 / 0.90; H46 at 5,000 steps of 16: 0.89 / 0.95), where every 8-pair budget measured keeps
+# Rot+Scale at 0.77-0.82 (H48-H50); on Box Closing the same budget loses the far view (H52: Rot 0.92 -> 0.83),
+# so the other two tasks keep 5,000 steps of 8. The paper profile trains 16 pairs a step everywhere.
+psi_task_budget: &psi_task_budget
+  cloth_fold: {pretrain.steps: {quick: 2500}, pretrain.batch: {quick: 16}}
 # The fused VN kernels, edge layer and VN-LeakyReLU (docs/performance.md, "Fused kernels"): the same
 # functions as the LibTorch reference, rounded differently, about 2x per paper-size pre-training and
 # policy step. The paper and quick profiles use them in every method of the equivact plugin (pre-training,
@@ -113,6 +120,7 @@ methods:
     color: "#d62728"
     recipe: vn_psi
     recipe_params: [*psi_recipe, *local_decoder, *fused_kernels]
+    task_recipe_params: *psi_task_budget
     params: [*frozen_heads, *eef_heads, *fused_policy_kernels]
   equivact_text:
     label: EquivAct (paper's text)
@@ -121,6 +129,7 @@ methods:
     color: "#ff9896"
     recipe: vn_psi
     recipe_params: [*psi_recipe, *fused_kernels]
+    task_recipe_params: *psi_task_budget
     params: [*frozen_heads, *fused_policy_kernels]
   pointnet_bc:
     label: PointNet+BC
@@ -179,6 +188,7 @@ methods:
     color: "#9467bd"
     recipe: twin_psi
     recipe_params: [*psi_recipe, *local_decoder, *fused_kernels]
+    task_recipe_params: *psi_task_budget
     params: [*frozen_heads, *eef_heads, *fused_policy_kernels]
   equivact_no_equiv_aug:
     label: Ours w/o equivariance + aug
@@ -187,4 +197,5 @@ methods:
     color: "#c5b0d5"
     recipe: twin_psi_aug
     recipe_params: [*psi_recipe, *local_decoder, *fused_kernels]
+    task_recipe_params: *psi_task_budget
     params: [*frozen_heads, *eef_heads, *fused_policy_kernels]
