@@ -64,10 +64,6 @@ ProfileDefaults defaults_for(Profile p) {
   return {0, 0, 0, {0}};
 }
 
-}  // namespace
-
-namespace {
-
 ParamMap merged(ParamMap base, const std::map<std::string, ParamMap>& per_task, const std::string& task) {
   if (auto it = per_task.find(task); it != per_task.end())
     for (const auto& [key, value] : it->second) base[key] = value;

@@ -39,7 +39,7 @@ struct MethodDef {
   ParamMap params;         // resolved for the study's profile
   ParamMap recipe_params;  // resolved for the study's profile
   // `task_params` / `task_recipe_params`: task -> parameters merged over params / recipe_params in that
-  // task's cells, for a budget measured to suit one task (docs/study-files.md, "Methods")
+  // task's cells, for a budget measured to suit one task (docs/study-files.md)
   std::map<std::string, ParamMap> task_params, task_recipe_params;
   // a variant's eval_tasks_config: task -> parameters merged over the study's tasks_config in its
   // evaluation cells only, so that it evaluates the base method's trained policies in another world
