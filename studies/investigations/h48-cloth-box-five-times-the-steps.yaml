@@ -21,7 +21,7 @@ variants:
     base: equivact
     label: "EquivAct, 5,000 pre-training steps of 8 pairs"
     color: "#17becf"
-    recipe_params: {pretrain.steps: 5000}
+    recipe_params: {pretrain.steps: 5000, pretrain.batch: 8}
 artefacts:
   - name: h48
     title: "H48: EquivAct on Cloth Folding and Box Closing, shipped and five times the pre-training steps"

@@ -20,7 +20,7 @@ variants:
     base: equivact
     label: "EquivAct, pre-training at 1.5e-3"
     color: "#17becf"
-    recipe_params: {pretrain.lr: 0.0015}
+    recipe_params: {pretrain.lr: 0.0015, pretrain.steps: 5000, pretrain.batch: 8}
 artefacts:
   - name: h49
     title: "H49: EquivAct on Cloth Folding, shipped and at half the pre-training rate"

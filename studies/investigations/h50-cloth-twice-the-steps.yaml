@@ -20,7 +20,7 @@ variants:
     base: equivact
     label: "EquivAct, 10,000 pre-training steps of 8 pairs"
     color: "#17becf"
-    recipe_params: {pretrain.steps: 10000}
+    recipe_params: {pretrain.steps: 10000, pretrain.batch: 8}
 artefacts:
   - name: h50
     title: "H50: EquivAct on Cloth Folding, shipped and twice the pre-training steps"
