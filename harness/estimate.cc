@@ -234,15 +234,10 @@ Study miniature_study(const Study& study, const PluginRegistry& registry, int da
     if (a.setups.size() > 1) a.setups.resize(1);
   for (auto& [name, method] : m.methods) {
     if (method.oracle) continue;
-    // the probe's steps replace a per-task number of steps too
-    if (declared(registry, method.plugin, "", kPolicySteps)) {
-      method.params[kPolicySteps] = std::to_string(kPolicyStepsProbe[work_size]);
-      for (auto& per_task : method.task_params) per_task.second.erase(kPolicySteps);
-    }
-    if (!method.recipe.empty() && declared(registry, method.plugin, method.recipe, kPretrainSteps)) {
-      method.recipe_params[kPretrainSteps] = std::to_string(kPretrainStepsProbe[work_size]);
-      for (auto& per_task : method.task_recipe_params) per_task.second.erase(kPretrainSteps);
-    }
+    if (declared(registry, method.plugin, "", kPolicySteps))
+      method.set_param_everywhere(kPolicySteps, std::to_string(kPolicyStepsProbe[work_size]));
+    if (!method.recipe.empty() && declared(registry, method.plugin, method.recipe, kPretrainSteps))
+      method.set_recipe_param_everywhere(kPretrainSteps, std::to_string(kPretrainStepsProbe[work_size]));
   }
   return m;
 }

@@ -140,11 +140,12 @@ void collect_curves(const Study& study, const std::vector<CellRow>& cells, Repor
         if (def == study.methods.end() || def->second.oracle || d->curves[task].count(m)) continue;
         auto& out = d->curves[task][m];
         const MethodDef& md = def->second;
+        const ParamMap recipe_params = md.recipe_params_for(task);
         for (const auto& c : cells) {
           if (c.task != task || !seeds.count(c.seed)) continue;
           const bool train = c.stage == "train" && c.method == m;
           const bool pretrain = c.stage == "pretrain" && !md.recipe.empty() && c.spec.recipe == md.recipe &&
-                                c.spec.params == md.recipe_params_for(task) && c.spec.policy.name == md.plugin;
+                                c.spec.params == recipe_params && c.spec.policy.name == md.plugin;
           if (train || pretrain)
             if (auto curve = curve_of(c)) out.push_back(std::move(*curve));
         }

@@ -70,12 +70,26 @@ ParamMap merged(ParamMap base, const std::map<std::string, ParamMap>& per_task, 
   return base;
 }
 
+void set_everywhere(const std::string& key, const std::string& value, ParamMap* params,
+                    std::map<std::string, ParamMap>* per_task) {
+  (*params)[key] = value;
+  for (auto& t : *per_task) t.second.erase(key);
+}
+
 }  // namespace
 
 ParamMap MethodDef::params_for(const std::string& task) const { return merged(params, task_params, task); }
 
 ParamMap MethodDef::recipe_params_for(const std::string& task) const {
   return merged(recipe_params, task_recipe_params, task);
+}
+
+void MethodDef::set_param_everywhere(const std::string& key, const std::string& value) {
+  set_everywhere(key, value, &params, &task_params);
+}
+
+void MethodDef::set_recipe_param_everywhere(const std::string& key, const std::string& value) {
+  set_everywhere(key, value, &recipe_params, &task_recipe_params);
 }
 
 std::vector<std::string> Study::all_tasks() const {

@@ -52,6 +52,10 @@ struct MethodDef {
   // the parameters of the method's training and evaluation cells, and of its pre-training cells, in `task`
   ParamMap params_for(const std::string& task) const;
   ParamMap recipe_params_for(const std::string& task) const;
+  // a value meant for every task (a variant's, a study's override, the estimate's probe): it replaces the
+  // per-task values of that key as well
+  void set_param_everywhere(const std::string& key, const std::string& value);
+  void set_recipe_param_everywhere(const std::string& key, const std::string& value);
 };
 
 // One test of a claim (docs/study-files.md, "Claims"), over the artefact's tasks:

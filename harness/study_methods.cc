@@ -43,15 +43,6 @@ void check_per_task_params(Checker& c, const YAML::Node& node, const std::string
   }
 }
 
-// A variant's or a study's own value of a parameter is meant for every task: it replaces the base
-// method's per-task values of that key as well as its value.
-void set_everywhere(const ParamMap& own, ParamMap* params, std::map<std::string, ParamMap>* per_task) {
-  for (const auto& [key, value] : own) {
-    (*params)[key] = value;
-    for (auto& t : *per_task) t.second.erase(key);
-  }
-}
-
 MethodDef oracle_method() {
   MethodDef o;
   o.name = "oracle";
@@ -168,8 +159,9 @@ void read_methods(Checker& c, const YAML::Node& root, const PluginRegistry* regi
         ParamMap own, own_recipe;
         check_params(c, variant["params"], policy_owner, study.profile, policy_specs, &own);
         check_params(c, variant["recipe_params"], recipe_owner, study.profile, recipe_specs, &own_recipe);
-        set_everywhere(own, &m.params, &m.task_params);
-        set_everywhere(own_recipe, &m.recipe_params, &m.task_recipe_params);
+        // the variant's own values are meant for every task
+        for (const auto& [key, value] : own) m.set_param_everywhere(key, value);
+        for (const auto& [key, value] : own_recipe) m.set_recipe_param_everywhere(key, value);
         check_per_task_params(c, variant["task_params"], "task_params", policy_owner, study.profile, registry,
                               policy_specs, &m.task_params);
         check_per_task_params(c, variant["task_recipe_params"], "task_recipe_params", recipe_owner, study.profile,
@@ -190,7 +182,7 @@ void read_methods(Checker& c, const YAML::Node& root, const PluginRegistry* regi
       if (overrides && overrides[name]) {
         ParamMap own;
         check_params(c, overrides[name], policy_owner, study.profile, policy_specs, &own);
-        set_everywhere(own, &m.params, &m.task_params);
+        for (const auto& [key, value] : own) m.set_param_everywhere(key, value);
       }
       study.methods[name] = m;
     }
