@@ -141,7 +141,7 @@ class BulletBackend final : public Backend {
       gripper_bodies_.push_back(body);
       gripper_pos_.push_back(g.position);
     }
-    grasps_.reset(scene.grippers.size());
+    grasps_.reset(scene.grippers.size(), backend_kit::held_node_floor(scene, cloth_specs()));
     cloth_rest_.clear();
     for (const ClothPatch& c : scene.cloths) cloth_rest_.push_back(cloth::bounds_of(c.rest_positions));
     latch_.reset();
@@ -480,7 +480,7 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::backend;
   d.name = "bullet";
-  d.version = "1.1.0";  // 1.1: flap speed limit
+  d.version = "1.2.0";  // 1.1: flap speed limit; 1.2: a held node stays on the floor
   d.doc = "Bullet 3.24: classic soft-rigid world, soft-body cloth, kinematic sphere grippers, hinged flaps";
   d.capabilities = {std::string(capability::rigid), std::string(capability::articulated),
                     std::string(capability::cloth)};

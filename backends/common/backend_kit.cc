@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "equivbench/params.h"
 
 namespace equivbench::backend_kit {
 
@@ -11,9 +14,21 @@ geo::Vec3 gripper_after(const geo::Vec3& p, const std::array<double, 3>& v, doub
   return q;
 }
 
-void Grasps::reset(size_t grippers) {
+geo::Vec3 held_node_position(const geo::Vec3& gripper_position, const geo::Vec3& offset, double node_floor) {
+  geo::Vec3 p = geo::add(gripper_position, offset);
+  p[2] = std::max(p[2], node_floor);
+  return p;
+}
+
+double held_node_floor(const SceneDesc& scene, const std::vector<ParamSpec>& cloth_material_specs) {
+  if (!scene.floor || scene.cloths.empty()) return -std::numeric_limits<double>::infinity();
+  return Params(scene.cloths[0].material, cloth_material_specs).number("margin");
+}
+
+void Grasps::reset(size_t grippers, double node_floor) {
   held_.assign(grippers, -1);
   offset_.assign(grippers, geo::Vec3{0, 0, 0});
+  node_floor_ = node_floor;
 }
 
 Status Grasps::check_attach(const std::string& engine, int gripper, int cloth, int node, size_t cloth_nodes) const {
@@ -38,7 +53,7 @@ int Grasps::unpin(int gripper) {
 }
 
 geo::Vec3 Grasps::pinned_target(int gripper, const geo::Vec3& gripper_position) const {
-  return geo::add(gripper_position, offset_[gripper]);
+  return held_node_position(gripper_position, offset_[gripper], node_floor_);
 }
 
 Status FailureLatch::guard(const std::string& engine) const {

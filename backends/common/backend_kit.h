@@ -19,10 +19,21 @@ namespace equivbench::backend_kit {
 // apply it per physics step, Simbody in closed form over a control step: the same rule either way.
 geo::Vec3 gripper_after(const geo::Vec3& p, const std::array<double, 3>& v, double dt, double min_height);
 
+// Where a node held at `offset` from a gripper at `gripper_position` is: there, but never lower than
+// `node_floor`. A gripper that grasped a node below its centre and is lowered to its own height clamp
+// would otherwise press the node into the floor, where the floor's contact and the pin fight until the
+// cloth blows up (docs/design/physics.md 4); a real gripper cannot push cloth through the table.
+geo::Vec3 held_node_position(const geo::Vec3& gripper_position, const geo::Vec3& offset, double node_floor);
+
+// The lowest a held node of the scene's cloth 0 may go: the height at which the floor holds a free node
+// (its material's `margin`, read with the engine's own material keys), or no limit without a floor or cloth.
+double held_node_floor(const SceneDesc& scene, const std::vector<ParamSpec>& cloth_material_specs);
+
 // Which cloth node each gripper pins (cloth 0; -1 = none) and the node's offset from the gripper.
 class Grasps {
  public:
-  void reset(size_t grippers);
+  // `node_floor`: see held_node_floor.
+  void reset(size_t grippers, double node_floor);
   // The reason `attach(gripper, cloth, node)` cannot be done, or success.
   Status check_attach(const std::string& engine, int gripper, int cloth, int node, size_t cloth_nodes) const;
   void pin(int gripper, int node, const geo::Vec3& offset);
@@ -30,11 +41,14 @@ class Grasps {
   int held(int gripper) const { return held_[gripper]; }
   // Where the node pinned by `gripper` must be when the gripper is at `gripper_position`.
   geo::Vec3 pinned_target(int gripper, const geo::Vec3& gripper_position) const;
+  const geo::Vec3& offset(int gripper) const { return offset_[gripper]; }
+  double node_floor() const { return node_floor_; }
   const std::vector<int32_t>& nodes() const { return held_; }
 
  private:
   std::vector<int32_t> held_;
   std::vector<geo::Vec3> offset_;
+  double node_floor_ = 0;
 };
 
 // A world that blew up is never stepped again; its reason is reported in every later state.

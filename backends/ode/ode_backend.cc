@@ -105,7 +105,7 @@ class OdeBackend final : public Backend {
       gripper_bodies_.push_back(body);
       gripper_pos_.push_back(gr.position);
     }
-    grasps_.reset(scene.grippers.size());
+    grasps_.reset(scene.grippers.size(), backend_kit::held_node_floor(scene, cloth::particle_material_specs()));
     latch_.reset();
     return Status::success();
   }
@@ -381,7 +381,7 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::backend;
   d.name = "ode";
-  d.version = "1.1.0";  // 1.1: flap speed limit
+  d.version = "1.2.0";  // 1.1: flap speed limit; 1.2: a held node stays on the floor
   d.doc = "ODE 0.16.2: hinged flaps, kinematic sphere grippers, a cloth of spheres joined by soft distance joints";
   d.capabilities = {std::string(capability::rigid), std::string(capability::articulated),
                     std::string(capability::cloth)};

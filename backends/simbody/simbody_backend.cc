@@ -73,6 +73,7 @@ struct GripperPaths {
   // per cloth node: the gripper holding it (or -1) and its offset from that gripper
   std::vector<int> holder;
   std::vector<Vec3> offset;
+  double node_floor = 0;  // backend_kit::held_node_floor
 
   Vec3 position(int g, double t) const {
     return backend_kit::gripper_after(start[g], velocity[g], t - t0, min_height[g]);
@@ -80,6 +81,15 @@ struct GripperPaths {
   Vec3 speed(int g, double t) const {
     Vec3 v = velocity[g];
     if (start[g][2] + v[2] * (t - t0) <= min_height[g]) v[2] = 0;
+    return v;
+  }
+  // A held node: its gripper's path plus its offset, never below the floor (backend_kit::held_node_position).
+  Vec3 node_position(int node, int g, double t) const {
+    return backend_kit::held_node_position(position(g, t), offset[node], node_floor);
+  }
+  Vec3 node_speed(int node, int g, double t) const {
+    Vec3 v = speed(g, t);
+    if (position(g, t)[2] + offset[node][2] <= node_floor) v[2] = 0;
     return v;
   }
 };
@@ -92,12 +102,12 @@ class FollowGripper final : public SimTK::Motion::Custom::Implementation {
   SimTK::Motion::Level getLevel(const SimTK::State&) const override { return SimTK::Motion::Position; }
   void calcPrescribedPosition(const SimTK::State& s, int nq, SimTK::Real* q) const override {
     const int g = which();
-    Vec3 p = paths_->position(g, s.getTime());
-    if (node_ >= 0) p = geo::add(p, paths_->offset[node_]);
+    const Vec3 p = node_ >= 0 ? paths_->node_position(node_, g, s.getTime()) : paths_->position(g, s.getTime());
     for (int d = 0; d < nq; ++d) q[d] = p[d];
   }
   void calcPrescribedPositionDot(const SimTK::State& s, int nq, SimTK::Real* qdot) const override {
-    const Vec3 v = paths_->speed(which(), s.getTime());
+    const int g = which();
+    const Vec3 v = node_ >= 0 ? paths_->node_speed(node_, g, s.getTime()) : paths_->speed(g, s.getTime());
     for (int d = 0; d < nq; ++d) qdot[d] = v[d];
   }
   void calcPrescribedPositionDotDot(const SimTK::State&, int nq, SimTK::Real* qdotdot) const override {
@@ -409,7 +419,8 @@ class SimbodyBackend final : public Backend {
       SimTK::Motion::Custom(mobod, new FollowGripper(paths_, static_cast<int>(g), -1));
       w->grippers.push_back(mobod);
     }
-    grasps_.reset(scene.grippers.size());
+    grasps_.reset(scene.grippers.size(), backend_kit::held_node_floor(scene, cloth::particle_material_specs()));
+    paths_->node_floor = grasps_.node_floor();
 
     if (!scene.cloths.empty()) {
       if (!w->flaps.empty()) return Status::error("simbody: a cloth touching moving rigid bodies is not modelled");
@@ -554,7 +565,7 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::backend;
   d.name = "simbody";
-  d.version = "1.0.0";
+  d.version = "1.1.0";  // 1.1: a held node stays on the floor
   d.doc =
       "Simbody 3.7: pinned flaps with joint stops pushed by prescribed grippers through compliant contact; "
       "a cloth of point masses driven by one custom spring-and-contact force at a fixed explicit step";

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "backend_kit.h"
 
@@ -20,7 +21,7 @@ TEST(BackendKit, AGripperMovesAtItsVelocityAndStopsAtItsMinimumHeight) {
 
 TEST(BackendKit, GraspsPinOneNodePerGripperAndRefuseWhatDoesNotExist) {
   kit::Grasps g;
-  g.reset(2);
+  g.reset(2, 0.005);
   EXPECT_EQ(g.nodes(), (std::vector<int32_t>{-1, -1}));
   EXPECT_TRUE(g.check_attach("eng", 1, 0, 440, 441));
   EXPECT_EQ(g.check_attach("eng", 2, 0, 0, 441).message, "eng: no gripper 2");
@@ -31,9 +32,27 @@ TEST(BackendKit, GraspsPinOneNodePerGripperAndRefuseWhatDoesNotExist) {
   EXPECT_EQ(g.held(1), 17);
   const geo::Vec3 target = g.pinned_target(1, {1.0, 2.0, 3.0});
   EXPECT_DOUBLE_EQ(target[2], 2.99);
+  // lowered so far that the node would enter the floor: it stays on it, one margin up, and slides along
+  const geo::Vec3 on_floor = g.pinned_target(1, {1.0, 2.0, 0.01});
+  EXPECT_DOUBLE_EQ(on_floor[0], 1.0);
+  EXPECT_DOUBLE_EQ(on_floor[1], 2.0);
+  EXPECT_DOUBLE_EQ(on_floor[2], 0.005);
   EXPECT_EQ(g.unpin(1), 17);
   EXPECT_EQ(g.unpin(1), -1);  // releasing an empty gripper changes nothing
   EXPECT_EQ(g.unpin(5), -1);
+}
+
+TEST(BackendKit, AHeldNodeIsKeptOffTheFloorOnlyWhereTheSceneHasOne) {
+  SceneDesc s;
+  s.cloths.resize(1);
+  s.cloths[0].material = {{"margin", "0.007"}};
+  const std::vector<ParamSpec> specs = {{"margin", ParamType::number, "0.005", "node radius"}};
+  EXPECT_DOUBLE_EQ(kit::held_node_floor(s, specs), 0.007);
+  s.cloths[0].material.clear();
+  EXPECT_DOUBLE_EQ(kit::held_node_floor(s, specs), 0.005);  // the engine's default margin
+  s.floor = false;
+  EXPECT_EQ(kit::held_node_floor(s, specs), -std::numeric_limits<double>::infinity());
+  EXPECT_DOUBLE_EQ(kit::held_node_position({0, 0, 0.01}, {0, 0, -0.015}, -1e300)[2], -0.005);
 }
 
 TEST(BackendKit, AWorldThatBlewUpIsNeverSteppedAgainAndSaysWhy) {
@@ -46,7 +65,7 @@ TEST(BackendKit, AWorldThatBlewUpIsNeverSteppedAgainAndSaysWhy) {
             "bullet: this world blew up earlier (cloth node 3 is not finite) and is never stepped again");
   WorldState s;
   kit::Grasps g;
-  g.reset(1);
+  g.reset(1, 0.005);
   kit::report({{0.5, 0.0, 0.1}}, g, latch, &s);
   EXPECT_TRUE(s.failed);
   EXPECT_EQ(s.failure, "cloth node 3 is not finite");

@@ -139,6 +139,37 @@ TEST_P(Engine, PinnedNodeFollowsItsGripperExactlyAndIsReleased) {
   EXPECT_LT(st.cloth_nodes[0][3 * 440 + 2], 0.05);  // it fell back down
 }
 
+// A gripper that grasped a corner from 2 cm up holds it about 1.5 cm below its centre; lowered to its
+// 1 cm height clamp and dragged along, it would press the node into the floor, where the engines'
+// floor contact and the pin fight until the cloth blows up (investigation H55: every EquivAct physics
+// failure of H53 and H54, after the box was already covered). The floor holds the node up instead.
+TEST_P(Engine, AHeldNodePressedIntoTheFloorStaysOnItAndTheClothHolds) {
+  auto b = backend();
+  SceneDesc s;
+  s.cloths = {flat_cloth(0.275, 0.005)};
+  GripperBody g;
+  g.position = {0.1375, 0.1375, 0.02};
+  g.pushes_rigid = false;
+  s.grippers = {g};
+  ASSERT_TRUE(b->build(s).ok);
+  ASSERT_TRUE(b->attach(0, 0, 440).ok);
+  WorldState st;
+  b->read_state(&st);
+  const double off[2] = {st.cloth_nodes[0][3 * 440] - 0.1375, st.cloth_nodes[0][3 * 440 + 1] - 0.1375};
+  ASSERT_LT(st.cloth_nodes[0][3 * 440 + 2] - 0.02, -0.01) << "the node must hang below the gripper's centre";
+  // Down at 0.1 m/s for 0.4 s (onto the clamp), then dragged inwards and down for 2 s, 10 control steps.
+  ASSERT_TRUE(b->advance({{0.0, 0.0, -0.1}}, 96).ok);
+  for (int step = 0; step < 10; ++step) {
+    Status moved = b->advance({{-0.05, -0.05, -0.1}}, 48);
+    ASSERT_TRUE(moved.ok) << "step " << step << ": " << moved.message;
+  }
+  b->read_state(&st);
+  EXPECT_FALSE(st.failed) << st.failure;
+  EXPECT_NEAR(st.gripper_positions[2], 0.01, 1e-9);
+  EXPECT_NEAR(st.cloth_nodes[0][3 * 440 + 2], 0.005, 1e-4) << "the held node rests on the floor, one margin up";
+  for (int d = 0; d < 2; ++d) EXPECT_NEAR(st.cloth_nodes[0][3 * 440 + d], st.gripper_positions[d] + off[d], 1e-4);
+}
+
 TEST_P(Engine, FlatClothRestsOneMarginAboveTheFloor) {
   auto b = backend();
   SceneDesc s;
