@@ -23,6 +23,8 @@ class Engine : public ::testing::TestWithParam<std::string> {
   std::unique_ptr<Backend> backend() const {
     return registry().find(PluginKind::backend, GetParam())->descriptor->create_backend({});
   }
+  // A flat cloth on the floor, one gripper 2 cm above its corner node 440, holding it.
+  static ::testing::AssertionResult hold_corner(Backend* b);
 };
 
 // A 21 x 21 cloth of side `side` lying at height z.
@@ -39,6 +41,18 @@ ClothPatch flat_cloth(double side, double z) {
     }
   c.mass = 0.5;
   return c;
+}
+
+::testing::AssertionResult Engine::hold_corner(Backend* b) {
+  SceneDesc s;
+  s.cloths = {flat_cloth(0.275, 0.005)};
+  GripperBody g;
+  g.position = {0.1375, 0.1375, 0.02};
+  g.pushes_rigid = false;
+  s.grippers = {g};
+  if (Status built = b->build(s); !built) return ::testing::AssertionFailure() << built.message;
+  if (Status held = b->attach(0, 0, 440); !held) return ::testing::AssertionFailure() << held.message;
+  return ::testing::AssertionSuccess();
 }
 
 // One 0.1 kg flap hinged on the y axis through (0, 0, 0.2), pointing -x at q = 0, limits [0, pi].
@@ -115,14 +129,7 @@ TEST_P(Engine, AFlapStruckNearItsHingeStaysWithinTheSpeedLimit) {
 
 TEST_P(Engine, PinnedNodeFollowsItsGripperExactlyAndIsReleased) {
   auto b = backend();
-  SceneDesc s;
-  s.cloths = {flat_cloth(0.275, 0.005)};
-  GripperBody g;
-  g.position = {0.1375, 0.1375, 0.02};
-  g.pushes_rigid = false;
-  s.grippers = {g};
-  ASSERT_TRUE(b->build(s).ok);
-  ASSERT_TRUE(b->attach(0, 0, 440).ok);
+  ASSERT_TRUE(hold_corner(b.get()));
   WorldState st;
   b->read_state(&st);
   const double off[3] = {st.cloth_nodes[0][3 * 440] - 0.1375, st.cloth_nodes[0][3 * 440 + 1] - 0.1375,
@@ -145,14 +152,7 @@ TEST_P(Engine, PinnedNodeFollowsItsGripperExactlyAndIsReleased) {
 // failure of H53 and H54, after the box was already covered). The floor holds the node up instead.
 TEST_P(Engine, AHeldNodePressedIntoTheFloorStaysOnItAndTheClothHolds) {
   auto b = backend();
-  SceneDesc s;
-  s.cloths = {flat_cloth(0.275, 0.005)};
-  GripperBody g;
-  g.position = {0.1375, 0.1375, 0.02};
-  g.pushes_rigid = false;
-  s.grippers = {g};
-  ASSERT_TRUE(b->build(s).ok);
-  ASSERT_TRUE(b->attach(0, 0, 440).ok);
+  ASSERT_TRUE(hold_corner(b.get()));
   WorldState st;
   b->read_state(&st);
   const double off[2] = {st.cloth_nodes[0][3 * 440] - 0.1375, st.cloth_nodes[0][3 * 440 + 1] - 0.1375};
