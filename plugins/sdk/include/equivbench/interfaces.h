@@ -181,7 +181,8 @@ class Backend {
   // Moves every gripper at constant velocity for `substeps` physics steps of scene.dt, stepping the
   // world after each; stops at the first blow-up and returns it as an error (the world is then dead).
   virtual Status advance(const std::vector<std::array<double, 3>>& gripper_velocity, int substeps) = 0;
-  // Pins cloth node `node` of cloth `cloth` to gripper `gripper` at its current offset.
+  // Pins cloth node `node` of cloth `cloth` to gripper `gripper` at its current offset; the held node is
+  // never taken below where the floor holds a free node (docs/design/physics.md 4).
   virtual Status attach(int gripper, int cloth, int node) = 0;
   // Releases whatever `gripper` holds and zeroes the node's velocity.
   virtual Status release(int gripper) = 0;
