@@ -41,7 +41,6 @@ class Grasps {
   int held(int gripper) const { return held_[gripper]; }
   // Where the node pinned by `gripper` must be when the gripper is at `gripper_position`.
   geo::Vec3 pinned_target(int gripper, const geo::Vec3& gripper_position) const;
-  double node_floor() const { return node_floor_; }
   const std::vector<int32_t>& nodes() const { return held_; }
 
  private:

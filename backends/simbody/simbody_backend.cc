@@ -419,8 +419,8 @@ class SimbodyBackend final : public Backend {
       SimTK::Motion::Custom(mobod, new FollowGripper(paths_, static_cast<int>(g), -1));
       w->grippers.push_back(mobod);
     }
-    grasps_.reset(scene.grippers.size(), backend_kit::held_node_floor(scene, cloth::particle_material_specs()));
-    paths_->node_floor = grasps_.node_floor();
+    paths_->node_floor = backend_kit::held_node_floor(scene, cloth::particle_material_specs());
+    grasps_.reset(scene.grippers.size(), paths_->node_floor);
 
     if (!scene.cloths.empty()) {
       if (!w->flaps.empty()) return Status::error("simbody: a cloth touching moving rigid bodies is not modelled");
