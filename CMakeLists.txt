@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(EquivBench VERSION 0.5.0 LANGUAGES C CXX)  # C: PCL's VTK dependency looks for MPI::MPI_C
+project(EquivBench VERSION 0.5.1 LANGUAGES C CXX)  # C: PCL's VTK dependency looks for MPI::MPI_C
 
 # Release by default: the study matrix is compute-bound.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -87,3 +87,19 @@ TEST(BackendKit, TheFlapSpeedLimitKeepsTheAxisAndOnlyShortensFastSpins) {
   EXPECT_FALSE(kit::check_joint_angles("ode", {0.1, 0.2}, 3));
   EXPECT_EQ(kit::check_joint_angles("ode", {0.1, 0.2}, 3).message, "ode: 2 angles for 3 hinges");
 }
+
+// The hinge-angle rule both rigid-body backends read flaps with (geometry.h): an engine may hand back
+// either sign of a rotation's quaternion, and the angle must not depend on which.
+TEST(BackendKit, AHingeAngleIsTheSameForEitherSignOfTheQuaternion) {
+  const geo::Vec3 axis = {0.6, 0.8, 0};
+  for (double yaw : {0.0, 2.0, 4.0, 5.5})
+    for (double q : {0.0, 0.3, geo::kPi / 2, 3.0, geo::kPi}) {
+      const geo::Quat rest = geo::quat_axis_angle({0, 0, 1}, yaw);
+      const geo::Quat turned = geo::quat_mul(geo::quat_axis_angle(axis, q), rest);
+      const geo::Quat other_sign = {-turned[0], -turned[1], -turned[2], -turned[3]};
+      EXPECT_NEAR(geo::hinge_angle(turned, rest, axis), q, 1e-12) << "yaw " << yaw;
+      EXPECT_NEAR(geo::hinge_angle(other_sign, rest, axis), q, 1e-12) << "yaw " << yaw << ", the other sign";
+    }
+  // a little below the lower limit reads negative, not near 2 pi
+  EXPECT_NEAR(geo::hinge_angle(geo::quat_axis_angle(axis, -0.01), {-1, 0, 0, 0}, axis), -0.01, 1e-12);
+}

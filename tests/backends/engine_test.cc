@@ -55,18 +55,21 @@ ClothPatch flat_cloth(double side, double z) {
   return ::testing::AssertionSuccess();
 }
 
-// One 0.1 kg flap hinged on the y axis through (0, 0, 0.2), pointing -x at q = 0, limits [0, pi].
-SceneDesc hinged_flap() {
+// One 0.1 kg flap hinged on the y axis through (0, 0, 0.2), pointing -x at q = 0, limits [0, pi]; the
+// whole scene turned by `yaw` about the vertical through the origin.
+SceneDesc hinged_flap(double yaw = 0) {
+  const geo::Quat turn = geo::quat_axis_angle({0, 0, 1}, yaw);
   SceneDesc s;
   BoxBody flap;
   flap.half_extents = {0.05, 0.06, 0.0025};
-  flap.pose.position = {-0.05, 0, 0.2};
+  flap.pose.position = geo::rotate(turn, {-0.05, 0, 0.2});
+  flap.pose.rotation = turn;
   flap.mass = 0.1;
   s.boxes = {flap};
   Hinge h;
   h.body = 0;
   h.pivot = {0, 0, 0.2};
-  h.axis = {0, 1, 0};
+  h.axis = geo::rotate(turn, {0, 1, 0});
   s.hinges = {h};
   return s;
 }
@@ -95,6 +98,29 @@ TEST_P(Engine, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
   ASSERT_TRUE(b->advance({}, 480).ok);
   b->read_state(&st);
   EXPECT_NEAR(st.joint_angles[0], geo::kPi, 0.05);
+}
+
+// The same flap in scenes turned by up to a whole turn: the angle is measured from the turned rest pose, so
+// it reads the same at every yaw. Bullet and ODE 1.2.0 read an open flap as 2 pi beyond half a turn
+// (their quaternion of the other sign), which the box task scored as closed.
+TEST_P(Engine, HingeAnglesReadTheSameInATurnedScene) {
+  for (double yaw : {1.0, 3.0, 3.5, 4.7, 6.0}) {
+    auto b = backend();
+    ASSERT_TRUE(b->build(hinged_flap(yaw)).ok);
+    WorldState st;
+    b->read_state(&st);
+    EXPECT_NEAR(st.joint_angles[0], 0.0, 1e-5) << "built open at yaw " << yaw;
+    for (double q : {0.0, 0.5, geo::kPi / 2, 2.5, geo::kPi}) {
+      ASSERT_TRUE(b->set_joint_angles({q}).ok);
+      b->read_state(&st);
+      EXPECT_NEAR(st.joint_angles[0], q, 1e-5) << "yaw " << yaw;
+    }
+    // released at 45 degrees it falls open, and reads 0 there
+    ASSERT_TRUE(b->set_joint_angles({geo::kPi / 4}).ok);
+    ASSERT_TRUE(b->advance({}, 480).ok);
+    b->read_state(&st);
+    EXPECT_NEAR(st.joint_angles[0], 0.0, 0.05) << "fallen open at yaw " << yaw;
+  }
 }
 
 // A gripper striking a flap from below 1 cm from its hinge at 1 m/s: without the limit ODE spins it at

@@ -250,6 +250,34 @@ TEST(CloseReward, FlapsAtKnownAnglesGiveTheMeanAngleOverPi) {
   EXPECT_DOUBLE_EQ(task->reward(scene, s), 1.0);
 }
 
+// A policy that never moves leaves every flap open, so it scores 0 in every setup on every engine. Until
+// Bullet and ODE 1.3.0 an open flap in a scene turned by more than half a turn read 2 pi (the engine's
+// quaternion of the other sign) and counted as closed: this policy then scored up to 1.
+TEST(CloseReward, APolicyThatNeverMovesScoresZeroInEverySetupOnEveryEngine) {
+  auto task = plugin(PluginKind::task, "box_close").create_task();
+  for (const std::string engine : {"bullet", "ode", "simbody"}) {
+    if (!registry().find(PluginKind::backend, engine)) continue;
+    auto backend = plugin(PluginKind::backend, engine).create_backend({});
+    std::string why;
+    auto observer = make_observer(plugin(PluginKind::backend, engine), &why);
+    for (const std::string setup : {"original", "rot", "scale", "rot_scale", "pos", "large"})
+      for (int i = 0; i < (engine == "simbody" ? 2 : 4); ++i) {  // Simbody's episodes cost ten times more
+        const EpisodeScene scene = episode(*task, setup, i);
+        const EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
+                                             [](const Observation& obs, Action* a) {
+                                               a->values.assign(4 * obs.num_effectors(), 0.f);
+                                               return Status::success();
+                                             },
+                                             7, {});
+        ASSERT_TRUE(o.failure.empty()) << engine << " " << setup << " " << i << ": " << o.failure;
+        EXPECT_NEAR(o.reward, 0.0, 1e-3) << engine << " " << setup << " episode " << i;
+        // Simbody's joint limit is a soft stop: its flaps rest up to a degree below 0 under `large`
+        for (double q : o.final_state.joint_angles)
+          EXPECT_NEAR(q, 0.0, 0.05) << engine << " " << setup << " episode " << i << ": an open flap";
+      }
+  }
+}
+
 // Table I's real-robot measures (Task::metrics): flaps fully closed over three, and the box's top covered
 // seen from above.
 double metric(const Task& task, const EpisodeScene& scene, const WorldState& s, const std::string& name) {

@@ -49,10 +49,13 @@ inline Vec3 rotate(const Quat& q, const Vec3& v) {
   const Vec3 t = scale(cross(u, v), 2.0);
   return add(add(v, scale(t, q[0])), cross(u, t));
 }
-// Signed rotation angle of `q` about `axis` (its twist), in (-pi, pi].
+// Signed rotation angle of `q` about `axis` (its twist), in [-pi, pi]. q and -q are the same rotation
+// and engines return either (Bullet's matrix-to-quaternion and ODE's integration both do), so the sign
+// is fixed first: without it the identity read as 2 pi.
 inline double twist_angle(const Quat& q, const Vec3& axis) {
   const Vec3 u = normalized(axis);
-  return 2.0 * std::atan2(q[1] * u[0] + q[2] * u[1] + q[3] * u[2], q[0]);
+  const double along = q[1] * u[0] + q[2] * u[1] + q[3] * u[2];
+  return q[0] < 0 ? 2.0 * std::atan2(-along, -q[0]) : 2.0 * std::atan2(along, q[0]);
 }
 inline Vec3 transform(const Pose& p, const Vec3& local) { return add(rotate(p.rotation, local), p.position); }
 

@@ -25,7 +25,7 @@
 
 // Bump on any change to a type in this header or in interfaces.h that an existing plugin could notice.
 #define EQUIVBENCH_ABI_VERSION 5
-#define EQUIVBENCH_SDK_VERSION "0.5.0"
+#define EQUIVBENCH_SDK_VERSION "0.5.1"
 
 #if defined(_WIN32)
 #define EQUIVBENCH_EXPORT __declspec(dllexport)
