@@ -480,8 +480,8 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::backend;
   d.name = "bullet";
-  d.version =
-      "1.3.0";  // 1.1: flap speed limit; 1.2: a held node stays on the floor; 1.3: hinge angles in rotated scenes
+  // 1.1: flap speed limit; 1.2: a held node stays on the floor; 1.3: hinge angles of either quaternion sign
+  d.version = "1.3.0";
   d.doc = "Bullet 3.24: classic soft-rigid world, soft-body cloth, kinematic sphere grippers, hinged flaps";
   d.capabilities = {std::string(capability::rigid), std::string(capability::articulated),
                     std::string(capability::cloth)};

@@ -381,8 +381,8 @@ PluginDescriptor describe() {
   PluginDescriptor d;
   d.kind = PluginKind::backend;
   d.name = "ode";
-  d.version =
-      "1.3.0";  // 1.1: flap speed limit; 1.2: a held node stays on the floor; 1.3: hinge angles in rotated scenes
+  // 1.1: flap speed limit; 1.2: a held node stays on the floor; 1.3: hinge angles of either quaternion sign
+  d.version = "1.3.0";
   d.doc = "ODE 0.16.2: hinged flaps, kinematic sphere grippers, a cloth of spheres joined by soft distance joints";
   d.capabilities = {std::string(capability::rigid), std::string(capability::articulated),
                     std::string(capability::cloth)};

@@ -101,8 +101,8 @@ TEST_P(Engine, HingeAnglesRoundTripAndPlaceTheFlapOnItsCircle) {
 }
 
 // The same flap in scenes turned by up to a whole turn: the angle is measured from the turned rest pose, so
-// it reads the same at every yaw. Bullet and ODE 1.2.0 read an open flap as 2 pi beyond half a turn
-// (their quaternion of the other sign), which the box task scored as closed.
+// it reads the same at every yaw. Bullet 1.2.0 read an open flap as 2 pi at some yaws (its quaternion of
+// the other sign), which the box task scored as closed.
 TEST_P(Engine, HingeAnglesReadTheSameInATurnedScene) {
   for (double yaw : {1.0, 3.0, 3.5, 4.7, 6.0}) {
     auto b = backend();

@@ -251,8 +251,8 @@ TEST(CloseReward, FlapsAtKnownAnglesGiveTheMeanAngleOverPi) {
 }
 
 // A policy that never moves leaves every flap open, so it scores 0 in every setup on every engine. Until
-// Bullet and ODE 1.3.0 an open flap in a scene turned by more than half a turn read 2 pi (the engine's
-// quaternion of the other sign) and counted as closed: this policy then scored up to 1.
+// Bullet 1.3.0 an open flap in a turned scene could read 2 pi (the engine's quaternion of the other sign)
+// and counted as closed: this policy then scored 1 in a Rot+Scale scene.
 TEST(CloseReward, APolicyThatNeverMovesScoresZeroInEverySetupOnEveryEngine) {
   auto task = plugin(PluginKind::task, "box_close").create_task();
   for (const std::string engine : {"bullet", "ode", "simbody"}) {

@@ -50,8 +50,8 @@ inline Vec3 rotate(const Quat& q, const Vec3& v) {
   return add(add(v, scale(t, q[0])), cross(u, t));
 }
 // Signed rotation angle of `q` about `axis` (its twist), in [-pi, pi]. q and -q are the same rotation
-// and engines return either (Bullet's matrix-to-quaternion and ODE's integration both do), so the sign
-// is fixed first: without it the identity read as 2 pi.
+// and an engine may return either (Bullet's matrix-to-quaternion conversion does), so the sign is fixed
+// first: without it the identity could read 2 pi.
 inline double twist_angle(const Quat& q, const Vec3& axis) {
   const Vec3 u = normalized(axis);
   const double along = q[1] * u[0] + q[2] * u[1] + q[3] * u[2];
