@@ -36,19 +36,25 @@ EpisodeScene episode(const Task& task, const std::string& setup, int i, EpisodeK
   return scene;
 }
 
-EpisodeOutcome run_expert(const Task& task, const EpisodeScene& scene, uint64_t seed, EpisodeOptions opt = {},
-                          const std::string& engine = "bullet") {
+// One episode of `scene` on a fresh backend of `engine`, driven by `controller`.
+EpisodeOutcome run_controlled(const Task& task, const EpisodeScene& scene, const Controller& controller, uint64_t seed,
+                              EpisodeOptions opt = {}, const std::string& engine = "bullet") {
   auto backend = plugin(PluginKind::backend, engine).create_backend({});
   std::string why;
   auto observer = make_observer(plugin(PluginKind::backend, engine), &why);
+  return run_episode(task, *backend, *observer, scene, controller, seed, opt);
+}
+
+EpisodeOutcome run_expert(const Task& task, const EpisodeScene& scene, uint64_t seed, EpisodeOptions opt = {},
+                          const std::string& engine = "bullet") {
   auto expert = task.make_expert(scene);
-  return run_episode(
-      task, *backend, *observer, scene,
+  return run_controlled(
+      task, scene,
       [&](const Observation& o, Action* a) {
         *a = expert->act(o);
         return Status::success();
       },
-      seed, opt);
+      seed, opt, engine);
 }
 
 // --- the experts solve every setup on every engine (this is what shows the setups are sane) ---
@@ -257,18 +263,16 @@ TEST(CloseReward, APolicyThatNeverMovesScoresZeroInEverySetupOnEveryEngine) {
   auto task = plugin(PluginKind::task, "box_close").create_task();
   for (const std::string engine : {"bullet", "ode", "simbody"}) {
     if (!registry().find(PluginKind::backend, engine)) continue;
-    auto backend = plugin(PluginKind::backend, engine).create_backend({});
-    std::string why;
-    auto observer = make_observer(plugin(PluginKind::backend, engine), &why);
     for (const std::string setup : {"original", "rot", "scale", "rot_scale", "pos", "large"})
       for (int i = 0; i < (engine == "simbody" ? 2 : 4); ++i) {  // Simbody's episodes cost ten times more
         const EpisodeScene scene = episode(*task, setup, i);
-        const EpisodeOutcome o = run_episode(*task, *backend, *observer, scene,
-                                             [](const Observation& obs, Action* a) {
-                                               a->values.assign(4 * obs.num_effectors(), 0.f);
-                                               return Status::success();
-                                             },
-                                             7, {});
+        const EpisodeOutcome o = run_controlled(
+            *task, scene,
+            [](const Observation& obs, Action* a) {
+              a->values.assign(4 * obs.num_effectors(), 0.f);
+              return Status::success();
+            },
+            7, {}, engine);
         ASSERT_TRUE(o.failure.empty()) << engine << " " << setup << " " << i << ": " << o.failure;
         EXPECT_NEAR(o.reward, 0.0, 1e-3) << engine << " " << setup << " episode " << i;
         // Simbody's joint limit is a soft stop: its flaps rest up to a degree below 0 under `large`
