@@ -22,6 +22,7 @@ add_library(equivbench_core STATIC
   report_data.cc
   report_export.cc
   report_parts.cc
+  machine_share.cc
   results_layout.cc
   run_context.cc
   runner.cc

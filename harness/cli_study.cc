@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include "cli.h"
@@ -15,6 +16,7 @@
 #include "equivbench/params.h"
 #include "estimate.h"
 #include "exit_status.h"
+#include "machine_share.h"
 #include "plan.h"
 #include "report.h"
 #include "runner.h"
@@ -200,6 +202,17 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   std::cout << fmt::format("study {}: {} cells (data {}, pretrain {}, train {}, eval {}), results in {}\n", study.name,
                            plan.cells.size(), plan.count(Stage::data), plan.count(Stage::pretrain),
                            plan.count(Stage::train), plan.count(Stage::eval), paths.run_dir);
+  // registered for as long as the run lasts, so that a run started beside it can warn too; a registry that
+  // cannot be written costs the warning, not the run
+  std::unique_ptr<RunRegistration> registration;
+  const int threads = thread_budget(opt).total();
+  try {
+    registration = std::make_unique<RunRegistration>(default_run_registry(), threads, study.name);
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (auto warning = oversubscription_warning(registration->others(), threads, cores)) std::cerr << *warning << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "note: " << e.what() << " (runs beside this one will not be told of it)\n";
+  }
   RunSummary s = run_plan(study, plan, reg, store, opt);
   if (s.interrupted) {
     std::cout << "stopped; nothing finished was lost. Resume with the same command.\n";

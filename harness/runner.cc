@@ -46,6 +46,14 @@ void install_stop_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+ThreadBudget thread_budget(const RunOptions& opt) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  ThreadBudget b;
+  b.jobs = opt.jobs > 0 ? opt.jobs : cores;
+  b.per_cell = std::max(1, (opt.threads > 0 ? opt.threads : cores) / b.jobs);
+  return b;
+}
+
 namespace {
 
 // elsewhere: another stage's or shard's cell; `done` instead when its outputs are on disk.
@@ -98,9 +106,9 @@ class Scheduler {
         opt_(opt),
         paths_(run_paths(study, opt.results_root)),
         display_(opt.progress_tty) {
-    jobs_ = opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
-    int total_threads = opt.threads > 0 ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
-    threads_per_cell_ = std::max(1, total_threads / jobs_);
+    const ThreadBudget budget = thread_budget(opt);
+    jobs_ = budget.jobs;
+    threads_per_cell_ = budget.per_cell;
     fs::create_directories(paths_.logs);
     for (Stage s : {Stage::data, Stage::pretrain, Stage::train, Stage::eval})
       fs::create_directories(fs::path(paths_.cache) / stage_name(s));

@@ -25,6 +25,14 @@ struct RunOptions {
   bool progress_tty = false;  // redraw a status block instead of printing lines
 };
 
+// How a run divides its thread budget: `jobs` cells at once with `per_cell` threads each (a zero in
+// RunOptions reads as the machine's cores).
+struct ThreadBudget {
+  int jobs = 1, per_cell = 1;
+  int total() const { return jobs * per_cell; }
+};
+ThreadBudget thread_budget(const RunOptions& opt);
+
 struct RunSummary {
   int done = 0, failed = 0, skipped_cached = 0, imported = 0;
   int waiting = 0;  // cells whose inputs belong to another stage or shard that has not produced them

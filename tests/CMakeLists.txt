@@ -38,6 +38,7 @@ set(core_tests
   harness/episode_test.cc
   harness/mesh_stretch_test.cc
   harness/runner_test.cc
+  harness/machine_share_test.cc
   backends/backend_kit_test.cc)
 if(EQUIVBENCH_WITH_BULLET)
   list(APPEND core_tests tasks/camera_test.cc tasks/tasks_test.cc backends/engine_test.cc)

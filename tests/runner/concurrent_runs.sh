@@ -2,7 +2,8 @@
 # Two runs at once on one results root (two terminals, two Slurm jobs on a shared file system): the
 # fixture study started twice in parallel, every cell slowed so that they overlap. Both must finish
 # cleanly, no cell may be failed in the store, each cell is computed once (the other run waits for it
-# and imports it), and the results equal a run alone. Then a second study that shares cells runs beside
+# and imports it), the results equal a run alone, and the later run warns that the two ask for more
+# threads than the machine has cores. Then a second study that shares cells runs beside
 # the first. Usage: concurrent_runs.sh EQUIVBENCH_EXE FIXTURE_DIR FIXTURE_PLUGIN_DIR
 set -euo pipefail
 export PYTHONPATH="$(cd "$(dirname "${BASH_SOURCE[0]}")/../support" && pwd)${PYTHONPATH:+:$PYTHONPATH}"  # results_check.py
@@ -10,6 +11,7 @@ exe=$1 fixtures=$2 plugins=$3
 work=$(mktemp -d /tmp/eb_concurrent_XXXXXX)
 trap 'rm -rf "$work"' EXIT
 export EQUIVBENCH_PLUGIN_PATH=$plugins
+export EQUIVBENCH_RUNS_DIR=$work/runs  # the machine's registry of runs, apart from other tests' runs
 study=$fixtures/studies/fixture.yaml
 cd "$work"
 "$exe" run "$study" --results "$work/alone" -j 2 --plain > alone.log 2>&1 || { cat alone.log; exit 1; }
@@ -22,6 +24,9 @@ wait $one || rc1=$?
 wait $two || rc2=$?
 [ $rc1 -eq 0 ] && [ $rc2 -eq 0 ] || { cat one.log two.log; echo "exit statuses $rc1 and $rc2, expected 0 and 0" >&2; exit 1; }
 grep -q "BUSY" one.log two.log || { cat one.log two.log; echo "the two runs never met on a cell: the test proves nothing" >&2; exit 1; }
+# two -j 2 runs each ask for every core: the later one says so, naming the other
+grep -q "other equivbench run on this machine: pid [0-9]* (fixture" one.log two.log ||
+  { cat one.log two.log; echo "neither run warned that together they ask for more threads than cores" >&2; exit 1; }
 python3 - "$work" <<'PY'
 import sys
 from results_check import assert_same_results, failed_cells
