@@ -65,10 +65,16 @@ std::vector<ParamSpec> policy_specs() {
       {"policy.cache_features", ParamType::boolean, "true", "compute a frozen encoder's features once per frame"},
       {"policy.cache_draws", ParamType::integer, "1",
        "point draws cached per frame; each training step picks one at random (deployment draws afresh every step)"},
+      {"policy.view_crop", ParamType::number, "0",
+       "with policy.cache_draws > 1: every draw after a frame's first leaves out the points beyond a random vertical "
+       "plane, a share of the cloud drawn from U(0, this), as an occlusion the demonstrations' view did not have"},
       {"head.velocity_input", ParamType::text, "local",
        "velocity branch input per point: local (V only, the paper's text) or local_eef (V plus each end-effector's "
        "offset y~ - x~_n and its position y~: one velocity map per end-effector)"},
       {"head.velocity_global", ParamType::boolean, "false", "append the global feature Theta_R to the velocity branch"},
+      {"head.velocity_local", ParamType::boolean, "true",
+       "give the velocity branch the local features V; false leaves it the end-effector channels (local_eef) and "
+       "Theta_R (head.velocity_global), read at the nearest point as before"},
       {"head.eef_position", ParamType::boolean, "true",
        "with local_eef: also give the velocity branch y~ itself, the end-effector's position relative to the "
        "cloud's centroid (which moves with the view); false keeps only the offsets y~ - x~_n"},
@@ -93,6 +99,9 @@ std::vector<ParamSpec> recipe_specs() {
       {"nce.include_positive", ParamType::boolean, "false",
        "include the positive in the denominator (PointContrast's code)"},
       {"nce.points", ParamType::integer, "4096", "corresponding vertices P per pair"},
+      {"nce.global_weight", ParamType::number, "0",
+       "weight of a second PointInfoNCE term on the invariants of the global feature Theta_R (VN encoder): the two "
+       "clouds of a pair are positives, the batch's other pairs negatives"},
       {"pretrain.steps", ParamType::integer, "20000", "pre-training steps"},
       {"pretrain.batch", ParamType::integer, "16", "pairs per step"},
       {"pretrain.lr", ParamType::number, "0.0003", "pre-training learning rate"},
@@ -175,6 +184,7 @@ struct HeadConfig {
   int64_t velocity_hidden = 64, gripper_hidden = 32, effectors = 2;
   bool velocity_eef = false;      // head.velocity_input == local_eef
   bool velocity_global = false;   // head.velocity_global
+  bool velocity_local = true;     // head.velocity_local
   bool velocity_position = true;  // head.eef_position (with velocity_eef)
   bool grip_eef = true;           // grip.eef_channels
 
@@ -184,6 +194,7 @@ struct HeadConfig {
             {"effectors", effectors},
             {"velocity_input", velocity_eef ? "local_eef" : "local"},
             {"velocity_global", velocity_global},
+            {"velocity_local", velocity_local},
             {"velocity_eef_position", velocity_position},
             {"grip_eef_channels", grip_eef}};
   }
@@ -194,6 +205,7 @@ struct HeadConfig {
     h.effectors = j.contains("effectors") ? config_size(j, "effectors", 1, kMaxEffectors) : 2;
     h.velocity_eef = j.value<std::string>("velocity_input", "local") == "local_eef";
     h.velocity_global = j.value("velocity_global", false);
+    h.velocity_local = j.value("velocity_local", true);
     h.velocity_position = j.value("velocity_eef_position", true);
     h.grip_eef = j.value("grip_eef_channels", true);
     return h;
@@ -207,7 +219,7 @@ struct PolicyNet : torch::nn::Module {
     // a vector channel of the VN heads is one 3-vector; the scalar twin's heads take its 3 coordinates
     const int64_t per_vector = encoder->scalar ? 3 : 1;
     const int64_t eef_vectors = h.velocity_eef ? E + (h.velocity_position ? 1 : 0) : 0;
-    const int64_t vel_in = C + per_vector * eef_vectors + (h.velocity_global ? C : 0);
+    const int64_t vel_in = (h.velocity_local ? C : 0) + per_vector * eef_vectors + (h.velocity_global ? C : 0);
     const int64_t grip_in = 2 * C + (h.grip_eef ? 2 * per_vector : 0);
     if (encoder->scalar) {
       svel = register_module("svel", ScalarVelocityHead(vel_in, h.velocity_hidden));
@@ -263,8 +275,8 @@ struct HeadOutput {
 };
 
 // The velocity branch's input for end-effector e at the points `pts` ([B, P] indices, or all points
-// when undefined): the local features, then (local_eef) the offsets y^e' - x_n of every end-effector,
-// own first, and y^e itself, then (velocity_global) the global feature. VN heads take these as vector
+// when undefined): the local features (head.velocity_local), then (local_eef) the offsets y^e' - x_n of every
+// end-effector, own first, and y^e itself, then (velocity_global) the global feature. VN heads take these as vector
 // channels [B, Cin, 3, P] in the normalised frame; the twin's as scalars [B, Cin, P] in the world.
 torch::Tensor velocity_input(const PolicyNet& net, const Features& f, const torch::Tensor& y, int64_t e,
                              const torch::Tensor& pts) {
@@ -279,7 +291,8 @@ torch::Tensor velocity_input(const PolicyNet& net, const Features& f, const torc
                    : f.local.permute({0, 3, 1, 2}).index({batch, pts}).permute({0, 2, 3, 1});  // [B, C, 3, P]
   }
   const int64_t P = x.size(1);
-  std::vector<torch::Tensor> parts{local};
+  std::vector<torch::Tensor> parts;
+  if (net.head.velocity_local) parts.push_back(local);
   // a [B, 3, P] field as one vector channel (VN) or three scalar channels (twin)
   auto channel = [&](const torch::Tensor& v) { return scalar ? v : v.unsqueeze(1); };
   if (net.head.velocity_eef) {
@@ -342,6 +355,20 @@ HeadOutput heads(PolicyNet& net, const Features& f, const torch::Tensor& ee_worl
   return out;
 }
 
+// The cloud [N, 3] without its points beyond a vertical plane of random direction: a share q ~ U(0,
+// max_share) of them, at most N - keep_at_least, so that the draw that follows still finds its points.
+torch::Tensor crop_beyond_vertical_plane(const torch::Tensor& cloud, double max_share, int64_t keep_at_least,
+                                         Rng& rng) {
+  const int64_t n = cloud.size(0);
+  const int64_t drop = std::min<int64_t>(static_cast<int64_t>(rng.uniform(0, max_share) * n), n - keep_at_least);
+  if (drop <= 0) return cloud;
+  const double theta = rng.uniform(0, 2 * M_PI);
+  const auto dir = torch::tensor({static_cast<float>(std::cos(theta)), static_cast<float>(std::sin(theta)), 0.f});
+  const auto along = torch::matmul(cloud, dir);                                       // [N]
+  const auto kept = std::get<1>(torch::topk(along, n - drop, 0, /*largest=*/false));  // the n - drop lowest
+  return cloud.index_select(0, std::get<0>(kept.sort()));
+}
+
 // --- the policy ------------------------------------------------------------------------------
 
 class EquivAct final : public Policy {
@@ -383,6 +410,12 @@ class EquivAct final : public Policy {
     const bool with_positive = p.boolean("nce.include_positive");
     const double center_noise = p.number("encoder.center_noise_std");
     if (center_noise < 0) return Status::error("equivact: encoder.center_noise_std must be >= 0");
+    const double global_weight = p.number("nce.global_weight");
+    if (global_weight < 0) return Status::error("equivact: nce.global_weight must be >= 0");
+    if (global_weight > 0 && enc["variant"] != "vn")
+      return Status::error("equivact: nce.global_weight needs the VN encoder (recipe vn_psi), not " + ctx.recipe);
+    if (global_weight > 0 && p.integer("pretrain.batch") < 2)
+      return Status::error("equivact: nce.global_weight needs pretrain.batch >= 2 (the other pairs are its negatives)");
     Trainer trainer(net.parameters(), p.number("pretrain.lr"), steps);
     double first_loss = -1, last_loss = 0;
     // one pair's two clouds and their matched mesh vertices, drawn from r (the training batches' draw order)
@@ -416,10 +449,19 @@ class EquivAct final : public Policy {
     };
     auto batch_loss = [&](const torch::Tensor& x1, const torch::Tensor& x2, const torch::Tensor& m1,
                           const torch::Tensor& m2) {
-      const auto z1 = net.features(x1, m1, center_noise), z2 = net.features(x2, m2, center_noise);
+      Latent l1, l2;
+      Latent* want1 = global_weight > 0 ? &l1 : nullptr;
+      Latent* want2 = global_weight > 0 ? &l2 : nullptr;
+      const auto z1 = net.features(x1, m1, center_noise, want1), z2 = net.features(x2, m2, center_noise, want2);
       std::vector<torch::Tensor> losses;
       for (int64_t k = 0; k < z1.size(0); ++k) losses.push_back(point_info_nce(z1[k], z2[k], tau, with_positive));
-      return torch::stack(losses).mean();
+      auto loss = torch::stack(losses).mean();
+      if (global_weight > 0) {  // one row per pair: [B, C] unit vectors of Theta_R's invariants
+        const auto g1 = torch::nn::functional::normalize(l1.inv, torch::nn::functional::NormalizeFuncOptions().dim(1));
+        const auto g2 = torch::nn::functional::normalize(l2.inv, torch::nn::functional::NormalizeFuncOptions().dim(1));
+        loss = loss + global_weight * point_info_nce(g1, g2, tau, with_positive);
+      }
+      return loss;
     };
     // correspondence accuracy on one fixed batch of held-out pairs (its own random stream, so measuring
     // it does not change the training draws)
@@ -613,6 +655,11 @@ class EquivAct final : public Policy {
     head.velocity_eef = velocity_input == "local_eef";
     head.velocity_global = p.boolean("head.velocity_global");
     head.velocity_position = p.boolean("head.eef_position");
+    head.velocity_local = p.boolean("head.velocity_local");
+    if (!head.velocity_local && !head.velocity_eef && !head.velocity_global)
+      return Status::error(
+          "equivact: head.velocity_local: false leaves the velocity branch no input; give it head.velocity_input: "
+          "local_eef or head.velocity_global: true");
     head.grip_eef = p.boolean("grip.eef_channels");
     net_ = std::make_shared<PolicyNet>(enc, head);
     if (pre) copy_module_state(*pre->encoder, *net_->encoder);
@@ -626,12 +673,16 @@ class EquivAct final : public Policy {
     const bool cache = !end_to_end && p.boolean("policy.cache_features");
     const int64_t draws = p.integer("policy.cache_draws");
     if (draws < 1) return Status::error("equivact: policy.cache_draws must be at least 1");
+    const double view_crop = p.number("policy.view_crop");
+    if (!(view_crop >= 0 && view_crop < 1)) return Status::error("equivact: policy.view_crop must lie in [0, 1)");
     std::vector<torch::Tensor> sampled(draws * F);
     for (int64_t d = 0; d < draws; ++d) {
       for (int64_t f = 0; f < F; ++f) {
         // draw 0 keeps the stream of the single-draw cache, so cache_draws: 1 trains as before
         Rng frame_rng(ctx.seed, "frame_" + std::to_string(f) + (d == 0 ? "" : "_draw_" + std::to_string(d)));
-        sampled[d * F + f] = sample_rows(demos.points[f], npts, frame_rng);
+        torch::Tensor cloud = demos.points[f];
+        if (d > 0 && view_crop > 0) cloud = crop_beyond_vertical_plane(cloud, view_crop, npts, frame_rng);
+        sampled[d * F + f] = sample_rows(cloud, npts, frame_rng);
       }
     }
     Features cached;

@@ -223,6 +223,27 @@ TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant)
   auto d = find(PluginKind::policy, "equivact")->create_policy();
   ASSERT_TRUE(d->load(offsets, {}, 2).ok);
   expect_sim3_equivariant(*d, frames);
+  // without the local features (head.velocity_local: false: Theta_R and the end-effector channels only)
+  const std::string no_local = trained("policy_eef_no_local", encoder,
+                                       {{"policy.steps", "100"},
+                                        {"head.velocity_input", "local_eef"},
+                                        {"head.velocity_global", "true"},
+                                        {"head.velocity_local", "false"}});
+  auto n = find(PluginKind::policy, "equivact")->create_policy();
+  ASSERT_TRUE(n->load(no_local, {}, 2).ok);
+  expect_sim3_equivariant(*n, frames);
+  // and a velocity branch left no input at all is refused before training, saying why
+  {
+    auto policy = find(PluginKind::policy, "equivact")->create_policy();
+    ParamMap p = sizes();
+    p["head.velocity_local"] = "false";
+    TrainContext ctx = context("policy_no_input", p, nullptr);
+    ctx.pretrained = encoder;
+    std::string ckpt;
+    const Status st = policy->train(ctx, &ckpt);
+    EXPECT_FALSE(st.ok);
+    EXPECT_NE(st.message.find("head.velocity_local"), std::string::npos) << st.message;
+  }
   // a scalar twin fed the same channels stays measurably non-equivariant
   const std::string twin =
       trained("policy_twin_eef", pretrained("twin_psi"),
@@ -230,6 +251,47 @@ TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant)
   auto c = find(PluginKind::policy, "equivact")->create_policy();
   ASSERT_TRUE(c->load(twin, {}, 2).ok);
   EXPECT_GT(yaw_equivariance_error(*c, frames), 1e-2);
+}
+
+// The investigations' switches (H63, H64) train when given values they can use and refuse, naming the
+// key, values they cannot.
+TEST_F(EquivActPlugin, InvestigationSwitchesTrainOrRefuseNamingTheKey) {
+  if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
+  const std::string encoder = pretrained("vn_psi");
+  // four draws per frame, three of them cropped by a vertical plane
+  trained("policy_view_crop", encoder,
+          {{"policy.steps", "20"}, {"policy.cache_draws", "4"}, {"policy.view_crop", "0.5"}});
+  auto refused = [&](const char* recipe, ParamMap extra, const std::string& key) {
+    auto policy = find(PluginKind::policy, "equivact")->create_policy();
+    ParamMap p = sizes();
+    p.insert({{"nce.points", "64"}, {"pretrain.steps", "2"}, {"pretrain.batch", "2"}, {"policy.steps", "2"}});
+    for (auto& kv : extra) p[kv.first] = kv.second;
+    TrainContext ctx = context(std::string("refused_") + recipe, p, nullptr);
+    std::string ckpt;
+    Status st;
+    if (recipe[0]) {
+      ctx.recipe = recipe;
+      st = policy->pretrain(ctx, &ckpt);
+    } else {
+      ctx.pretrained = encoder;
+      st = policy->train(ctx, &ckpt);
+    }
+    EXPECT_FALSE(st.ok) << key;
+    EXPECT_NE(st.message.find(key), std::string::npos) << st.message;
+  };
+  refused("", {{"policy.view_crop", "1"}}, "policy.view_crop");
+  refused("twin_psi", {{"nce.global_weight", "1"}}, "nce.global_weight");
+  refused("vn_psi", {{"nce.global_weight", "-1"}}, "nce.global_weight");
+  refused("vn_psi", {{"nce.global_weight", "1"}, {"pretrain.batch", "1"}}, "nce.global_weight");
+  // and the global term itself pre-trains
+  auto policy = find(PluginKind::policy, "equivact")->create_policy();
+  ParamMap p = sizes();
+  p.insert({{"nce.points", "64"}, {"pretrain.steps", "5"}, {"pretrain.batch", "4"}, {"nce.global_weight", "1"}});
+  TrainContext ctx = context("pre_global_term", p, nullptr);
+  ctx.recipe = "vn_psi";
+  std::string ckpt;
+  const Status st = policy->pretrain(ctx, &ckpt);
+  EXPECT_TRUE(st.ok) << st.message;
 }
 
 // `equivbench fit` splits one open-loop pass over the demonstrations by phase and by demonstration: both
