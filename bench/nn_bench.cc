@@ -135,8 +135,10 @@ void BM_PolicyStep(benchmark::State& state) {
     const auto loss = (w * (diff * diff).sum(2)).sum(1).mean() + 0.05 * grip->forward(channels).pow(2).mean();
     trainer.step(loss);
   }
-  // forward: VN-Linear and direction products of both layers, the output layer; backward ~2x
-  const double fwd = 3.0 * B * E * N * (2 * vel_in * H + 2 * 2 * H * H + H);
+  // forward multiply-adds per coordinate of each point of each map: the first VN-Linear (vel_in x H), the
+  // direction products of both VN-LeakyReLUs and the second VN-Linear (H x H each), the output layer (H);
+  // backward ~2x. (Until 22 December this counted 2 vel_in H + 4 H^2 + H, 1.5x too many at the paper size.)
+  const double fwd = 3.0 * B * E * N * (vel_in * H + 3 * H * H + H);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   state.counters["GFLOP/s"] =
       benchmark::Counter(3 * 2 * fwd, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
