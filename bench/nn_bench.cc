@@ -252,25 +252,45 @@ BENCHMARK(BM_PolicyStep)
     ->Unit(benchmark::kMillisecond);
 
 // act(): encoder and heads on one cloud of 1024 points, 2 threads.
+// `act` as the equivact plugin runs it at the paper sizes: the encoder on 1,024 points, then per
+// end-effector the velocity head at its nearest point only, on the shipped inputs (C local features, the
+// two offsets, its position and C global ones: 2C + 3 vector channels), and the gripper head. (Until 22
+// December the benchmark ran the velocity map at all 1,024 points on C channels, which deployment never does.)
 void BM_Act(benchmark::State& state) {
   torch::set_num_threads(2);
   set_vn_kernels(state.range(0) ? VNKernels::fused : VNKernels::reference);  // 0 reference, 1 fused
   EncoderConfig ec;
   VNEncoder enc(ec);
-  VNVelocityHead vel(32, 64, 0.2);
-  VNGripperHead grip(2 * 32 + 2, 32, 0.2);
+  const int64_t C = ec.out_channels, E = 2;
+  VNVelocityHead vel(2 * C + E + 1, 64, 0.2);
+  VNGripperHead grip(2 * C + 2, 32, 0.2);
   enc->eval();
   torch::NoGradGuard no_grad;
   const auto x = torch::randn({1, 1024, 3});
-  const auto ch = torch::randn({2, 66, 3});
+  const auto ee = torch::randn({1, E, 3});
   // A controller cares about the slow calls, so each call is timed and the median and p99 reported.
   std::vector<double> call_ms;
   call_ms.reserve(state.max_iterations);
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     const auto z = enc->forward(x);
-    benchmark::DoNotOptimize(vel->forward(z.V).data_ptr());
-    benchmark::DoNotOptimize(grip->forward(ch).data_ptr());
+    const auto y = (ee - z.c.unsqueeze(1)) / z.s.view({-1, 1, 1});  // [1, E, 3] in the normalised frame
+    const auto nearest = nearest_point(z.x_norm, y);                // [1, E]
+    const auto R = z.R.unsqueeze(3);                                // [1, C, 3, 1]
+    std::vector<torch::Tensor> grip_rows;
+    for (int64_t e = 0; e < E; ++e) {
+      const int64_t k = nearest[0][e].item<int64_t>();
+      const auto Vk = z.V.select(3, k).unsqueeze(3);  // [1, C, 3, 1]
+      const auto xk = z.x_norm.select(1, k);          // [1, 3]
+      std::vector<torch::Tensor> parts{Vk};
+      for (int64_t o : {e, 1 - e}) parts.push_back((y.select(1, o) - xk).view({1, 1, 3, 1}));
+      parts.push_back(y.select(1, e).view({1, 1, 3, 1}));
+      parts.push_back(R);
+      benchmark::DoNotOptimize(vel->forward(torch::cat(parts, 1)).data_ptr());
+      grip_rows.push_back(
+          torch::cat({Vk.squeeze(3), z.R, y.select(1, e).view({1, 1, 3}), (y.select(1, e) - xk).view({1, 1, 3})}, 1));
+    }
+    benchmark::DoNotOptimize(grip->forward(torch::cat(grip_rows, 0)).data_ptr());
     call_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
   std::sort(call_ms.begin(), call_ms.end());
