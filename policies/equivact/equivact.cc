@@ -675,6 +675,9 @@ class EquivAct final : public Policy {
     if (draws < 1) return Status::error("equivact: policy.cache_draws must be at least 1");
     const double view_crop = p.number("policy.view_crop");
     if (!(view_crop >= 0 && view_crop < 1)) return Status::error("equivact: policy.view_crop must lie in [0, 1)");
+    if (view_crop > 0 && draws < 2)
+      return Status::error(
+          "equivact: policy.view_crop crops every draw but a frame's first: give policy.cache_draws > 1");
     std::vector<torch::Tensor> sampled(draws * F);
     for (int64_t d = 0; d < draws; ++d) {
       for (int64_t f = 0; f < F; ++f) {

@@ -280,6 +280,7 @@ TEST_F(EquivActPlugin, InvestigationSwitchesTrainOrRefuseNamingTheKey) {
     EXPECT_NE(st.message.find(key), std::string::npos) << st.message;
   };
   refused("", {{"policy.view_crop", "1"}}, "policy.view_crop");
+  refused("", {{"policy.view_crop", "0.5"}}, "policy.cache_draws");  // one draw: nothing would be cropped
   refused("twin_psi", {{"nce.global_weight", "1"}}, "nce.global_weight");
   refused("vn_psi", {{"nce.global_weight", "-1"}}, "nce.global_weight");
   refused("vn_psi", {{"nce.global_weight", "1"}, {"pretrain.batch", "1"}}, "nce.global_weight");
