@@ -214,35 +214,17 @@ TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant)
             << ", with eef and global channels " << err_eef << std::endl;
   EXPECT_LT(err_eef, err_local);
   expect_sim3_equivariant(*b, frames);
-  // without the end-effector's own position (offsets only, head.eef_position: false) likewise
-  const std::string offsets = trained("policy_eef_offsets", encoder,
-                                      {{"policy.steps", "100"},
-                                       {"head.velocity_input", "local_eef"},
-                                       {"head.velocity_global", "true"},
-                                       {"head.eef_position", "false"}});
-  auto d = find(PluginKind::policy, "equivact")->create_policy();
-  ASSERT_TRUE(d->load(offsets, {}, 2).ok);
-  expect_sim3_equivariant(*d, frames);
-  // without the local features (head.velocity_local: false: Theta_R and the end-effector channels only)
-  const std::string no_local = trained("policy_eef_no_local", encoder,
-                                       {{"policy.steps", "100"},
-                                        {"head.velocity_input", "local_eef"},
-                                        {"head.velocity_global", "true"},
-                                        {"head.velocity_local", "false"}});
-  auto n = find(PluginKind::policy, "equivact")->create_policy();
-  ASSERT_TRUE(n->load(no_local, {}, 2).ok);
-  expect_sim3_equivariant(*n, frames);
-  // and a velocity branch left no input at all is refused before training, saying why
-  {
+  // likewise without the end-effector's own position (offsets only) and without the local features
+  // (Theta_R and the end-effector channels only)
+  for (const char* key : {"head.eef_position", "head.velocity_local"}) {
+    const std::string ckpt = trained(std::string("policy_eef_without_") + key, encoder,
+                                     {{"policy.steps", "100"},
+                                      {"head.velocity_input", "local_eef"},
+                                      {"head.velocity_global", "true"},
+                                      {key, "false"}});
     auto policy = find(PluginKind::policy, "equivact")->create_policy();
-    ParamMap p = sizes();
-    p["head.velocity_local"] = "false";
-    TrainContext ctx = context("policy_no_input", p, nullptr);
-    ctx.pretrained = encoder;
-    std::string ckpt;
-    const Status st = policy->train(ctx, &ckpt);
-    EXPECT_FALSE(st.ok);
-    EXPECT_NE(st.message.find("head.velocity_local"), std::string::npos) << st.message;
+    ASSERT_TRUE(policy->load(ckpt, {}, 2).ok) << key;
+    expect_sim3_equivariant(*policy, frames);
   }
   // a scalar twin fed the same channels stays measurably non-equivariant
   const std::string twin =
@@ -253,7 +235,7 @@ TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant)
   EXPECT_GT(yaw_equivariance_error(*c, frames), 1e-2);
 }
 
-// The investigations' switches (H63, H64) train when given values they can use and refuse, naming the
+// The investigations' switches (H62-H64) train when given values they can use and refuse, naming the
 // key, values they cannot.
 TEST_F(EquivActPlugin, InvestigationSwitchesTrainOrRefuseNamingTheKey) {
   if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
@@ -279,6 +261,7 @@ TEST_F(EquivActPlugin, InvestigationSwitchesTrainOrRefuseNamingTheKey) {
     EXPECT_FALSE(st.ok) << key;
     EXPECT_NE(st.message.find(key), std::string::npos) << st.message;
   };
+  refused("", {{"head.velocity_local", "false"}}, "head.velocity_local");  // a velocity branch with no input
   refused("", {{"policy.view_crop", "1"}}, "policy.view_crop");
   refused("", {{"policy.view_crop", "0.5"}}, "policy.cache_draws");  // one draw: nothing would be cropped
   refused("twin_psi", {{"nce.global_weight", "1"}}, "nce.global_weight");
