@@ -95,7 +95,8 @@ std::optional<std::string> oversubscription_warning(const std::vector<Registered
   return fmt::format(
       "warning: {} other equivbench run{} on this machine: {}; with this run's {} thread{} they ask for {} threads on "
       "{} cores. OpenMP threads that outnumber the cores spin against each other and can make cells ten times "
-      "slower or more. Let one finish first, or give each run its share (e.g. -j1 --threads 1 on two cores).",
+      "slower or more. Let one finish first, or share the cores between the runs (two runs on two cores: -j1 "
+      "--threads 1 each).",
       others.size(), others.size() == 1 ? "" : "s", list, threads, threads == 1 ? "" : "s", total, cores);
 }
 
