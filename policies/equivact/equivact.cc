@@ -32,6 +32,9 @@ std::vector<ParamSpec> encoder_specs() {
       {"encoder.blocks", ParamType::integer, "4", "VN-PointNet blocks L"},
       {"encoder.knn", ParamType::integer, "8", "neighbours K of the edge input layer"},
       {"encoder.points", ParamType::integer, "1024", "points N drawn from the observation for the encoder"},
+      {"encoder.block_context", ParamType::text, "cloud",
+       "what each VN block concatenates to a point's features: cloud (their mean over all points, VN-PointNet) or "
+       "neighbours (their mean over the point's k nearest neighbours)"},
       {"twin.width", ParamType::integer, "40", "scalar twin width H_s = C_s (1.29 H)"},
       {"nn.kernels", ParamType::text, "reference",
        "VN edge-layer kernels: reference (LibTorch ops) or fused (one hand-written pass, 2-3x faster; rounding "
@@ -115,13 +118,16 @@ std::vector<ParamSpec> recipe_specs() {
 }
 
 json encoder_config(const Params& p) {
-  return {{"variant", p.text("variant")},
-          {"hidden", p.integer("encoder.hidden")},
-          {"out_channels", p.integer("encoder.out_channels")},
-          {"blocks", p.integer("encoder.blocks")},
-          {"knn", p.integer("encoder.knn")},
-          {"points", p.integer("encoder.points")},
-          {"twin_width", p.integer("twin.width")}};
+  json j = {{"variant", p.text("variant")},
+            {"hidden", p.integer("encoder.hidden")},
+            {"out_channels", p.integer("encoder.out_channels")},
+            {"blocks", p.integer("encoder.blocks")},
+            {"knn", p.integer("encoder.knn")},
+            {"points", p.integer("encoder.points")},
+            {"twin_width", p.integer("twin.width")}};
+  // only when asked for, so that the checkpoints of the default stay as they were
+  if (p.text("encoder.block_context") != "cloud") j["block_context"] = p.text("encoder.block_context");
+  return j;
 }
 
 // --- networks --------------------------------------------------------------------------------
@@ -139,6 +145,10 @@ struct Encoder : torch::nn::Module {
       c.out_channels = config_size(cfg, "out_channels", 1, kMaxWidth);
       c.blocks = blocks;
       c.knn = knn;
+      const std::string context = cfg.value<std::string>("block_context", "cloud");
+      if (context != "cloud" && context != "neighbours")
+        throw std::invalid_argument(cfg.name("block_context") + " is '" + context + "', not cloud or neighbours");
+      c.neighbour_context = context == "neighbours";
       vn = register_module("vn", VNEncoder(c));
     }
   }

@@ -355,6 +355,17 @@ VNEncoderImpl::VNEncoderImpl(const EncoderConfig& c) : cfg(c) {
   invariant = register_module("invariant", VNInvariant(c.out_channels));
 }
 
+namespace {
+// The mean of y [B, C, 3, N] over each point's neighbours idx [B, N, K]: [B, C, 3, N], equivariant as a mean
+// of equivariant vectors.
+torch::Tensor neighbour_mean(const torch::Tensor& y, const torch::Tensor& idx) {
+  const int64_t B = y.size(0), C = y.size(1), N = y.size(3), K = idx.size(2);
+  const auto flat = y.reshape({B, C * 3, N});
+  const auto at = idx.reshape({B, 1, N * K}).expand({B, C * 3, N * K});
+  return flat.gather(2, at).view({B, C, 3, N, K}).mean(4);
+}
+}  // namespace
+
 Latent VNEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& idx_in,
                               const torch::Tensor& center_offset) {
   Latent z;
@@ -373,7 +384,7 @@ Latent VNEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& 
   std::vector<torch::Tensor> kept;
   for (int64_t l = 0; l < cfg.blocks; ++l) {
     y = blocks_a[l]->as<VNLinearLeakyReLU>()->forward(y);
-    const auto g = y.mean(3, true).expand_as(y);
+    const auto g = cfg.neighbour_context ? neighbour_mean(y, z.idx) : y.mean(3, true).expand_as(y);
     y = blocks_b[l]->as<VNLinearLeakyReLU>()->forward(torch::cat({y, g}, 1));
     kept.push_back(y);
   }

@@ -81,6 +81,9 @@ struct EncoderConfig {
   int64_t hidden = 32, out_channels = 32, blocks = 4, knn = 8;
   double alpha = 0.0;
   bool out_rms_norm = true;
+  // each block's context: the mean over the cloud's points (VN-PointNet, the default), or over each point's
+  // k nearest neighbours, so that a per-point feature sees only its neighbourhood (investigation H65)
+  bool neighbour_context = false;
 };
 
 // Phi(X): V [B, C, 3, N], Theta_R [B, C, 3], Theta_inv [B, C], Theta_c [B, 3], Theta_s [B], and the

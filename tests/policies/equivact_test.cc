@@ -235,7 +235,7 @@ TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant)
   EXPECT_GT(yaw_equivariance_error(*c, frames), 1e-2);
 }
 
-// The investigations' switches (H62-H64) train when given values they can use and refuse, naming the
+// The investigations' switches (H62-H65) train when given values they can use and refuse, naming the
 // key, values they cannot.
 TEST_F(EquivActPlugin, InvestigationSwitchesTrainOrRefuseNamingTheKey) {
   if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
@@ -265,6 +265,7 @@ TEST_F(EquivActPlugin, InvestigationSwitchesTrainOrRefuseNamingTheKey) {
   refused("", {{"policy.view_crop", "1"}}, "policy.view_crop");
   refused("", {{"policy.view_crop", "0.5"}}, "policy.cache_draws");  // one draw: nothing would be cropped
   refused("twin_psi", {{"nce.global_weight", "1"}}, "nce.global_weight");
+  refused("vn_psi", {{"encoder.block_context", "everything"}}, "block_context");
   refused("vn_psi", {{"nce.global_weight", "-1"}}, "nce.global_weight");
   refused("vn_psi", {{"nce.global_weight", "1"}, {"pretrain.batch", "1"}}, "nce.global_weight");
   // and the global term itself pre-trains
