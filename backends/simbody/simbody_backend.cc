@@ -317,7 +317,7 @@ class SimbodyBackend final : public Backend {
   void read_state(WorldState* out) const override {
     *out = WorldState();
     if (world_) {
-      const SimTK::State& s = world_->integrator->getState();
+      const SimTK::State& s = readable_state();
       if (!world_->nodes.empty()) out->cloth_nodes.push_back(node_positions(s));
       for (size_t i = 0; i < scene_.boxes.size(); ++i) out->box_poses.push_back(box_pose(s, i));
       for (const auto& f : world_->flaps) out->joint_angles.push_back(f.getOneQ(s, 0));
@@ -340,7 +340,7 @@ class SimbodyBackend final : public Backend {
   void triangles(TriangleSoup* soup) const override {
     soup->clear();
     if (!world_) return;
-    const SimTK::State& s = world_->integrator->getState();
+    const SimTK::State& s = readable_state();
     std::vector<Pose> boxes;
     for (size_t i = 0; i < scene_.boxes.size(); ++i) boxes.push_back(box_pose(s, i));
     std::vector<std::vector<double>> cloths;
@@ -532,6 +532,18 @@ class SimbodyBackend final : public Backend {
     return xyz;
   }
 
+  // The state to read poses from. An integration that failed (advance caught it and tripped the latch) can
+  // leave the integrator's state with cache entries out of date, and SimTK throws on reading a body's
+  // transform from it; the episode's last state is then realized afresh from its variables, in a copy.
+  const SimTK::State& readable_state() const {
+    const SimTK::State& s = world_->integrator->getState();
+    if (!latch_.failed()) return s;
+    failed_state_ = s;
+    failed_state_.invalidateAll(SimTK::Stage::Instance);
+    world_->system.realize(failed_state_, SimTK::Stage::Position);
+    return failed_state_;
+  }
+
   Pose box_pose(const SimTK::State& s, size_t i) const {
     if (!world_->boxes[i].isInSubsystem()) return scene_.boxes[i].pose;
     return pose_of(world_->boxes[i].getBodyTransform(s));
@@ -553,6 +565,7 @@ class SimbodyBackend final : public Backend {
   Params p_;
   SceneDesc scene_;
   std::unique_ptr<World> world_;
+  mutable SimTK::State failed_state_;  // readable_state's copy after a failed integration
   std::shared_ptr<GripperPaths> paths_;
   std::shared_ptr<ClothModel> cloth_;
   double cloth_step_ = 1.0 / 240;
