@@ -278,4 +278,32 @@ TEST(Simbody, RefusesAFreeDynamicBodyWithItsName) {
   EXPECT_NE(st.message.find("not hinged"), std::string::npos) << st.message;
 }
 
+// An integration that fails (here a gripper that presses a flap down onto its lower stop and on
+// through it, which stalls the error-controlled integrator on the stiffening compliant contact) ends the episode as a
+// failure that the backend can still report: its state and its triangles read without SimTK throwing out of the const
+// readers, as they did from the integrator's stale state (seen under EquivAct in turned Box Closing scenes).
+TEST(Simbody, AFailedIntegrationIsReadBackAsAFailure) {
+  const auto* plugin = registry().find(PluginKind::backend, "simbody");
+  if (!plugin) GTEST_SKIP() << "simbody backend not built";
+  auto b = plugin->descriptor->create_backend({});
+  SceneDesc s = hinged_flap();
+  GripperBody g;
+  g.position = {-0.05, 0, 0.225};  // over the flap's middle, 5 mm above it
+  g.radius = 0.02;
+  g.pushes_rigid = true;
+  s.grippers = {g};
+  ASSERT_TRUE(b->build(s).ok);
+  Status stepped = Status::success();
+  for (int k = 0; k < 240 && stepped.ok; ++k) stepped = b->advance({{0.0, 0.0, -1.0}}, 1);
+  ASSERT_FALSE(stepped.ok) << "the integration never failed: the test proves nothing";
+  EXPECT_NE(stepped.message.find("integration failed"), std::string::npos) << stepped.message;
+  WorldState st;
+  EXPECT_NO_THROW(b->read_state(&st));
+  EXPECT_TRUE(st.failed);
+  EXPECT_EQ(st.joint_angles.size(), 1u);
+  TriangleSoup soup;
+  EXPECT_NO_THROW(b->triangles(&soup));
+  EXPECT_FALSE(b->advance({{0.0, 0.0, 0.0}}, 1).ok) << "a failed world is never stepped again";
+}
+
 }  // namespace
