@@ -143,37 +143,27 @@ TEST(Encoder, Float32WithSharedIndicesMeetsTheContract) {
   }
 }
 
+// Each block's context the mean over the cloud (VN-PointNet) or over a point's neighbours (H65): exactly
+// equivariant either way.
 TEST(Encoder, Float64WithRecomputedIndicesIsExactlyEquivariant) {
-  torch::manual_seed(3);
-  VNEncoder enc(small_encoder());
-  enc->to(torch::kDouble);
-  enc->eval();
-  torch::NoGradGuard no_grad;
-  const auto x = random_cloud(2, 256, torch::kDouble);
-  const Sim3 g = random_sim3(torch::kDouble);
-  const auto a = enc->forward(x), b = enc->forward(apply(g, x));
-  EXPECT_TRUE(torch::equal(a.idx, b.idx));
-  EXPECT_LT(rel(b.R, torch::matmul(a.R, g.R.t())), 1e-10);
-  EXPECT_LT(rel(b.inv, a.inv), 1e-10);
-  EXPECT_LT(rel(b.V, rotate_vn(a.V, g.R)), 1e-10);
-  EXPECT_LT(rel(b.s, g.s * a.s), 1e-10);
-}
-
-// The same with each block's context the mean over a point's neighbours instead of over the cloud.
-TEST(Encoder, NeighbourContextIsExactlyEquivariant) {
-  torch::manual_seed(4);
-  EncoderConfig c = small_encoder();
-  c.neighbour_context = true;
-  VNEncoder enc(c);
-  enc->to(torch::kDouble);
-  enc->eval();
-  torch::NoGradGuard no_grad;
-  const auto x = random_cloud(2, 256, torch::kDouble);
-  const Sim3 g = random_sim3(torch::kDouble);
-  const auto a = enc->forward(x), b = enc->forward(apply(g, x));
-  EXPECT_TRUE(torch::equal(a.idx, b.idx));
-  EXPECT_LT(rel(b.R, torch::matmul(a.R, g.R.t())), 1e-10);
-  EXPECT_LT(rel(b.V, rotate_vn(a.V, g.R)), 1e-10);
+  for (const bool neighbours : {false, true}) {
+    SCOPED_TRACE(neighbours ? "neighbour context" : "cloud context");
+    torch::manual_seed(3);
+    EncoderConfig c = small_encoder();
+    c.neighbour_context = neighbours;
+    VNEncoder enc(c);
+    enc->to(torch::kDouble);
+    enc->eval();
+    torch::NoGradGuard no_grad;
+    const auto x = random_cloud(2, 256, torch::kDouble);
+    const Sim3 g = random_sim3(torch::kDouble);
+    const auto a = enc->forward(x), b = enc->forward(apply(g, x));
+    EXPECT_TRUE(torch::equal(a.idx, b.idx));
+    EXPECT_LT(rel(b.R, torch::matmul(a.R, g.R.t())), 1e-10);
+    EXPECT_LT(rel(b.inv, a.inv), 1e-10);
+    EXPECT_LT(rel(b.V, rotate_vn(a.V, g.R)), 1e-10);
+    EXPECT_LT(rel(b.s, g.s * a.s), 1e-10);
+  }
 }
 
 TEST(Encoder, Float32WithRecomputedIndicesMedianOverTrials) {
