@@ -8,7 +8,6 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <thread>
 
 #include "cli.h"
 #include "cluster.h"
@@ -124,7 +123,7 @@ struct EstimateArgs {
 int cmd_estimate(const Study& study, const Plan& plan, const PluginRegistry& reg, const RunPaths& paths,
                  const EstimateArgs& ea) {
   EstimateOptions eo;
-  eo.jobs = ea.jobs > 0 ? ea.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  eo.jobs = ea.jobs > 0 ? ea.jobs : machine_cores();
   eo.probe_root = (fs::path(paths.run_dir) / "estimate").string();
   eo.progress_tty = isatty(STDOUT_FILENO);
   if (ea.fresh) fs::remove_all(eo.probe_root);
@@ -132,7 +131,7 @@ int cmd_estimate(const Study& study, const Plan& plan, const PluginRegistry& reg
   std::cout << fmt::format("measuring a miniature of study {} in {} ({} cells at once)\n", study.name, eo.probe_root,
                            eo.jobs);
   const StudyEstimate e = estimate_study(study, plan, reg, paths, eo);
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = machine_cores();
   std::cout << "\n" << estimate_text(study, e, cores);
   if (!ea.json.empty()) {
     std::ofstream out(ea.json);
@@ -208,7 +207,7 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   const int threads = thread_budget(opt).total();
   try {
     registration = std::make_unique<RunRegistration>(default_run_registry(), threads, study.name);
-    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int cores = machine_cores();
     if (auto warning = oversubscription_warning(registration->others(), threads, cores)) std::cerr << *warning << "\n";
   } catch (const std::exception& e) {
     std::cerr << "note: " << e.what() << " (runs beside this one will not be told of it)\n";

@@ -9,11 +9,11 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
-#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "machine_share.h"
 #include "plugin_loader.h"
 #include "progress_display.h"
 #include "runner.h"
@@ -252,8 +252,7 @@ StudyEstimate estimate_study(const Study& study, const Plan& plan, const PluginR
                              const RunPaths& paths, const EstimateOptions& options) {
   StudyEstimate e;
   e.probe_root = options.probe_root.empty() ? (fs::path(paths.run_dir) / "estimate").string() : options.probe_root;
-  const int jobs =
-      options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = options.jobs > 0 ? options.jobs : machine_cores();
   const auto started = std::chrono::steady_clock::now();
 
   // Three miniatures: small; more steps and episodes on the same data (the cost per unit); more data at

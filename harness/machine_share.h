@@ -38,6 +38,9 @@ class RunRegistration {
   std::vector<RegisteredRun> others_;
 };
 
+// The machine's cores as std::thread reports them, at least 1: what a run's default budget divides.
+int machine_cores();
+
 // The registry every run of this user on this machine shares: $EQUIVBENCH_RUNS_DIR, or
 // /tmp/equivbench-runs-<uid>.
 std::string default_run_registry();

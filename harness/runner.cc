@@ -18,12 +18,12 @@
 #include <map>
 #include <memory>
 #include <set>
-#include <thread>
 
 #include "atomic_file.h"
 #include "cache_entry.h"
 #include "cell_process.h"
 #include "eta.h"
+#include "machine_share.h"
 #include "plugin_loader.h"
 #include "progress_display.h"
 #include "results_layout.h"
@@ -47,7 +47,7 @@ void install_stop_handlers() {
 }
 
 ThreadBudget thread_budget(const RunOptions& opt) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = machine_cores();
   ThreadBudget b;
   b.jobs = opt.jobs > 0 ? opt.jobs : cores;
   b.per_cell = std::max(1, (opt.threads > 0 ? opt.threads : cores) / b.jobs);
