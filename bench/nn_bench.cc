@@ -251,7 +251,6 @@ BENCHMARK(BM_PolicyStep)
     ->ArgsProduct({{16}, {256}, {16}, {64}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
-// act(): encoder and heads on one cloud of 1024 points, 2 threads.
 // `act` as the equivact plugin runs it at the paper sizes: the encoder on 1,024 points, then per
 // end-effector the velocity head at its nearest point only, on the shipped inputs (C local features, the
 // two offsets, its position and C global ones: 2C + 3 vector channels), and the gripper head. (Until 22

@@ -296,9 +296,10 @@ torch::Tensor velocity_input(const PolicyNet& net, const Features& f, const torc
   torch::Tensor local = f.local, x = frame_x;
   if (pts.defined()) {
     const auto batch = torch::arange(B).unsqueeze(1).expand_as(pts);
-    x = frame_x.index({batch, pts});                                                           // [B, P, 3]
-    local = scalar ? f.local.permute({0, 2, 1}).index({batch, pts}).permute({0, 2, 1})         // [B, C, P]
-                   : f.local.permute({0, 3, 1, 2}).index({batch, pts}).permute({0, 2, 3, 1});  // [B, C, 3, P]
+    x = frame_x.index({batch, pts});  // [B, P, 3]
+    if (net.head.velocity_local)
+      local = scalar ? f.local.permute({0, 2, 1}).index({batch, pts}).permute({0, 2, 1})         // [B, C, P]
+                     : f.local.permute({0, 3, 1, 2}).index({batch, pts}).permute({0, 2, 3, 1});  // [B, C, 3, P]
   }
   const int64_t P = x.size(1);
   std::vector<torch::Tensor> parts;
