@@ -132,6 +132,7 @@ json run_data(const CellRun& run, const fs::path& work, ProgressPipe& progress) 
   req.count = spec.count;
   req.demos_to_horizon = spec.demos_to_horizon;
   req.demo_noise = spec.demo_noise;
+  req.demo_views = spec.demo_views;
   req.study_seed = spec.study_seed;
   req.task_params = spec.task_params;
   req.backend_params = spec.backend_params;

@@ -95,6 +95,7 @@ json CellSpec::keyed_document() const {
       // only when set, so that the keys of sketch-length demonstrations stay what they were
       if (kind == "demos" && demos_to_horizon) d["demo_length"] = "horizon";
       if (kind == "demos" && demo_noise != kDemoExecutionNoise) d["demo_noise"] = demo_noise;
+      if (kind == "demos" && demo_views != 1) d["demo_views"] = demo_views;
       break;
     case Stage::pretrain:
     case Stage::train:
@@ -143,6 +144,7 @@ CellSpec spec_from_document(const json& d) {
   s.count = d.value("count", 0);
   s.demos_to_horizon = d.value("demo_length", "sketch") == "horizon";
   s.demo_noise = d.value("demo_noise", kDemoExecutionNoise);
+  s.demo_views = d.value("demo_views", 1);
   s.demos_file = d.value("demos_file", "");
   s.demos_file_content = d.value("demos_file_content", "");
   s.policy = plugin_of(d.value("policy", json()));

@@ -48,6 +48,7 @@ struct CellSpec {
   int count = 0;
   bool demos_to_horizon = false;               // data.demo_length: horizon
   double demo_noise = kDemoExecutionNoise;     // data.demo_noise
+  int demo_views = 1;                          // data.demo_views
   std::string demos_file, demos_file_content;  // imported demonstrations and their fingerprint
 
   // pretrain, train and eval cells: the policy and its training seed

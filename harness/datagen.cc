@@ -8,6 +8,7 @@
 
 #include "episode.h"
 #include "equivbench/dataset.h"
+#include "equivbench/geometry.h"
 #include "equivbench/random.h"
 
 namespace fs = std::filesystem;
@@ -61,6 +62,37 @@ Attributes file_attributes(const PluginDescriptor& task, const PluginDescriptor&
   return a;
 }
 
+// A further camera recording a demonstration: the scene's camera turned about the vertical through its
+// target. Its clouds are taken at the states the scene's camera sees, one per step, with their own draw.
+struct ExtraView {
+  EpisodeScene scene;
+  Rng rng;
+  std::vector<float> points, previous;
+
+  Status record(const Backend& backend, Observer& observer) {
+    Observation ob;
+    if (Status s = observer.observe(backend, scene, rng, &ob); !s) return s;
+    drop_nonfinite_points(&ob.points);
+    if (ob.num_points() < kMinCloudPoints && !previous.empty()) ob.points = previous;  // as run_episode does
+    previous = ob.points;
+    points.insert(points.end(), ob.points.begin(), ob.points.end());
+    return Status::success();
+  }
+};
+
+std::vector<ExtraView> extra_views(const EpisodeScene& scene, int views, uint64_t episode_seed) {
+  std::vector<ExtraView> out;
+  for (int j = 1; j < views; ++j) {
+    const double turn = 2.0 * geo::kPi * j / views, c = std::cos(turn), s = std::sin(turn);
+    ExtraView v{scene, Rng(episode_seed, "points_view_" + std::to_string(j)), {}, {}};
+    const auto& q = scene.camera.target;
+    const double dx = scene.camera.eye[0] - q[0], dy = scene.camera.eye[1] - q[1];
+    v.scene.camera.eye = {q[0] + c * dx - s * dy, q[1] + s * dx + c * dy, scene.camera.eye[2]};
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
 std::string fmt_episode(int64_t index, const EpisodeOutcome& o) {
   return "episode " + std::to_string(index) + ": reward " + std::to_string(o.reward) + ", " + std::to_string(o.steps) +
          " steps" + (o.failure.empty() ? "" : ", " + o.failure);
@@ -94,12 +126,16 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
   if (kind == "demos") file_attrs.texts["demo_length"] = r.demos_to_horizon ? "horizon" : "sketch";
   if (r.setup != "original") file_attrs.texts["setup"] = r.setup;  // the canonical sets keep their bytes
   if (kind == "demos") file_attrs.texts["demo_noise"] = std::to_string(r.demo_noise);
+  if (kind == "demos" && r.demo_views > 1) file_attrs.numbers["demo_views"] = r.demo_views;
   const std::string tmp = r.path + ".partial";
   DatasetWriter writer;
   check(writer.open(tmp, file_attrs));
   const TaskInfo& info = task_d.task;
   int kept = 0, attempts = 0, discarded = 0;
 
+  if (kind == "demos" && r.demo_views > 1 && has_capability(backend_d, capability::observation))
+    throw DataFailure("data.demo_views " + std::to_string(r.demo_views) + ": backend " + backend_d.name +
+                      " observes with its own camera, which the harness cannot turn");
   if (kind == "demos") {
     const int max_attempts = std::max(200, 4 * count);
     for (int k = 0; kept < count; ++k) {
@@ -117,9 +153,11 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       opt.execution_noise = r.demo_noise;
       opt.record = true;
       if (!r.demos_to_horizon) opt.done = [&] { return expert->finished(); };
+      std::vector<ExtraView> views = extra_views(scene, r.demo_views, req.seed);
       EpisodeOutcome o = run_episode(
           *task, *backend, *observer, scene,
           [&](const Observation& ob, Action* a) {
+            for (ExtraView& v : views) check(v.record(*backend, *observer));  // the state the expert acts on
             *a = expert->act(ob);
             return Status::success();
           },
@@ -134,6 +172,13 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       }
       o.record.attrs = scene_attributes(req, scene, o);
       check(writer.write_demo(o.record));
+      for (size_t j = 0; j < views.size(); ++j) {
+        DemoRecord view = o.record;
+        view.obs_points = std::move(views[j].points);
+        view.attrs = scene_attributes(req, views[j].scene, o);
+        view.attrs.numbers["view"] = static_cast<double>(j + 1);
+        check(writer.write_demo(view));
+      }
       ++kept;
       progress.send(
           {static_cast<double>(kept) / count, -1, "demo " + std::to_string(kept) + "/" + std::to_string(count)});

@@ -80,6 +80,7 @@ class Builder {
     if (kind == "demos") {
       c.spec.demos_to_horizon = study_.demos_to_horizon;
       c.spec.demo_noise = study_.demo_noise;
+      c.spec.demo_views = study_.demo_views;
       if (auto f = study_.demos_files.find(task); f != study_.demos_files.end()) {
         c.spec.demos_file = f->second;
         c.spec.demos_file_content = file_fingerprint(f->second);

@@ -213,7 +213,8 @@ void read_sizes(Checker& c, const YAML::Node& root, Study& study) {
 void read_data(Checker& c, const YAML::Node& root, Study& study) {
   if (const auto d = root["data"]) {
     if (c.expect_map(d, "data",
-                     {"demos", "pretrain", "demo_length", "demo_noise", "tasks", "pretrain_backend", "demos_files"})) {
+                     {"demos", "pretrain", "demo_length", "demo_noise", "demo_views", "tasks", "pretrain_backend",
+                      "demos_files"})) {
       if (const auto f = d["demos_files"]; f && c.expect_map(f, "data.demos_files", {}))
         for (const auto& kv : f) {
           const std::string task = kv.first.as<std::string>();
@@ -240,6 +241,11 @@ void read_data(Checker& c, const YAML::Node& root, Study& study) {
           if (text.empty() || *end || !(study.demo_noise >= 0 && study.demo_noise <= 0.5))
             c.fail(d["demo_noise"], "demo_noise", "expected a noise scale in [0, 0.5] m/s, got '" + text + "'");
         }
+      }
+      if (d["demo_views"]) {
+        read_count(d["demo_views"], "demo_views", &study.demo_views);
+        if (study.demo_views > 12)
+          c.fail(d["demo_views"], "demo_views", "expected 1 to 12 cameras, got " + std::to_string(study.demo_views));
       }
       if (d["demo_length"]) {
         std::string text;

@@ -118,6 +118,7 @@ struct Study {
   int demos = 0;                  // demonstrations per task
   bool demos_to_horizon = false;  // data.demo_length: horizon (record the expert's hold to T), else the sketch
   double demo_noise = kDemoExecutionNoise;         // data.demo_noise: m/s, scale of the demonstrations' execution noise
+  int demo_views = 1;                              // data.demo_views: cameras recording each demonstration
   int pretrain = 0;                                // pre-training episodes (or samples, per task) per task
   std::map<std::string, std::string> demos_files;  // data.demos_files: task -> imported demonstrations (HDF5)
   std::string

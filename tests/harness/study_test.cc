@@ -419,9 +419,9 @@ TEST_F(StudyFiles, PerTaskParametersChangeOnlyThatTasksCells) {
   EXPECT_TRUE(any_contains(p, methods + ":6: 'pretrain.steps'")) << all(p);
 }
 
-// data.demo_noise changes only the demonstrations' cells, and only when it differs from the default;
-// data.pretrain_backend must name a simulator.
-TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
+// data.demo_noise and data.demo_views change only the demonstrations' cells (and those that read them),
+// and only when they differ from the default; data.pretrain_backend must name a simulator.
+TEST_F(StudyFiles, DemoNoiseViewsAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
   const std::string art =
       "artefacts:\n  - name: a\n    tasks: [fixture_reach]\n    methods: [knn]\n    setups: [original]\n";
   auto keys = [&](const std::string& data) {
@@ -437,8 +437,14 @@ TEST_F(StudyFiles, DemoNoiseAndPretrainBackendAreCheckedAndKeyOnlyTheirCells) {
   EXPECT_NE(noisy.at("data/demos"), shipped.at("data/demos"));
   EXPECT_EQ(noisy.at("data/pretrain"), shipped.at("data/pretrain"))
       << "pre-training data does not depend on demo noise";
-  auto p = problems(std::string(kHeader) + "data: {demo_noise: 2, pretrain_backend: no_such_engine}\n" + art);
+  EXPECT_EQ(keys("data: {demo_views: 1}\n"), shipped) << "one camera is the default";
+  const auto views = keys("data: {demo_views: 4}\n");
+  EXPECT_NE(views.at("data/demos"), shipped.at("data/demos"));
+  EXPECT_EQ(views.at("data/pretrain"), shipped.at("data/pretrain"));
+  auto p = problems(std::string(kHeader) + "data: {demo_noise: 2, demo_views: 13, pretrain_backend: no_such_engine}\n" +
+                    art);
   EXPECT_TRUE(any_contains(p, "'demo_noise': expected a noise scale in [0, 0.5] m/s, got '2'")) << all(p);
+  EXPECT_TRUE(any_contains(p, "'demo_views': expected 1 to 12 cameras, got 13")) << all(p);
   EXPECT_TRUE(any_contains(p, "'pretrain_backend': no backend plugin 'no_such_engine'")) << all(p);
 }
 

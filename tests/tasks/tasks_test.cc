@@ -548,4 +548,61 @@ TEST(Datasets, DemosAndPretrainSamplesHaveTheDocumentedSchema) {
   fs::remove_all(dir);
 }
 
+// data.demo_views: each demonstration also recorded by cameras turned about the vertical through the
+// target; a view is the same states and actions under another partial cloud, and the first file's
+// demonstration is the one a single camera records.
+TEST(Datasets, DemoViewsRecordTheSameDemonstrationFromTurnedCameras) {
+  const fs::path dir = fs::temp_directory_path() / ("eb_views_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  DataRequest r;
+  r.task = &plugin(PluginKind::task, "box_close");
+  r.backend = &plugin(PluginKind::backend, "bullet");
+  r.kind = "demos";
+  r.count = 1;
+  r.path = (dir / "one.h5").string();
+  nlohmann::json summary;
+  ASSERT_TRUE(generate_dataset(r, nullptr, &summary).ok);
+  r.demo_views = 4;
+  r.path = (dir / "four.h5").string();
+  ASSERT_TRUE(generate_dataset(r, nullptr, &summary).ok);
+  DatasetReader one, four;
+  ASSERT_TRUE(one.open((dir / "one.h5").string()).ok);
+  ASSERT_TRUE(four.open((dir / "four.h5").string()).ok);
+  ASSERT_EQ(four.num_demos(), 4);
+  DemoRecord single, own;
+  ASSERT_TRUE(one.read_demo(0, &single).ok);
+  ASSERT_TRUE(four.read_demo(0, &own).ok);
+  EXPECT_EQ(own.obs_points, single.obs_points);  // the scene's own camera and draw are untouched
+  EXPECT_EQ(own.actions, single.actions);
+  const auto& q = [&](int i) { return own.attrs.numbers.at("camera_target_" + std::to_string(i)); };
+  const auto& eye = [](const DemoRecord& d, int i) { return d.attrs.numbers.at("camera_eye_" + std::to_string(i)); };
+  for (int j = 1; j < 4; ++j) {
+    DemoRecord view;
+    ASSERT_TRUE(four.read_demo(j, &view).ok);
+    EXPECT_EQ(view.attrs.numbers.at("view"), j);
+    EXPECT_EQ(view.steps, own.steps);
+    EXPECT_EQ(view.actions, own.actions);
+    EXPECT_EQ(view.obs_ee_pos, own.obs_ee_pos);
+    EXPECT_EQ(view.obs_gripper, own.obs_gripper);
+    ASSERT_EQ(view.obs_points.size(), own.obs_points.size());
+    EXPECT_NE(view.obs_points, own.obs_points);
+    // the eye turned by 90 j degrees about the vertical through the target, at the same height
+    const double a = 0.5 * geo::kPi * j, dx = eye(own, 0) - q(0), dy = eye(own, 1) - q(1);
+    EXPECT_NEAR(eye(view, 0), q(0) + std::cos(a) * dx - std::sin(a) * dy, 1e-9);
+    EXPECT_NEAR(eye(view, 1), q(1) + std::sin(a) * dx + std::cos(a) * dy, 1e-9);
+    EXPECT_EQ(eye(view, 2), eye(own, 2));
+    // the clouds are of one box: their centroids differ by less than the box's half-length (0.1 m)
+    double c[2][3] = {};
+    const size_t n = own.obs_points.size() / 3;
+    for (size_t k = 0; k < n; ++k)
+      for (int d = 0; d < 3; ++d) {
+        c[0][d] += own.obs_points[3 * k + d] / n;
+        c[1][d] += view.obs_points[3 * k + d] / n;
+      }
+    EXPECT_LT(std::hypot(c[0][0] - c[1][0], c[0][1] - c[1][1], c[0][2] - c[1][2]), 0.1) << "view " << j;
+  }
+  EXPECT_EQ(four.file_attributes().numbers.at("demo_views"), 4);
+  fs::remove_all(dir);
+}
+
 }  // namespace
