@@ -9,8 +9,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -41,11 +39,11 @@ std::vector<RegisteredRun> live_runs(const std::string& dir) {
       ::close(fd);
       continue;
     }
+    std::string text;  // read through the descriptor that found it held: the same file, not a successor
+    char buffer[512];
+    for (ssize_t got; (got = ::read(fd, buffer, sizeof buffer)) > 0;) text.append(buffer, static_cast<size_t>(got));
     ::close(fd);
-    std::ifstream in(entry.path());
-    std::stringstream text;
-    text << in.rdbuf();
-    const auto j = nlohmann::json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+    const auto j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
     if (!j.is_object()) continue;  // an entry being written is renamed into place whole, so this is not one
     RegisteredRun r;
     r.pid = j.value("pid", 0L);
