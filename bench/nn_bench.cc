@@ -81,14 +81,18 @@ void BM_PretrainStep(benchmark::State& state) {
   const auto x1 = torch::randn({B, N, 3}), x2 = torch::randn({B, N, 3}), q1 = torch::randn({B, M, 3}),
              q2 = torch::randn({B, M, 3});
   const double peak = gemm_peak_flops();
-  const auto started = std::chrono::steady_clock::now();
-  for (auto _ : state) {
+  auto step = [&] {
     const auto z1 = dec->forward(enc->forward(x1), q1), z2 = dec->forward(enc->forward(x2), q2);
     std::vector<torch::Tensor>
         losses;  // per pair, as the equivact plugin 1.0.0 does (BM_PointInfoNCE: the batched form)
     for (int64_t k = 0; k < B; ++k) losses.push_back(point_info_nce(z1[k], z2[k], 0.07, false));
     trainer.step(torch::stack(losses).mean());
-  }
+  };
+  // One untimed step first: the first one faults in every buffer (a pre-training cell pays that once in
+  // thousands of steps), and with three timed iterations it weighed a third of the figure.
+  step();
+  const auto started = std::chrono::steady_clock::now();
+  for (auto _ : state) step();
   const double fwd = 2.0 * B * (encoder_macs(ec, N) + decoder_macs(dc, W, M));  // two views
   state.counters["fwd_GMAC"] = fwd / 1e9;
   // forward + backward ~ 3x the forward FLOPs
@@ -127,14 +131,16 @@ void BM_PolicyStep(benchmark::State& state) {
   const auto V = torch::randn({B * E, vel_in, 3, N}), x = torch::randn({B, N, 3}), y = torch::randn({B, E, 3}),
              target = torch::randn({B, E, 3});
   const auto channels = torch::randn({B * E, grip_in, 3});
-  const auto started = std::chrono::steady_clock::now();
-  for (auto _ : state) {
+  auto step = [&] {
     const auto map = vel->forward(V).view({B, E, 3, N});
     const auto w = gaussian_weights(x, y, 0.05);
     const auto diff = map - target.unsqueeze(3);
     const auto loss = (w * (diff * diff).sum(2)).sum(1).mean() + 0.05 * grip->forward(channels).pow(2).mean();
     trainer.step(loss);
-  }
+  };
+  step();  // untimed, as in BM_PretrainStep
+  const auto started = std::chrono::steady_clock::now();
+  for (auto _ : state) step();
   // forward multiply-adds per coordinate of each point of each map: the first VN-Linear (vel_in x H), the
   // direction products of both VN-LeakyReLUs and the second VN-Linear (H x H each), the output layer (H);
   // backward ~2x. (Until 22 December this counted 2 vel_in H + 4 H^2 + H, 1.5x too many at the paper size.)
