@@ -78,7 +78,7 @@ struct Files {
 void write_head(const Study& study, const ReportData& data, Page& page) {
   const json& ctx = data.context;
   const std::string title = study.title.empty() ? "EquivBench study " + study.name : study.title;
-  const std::string provenance = fmt::format(
+  std::string provenance = fmt::format(
       "Study `{}`, profile `{}`, backend `{}`, seeds {}, {} episodes per cell. Revision `{}`, harness {}, host `{}` "
       "({} cores), first run {}.",
       study.name, profile_name(study.profile), study.backend, json(study.seeds).dump(), study.episodes,
@@ -90,6 +90,22 @@ void write_head(const Study& study, const ReportData& data, Page& page) {
       "excluded). Failed or missing episodes are counted; physics failures score 0. An episode succeeds at a reward "
       "of at least {}. The statistics are defined in docs/results.md.",
       num(study.report.success_threshold, 2));
+  // the demonstrations' protocol, said only where the study departs from the defaults (the paper's one
+  // camera, the expert's sketch, its noise), so that such a report cannot pass for one of the defaults'
+  std::vector<std::string> departures;
+  if (study.demo_views != 1)
+    departures.push_back(fmt::format("recorded by {} cameras around the scene (`data.demo_views`)", study.demo_views));
+  if (study.demos_to_horizon) departures.push_back("recorded to the task's horizon (`data.demo_length`)");
+  if (study.demo_noise != kDemoExecutionNoise)
+    departures.push_back(fmt::format("execution noise {} m/s (`data.demo_noise`)", study.demo_noise));
+  if (!departures.empty()) {
+    std::string list;
+    for (size_t i = 0; i < departures.size(); ++i)
+      list += (i == 0 ? "" : i + 1 == departures.size() ? " and " : ", ") + departures[i];
+    provenance +=
+        fmt::format(" The demonstrations differ from the defaults (one camera, the expert's sketch, {} m/s): {}.",
+                    kDemoExecutionNoise, list);
+  }
   page.md << "# " << title << "\n\n" << provenance << "\n\n" << reading << "\n\n";
   page.html
       << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html_escape(title)

@@ -294,6 +294,25 @@ TEST(Report, SplitsTheSetupsThatTurnTheSceneAt90DegreesOfYaw) {
   }
 }
 
+// A study whose demonstrations differ from the defaults says so in the report's head, each difference
+// named by its key; the default study's head says nothing of them (the golden files).
+TEST(Report, SaysWhereTheDemonstrationsDifferFromTheDefaults) {
+  SyntheticResults r;
+  r.study.demo_views = 4;
+  r.study.demo_noise = 0.06;
+  const fs::path out = r.dir / "report";
+  write_report(r.study, collect_report(r.study, *r.store), out.string());
+  const std::string md = slurp(out / "report.md");
+  const std::string head = md.substr(0, md.find("Each cell:"));
+  EXPECT_NE(head.find("The demonstrations differ from the defaults (one camera, the expert's sketch, 0.02 m/s): "
+                      "recorded by 4 cameras around the scene (`data.demo_views`) and execution noise 0.06 m/s "
+                      "(`data.demo_noise`)."),
+            std::string::npos)
+      << head;
+  EXPECT_NE(slurp(out / "report.html").find("recorded by 4 cameras around the scene (<code>data.demo_views</code>)"),
+            std::string::npos);
+}
+
 // The HTML report renders the Markdown's inline marks: escaped first, then pairs of ** and ` in order; an
 // unpaired last mark stays as typed.
 TEST(Report, InlineMarkdownBecomesHtml) {
