@@ -25,6 +25,7 @@ struct DataArgs {
   int count = 0;
   uint64_t seed = 0;
   std::string demo_length = "sketch";
+  int demo_views = 1;
   std::vector<std::string> params, backend_params;
 };
 
@@ -41,6 +42,7 @@ int cmd_data(const DataArgs& a) {
   if (a.demo_length != "sketch" && a.demo_length != "horizon")
     throw std::runtime_error("--demo-length must be sketch or horizon");
   req.demos_to_horizon = a.demo_length == "horizon";
+  req.demo_views = a.demo_views;
   check_setup(*tb.task, a.setup);
   if (a.setup != "original" && a.kind != "demos") throw std::runtime_error("--setup applies to --kind demos only");
   req.setup = a.setup;
@@ -255,6 +257,10 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   data->add_option("--out", da.out, "output file (default <task>-<kind>.h5)");
   data->add_option("--demo-length", da.demo_length,
                    "demonstrations end with the expert's sketch (default) or go on to the horizon");
+  data->add_option("--demo-views", da.demo_views,
+                   "cameras recording each demonstration, turned 360/V degrees apart about the vertical through the "
+                   "target (default 1; a study's data.demo_views)")
+      ->check(CLI::Range(1, 12));
   data->add_option("--setup", da.setup,
                    "demonstrations in the evaluation scenes of this setup (demo k = evaluation episode k), for "
                    "`fit` (default original: the canonical scene policies train on)");

@@ -122,6 +122,10 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
     }
   } progress{progress_fn};
 
+  if (kind == "demos" && r.demo_views > 1 && has_capability(backend_d, capability::observation))
+    throw DataFailure("data.demo_views " + std::to_string(r.demo_views) + ": backend " + backend_d.name +
+                      " observes with its own camera, which the harness cannot turn");
+
   Attributes file_attrs = file_attributes(task_d, backend_d, kind, task_params, study_seed);
   if (kind == "demos") file_attrs.texts["demo_length"] = r.demos_to_horizon ? "horizon" : "sketch";
   if (r.setup != "original") file_attrs.texts["setup"] = r.setup;  // the canonical sets keep their bytes
@@ -133,9 +137,6 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
   const TaskInfo& info = task_d.task;
   int kept = 0, attempts = 0, discarded = 0;
 
-  if (kind == "demos" && r.demo_views > 1 && has_capability(backend_d, capability::observation))
-    throw DataFailure("data.demo_views " + std::to_string(r.demo_views) + ": backend " + backend_d.name +
-                      " observes with its own camera, which the harness cannot turn");
   if (kind == "demos") {
     const int max_attempts = std::max(200, 4 * count);
     for (int k = 0; kept < count; ++k) {

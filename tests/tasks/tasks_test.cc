@@ -602,6 +602,19 @@ TEST(Datasets, DemoViewsRecordTheSameDemonstrationFromTurnedCameras) {
     EXPECT_LT(std::hypot(c[0][0] - c[1][0], c[0][1] - c[1][1], c[0][2] - c[1][2]), 0.1) << "view " << j;
   }
   EXPECT_EQ(four.file_attributes().numbers.at("demo_views"), 4);
+
+  // a backend that delivers its own clouds (a robot; here the fixture) has no camera the harness can turn
+  PluginRegistry fixtures;
+  fixtures.scan({FIXTURE_PLUGIN_DIR});
+  r.task = fixtures.find(PluginKind::task, "fixture_reach")->descriptor;
+  r.backend = fixtures.find(PluginKind::backend, "fixture_points")->descriptor;
+  r.path = (dir / "robot.h5").string();
+  const Status refused = generate_dataset(r, nullptr, &summary);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_NE(refused.message.find("data.demo_views 4: backend fixture_points observes with its own camera"),
+            std::string::npos)
+      << refused.message;
+  EXPECT_FALSE(fs::exists(r.path + ".partial"));
   fs::remove_all(dir);
 }
 
