@@ -260,7 +260,7 @@ void add_tool_commands(CLI::App& app, CommandRun* chosen) {
   data->add_option("--demo-views", da.demo_views,
                    "cameras recording each demonstration, turned 360/V degrees apart about the vertical through the "
                    "target (default 1; a study's data.demo_views)")
-      ->check(CLI::Range(1, 12));
+      ->check(CLI::Range(1, kMaxDemoViews));
   data->add_option("--setup", da.setup,
                    "demonstrations in the evaluation scenes of this setup (demo k = evaluation episode k), for "
                    "`fit` (default original: the canonical scene policies train on)");

@@ -10,6 +10,7 @@
 #include "equivbench/dataset.h"
 #include "equivbench/geometry.h"
 #include "equivbench/random.h"
+#include "scene_kit.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -72,8 +73,8 @@ struct ExtraView {
   Status record(const Backend& backend, Observer& observer) {
     Observation ob;
     if (Status s = observer.observe(backend, scene, rng, &ob); !s) return s;
-    drop_nonfinite_points(&ob.points);
-    if (ob.num_points() < kMinCloudPoints && !previous.empty()) ob.points = previous;  // as run_episode does
+    int dropped = 0;
+    repair_cloud(&ob.points, previous, &dropped);  // as run_episode does with the scene camera's
     previous = ob.points;
     points.insert(points.end(), ob.points.begin(), ob.points.end());
     return Status::success();
@@ -83,11 +84,12 @@ struct ExtraView {
 std::vector<ExtraView> extra_views(const EpisodeScene& scene, int views, uint64_t episode_seed) {
   std::vector<ExtraView> out;
   for (int j = 1; j < views; ++j) {
-    const double turn = 2.0 * geo::kPi * j / views, c = std::cos(turn), s = std::sin(turn);
     ExtraView v{scene, Rng(episode_seed, "points_view_" + std::to_string(j)), {}, {}};
+    const auto& eye = scene.camera.eye;
     const auto& q = scene.camera.target;
-    const double dx = scene.camera.eye[0] - q[0], dy = scene.camera.eye[1] - q[1];
-    v.scene.camera.eye = {q[0] + c * dx - s * dy, q[1] + s * dx + c * dy, scene.camera.eye[2]};
+    // the eye's offset from the target turned about the vertical through it, at the same height
+    const Placement turn{2.0 * geo::kPi * j / views, q[0], q[1]};
+    v.scene.camera.eye = turn.to_world({eye[0] - q[0], eye[1] - q[1], eye[2]});
     out.push_back(std::move(v));
   }
   return out;
@@ -122,6 +124,9 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
     }
   } progress{progress_fn};
 
+  if (kind == "demos" && (r.demo_views < 1 || r.demo_views > kMaxDemoViews))
+    throw DataFailure("data.demo_views " + std::to_string(r.demo_views) + ": expected 1 to " +
+                      std::to_string(kMaxDemoViews) + " cameras");
   if (kind == "demos" && r.demo_views > 1 && has_capability(backend_d, capability::observation))
     throw DataFailure("data.demo_views " + std::to_string(r.demo_views) + ": backend " + backend_d.name +
                       " observes with its own camera, which the harness cannot turn");
@@ -173,12 +178,11 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       }
       o.record.attrs = scene_attributes(req, scene, o);
       check(writer.write_demo(o.record));
-      for (size_t j = 0; j < views.size(); ++j) {
-        DemoRecord view = o.record;
-        view.obs_points = std::move(views[j].points);
-        view.attrs = scene_attributes(req, views[j].scene, o);
-        view.attrs.numbers["view"] = static_cast<double>(j + 1);
-        check(writer.write_demo(view));
+      for (size_t j = 0; j < views.size(); ++j) {  // the same record written again with each view's clouds
+        o.record.obs_points = std::move(views[j].points);
+        o.record.attrs = scene_attributes(req, views[j].scene, o);
+        o.record.attrs.numbers["view"] = static_cast<double>(j + 1);
+        check(writer.write_demo(o.record));
       }
       ++kept;
       progress.send(

@@ -26,7 +26,7 @@ struct DataRequest {
   // Cameras each demonstration is recorded by: 1, the scene's own; V > 1 adds V - 1 cameras turned
   // about the vertical through the camera's target by 360 j / V degrees, each view written as a
   // demonstration of its own (the same states and actions, another partial cloud): count V files' worth.
-  int demo_views = 1;
+  int demo_views = 1;  // 1 to kMaxDemoViews
   // Demonstrations of the canonical scene ("original", what policies train on), or of the evaluation
   // scenes of another setup (attempt k = evaluation episode k of that setup): a diagnostic set on which
   // `fit` measures a policy open loop in the scenes it is evaluated in.

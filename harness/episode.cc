@@ -93,6 +93,13 @@ int drop_nonfinite_points(std::vector<float>* points) {
   return dropped;
 }
 
+bool repair_cloud(std::vector<float>* points, const std::vector<float>& previous, int* dropped) {
+  *dropped += drop_nonfinite_points(points);
+  if (static_cast<int>(points->size() / 3) >= kMinCloudPoints) return false;
+  if (!previous.empty()) *points = previous;
+  return true;
+}
+
 // A robot reports only what it measures; the task's reward needs the whole world state.
 bool state_is_complete(const SceneDesc& scene, const WorldState& state) {
   return state.box_poses.size() == scene.boxes.size() && state.cloth_nodes.size() == scene.cloths.size() &&
@@ -139,14 +146,10 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
       return finish(out);
     }
     obs.t = t;
-    out.dropped_points += drop_nonfinite_points(&obs.points);
+    if (repair_cloud(&obs.points, previous.points, &out.dropped_points)) ++out.empty_cloud_events;
     backend.read_state(&state);
     if (obs.ee_pos.empty()) obs.ee_pos.assign(state.gripper_positions.begin(), state.gripper_positions.end());
     obs.gripper = gripper_state;
-    if (obs.num_points() < kMinCloudPoints) {
-      ++out.empty_cloud_events;
-      if (!previous.points.empty()) obs.points = previous.points;
-    }
     previous = obs;
 
     // act, sanitise, clip

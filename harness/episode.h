@@ -64,6 +64,7 @@ struct EpisodeOutcome {
 // a demonstration is kept when it scores at least this (docs/design/tasks.md 6.2)
 constexpr double kDemoMinReward = 0.9;
 constexpr double kDemoExecutionNoise = 0.02;  // m/s: the default scale of execution_noise (docs/design/tasks.md 2.7)
+constexpr int kMaxDemoViews = 12;             // cameras that may record a demonstration (data.demo_views)
 constexpr double kGraspRadius = 0.15;         // metres, fixed (docs/design/tasks.md 2.2)
 constexpr float kVelocityClip = 1.0f;         // m/s per component
 constexpr int kMinCloudPoints = 16;
@@ -79,6 +80,11 @@ EpisodeOutcome run_episode(const Task& task, Backend& backend, Observer& observe
 // Clouds at the policy boundary: a depth camera reports pixels without depth as NaN, and no policy
 // should see them. Removes every point of `points` (N*3) with a non-finite coordinate; returns how many.
 int drop_nonfinite_points(std::vector<float>* points);
+
+// The rule every recorded cloud follows: its non-finite points dropped (their count added to *dropped),
+// and a cloud left with fewer than kMinCloudPoints replaced by `previous` when there is one. Returns
+// whether it was that short (an empty-cloud event).
+bool repair_cloud(std::vector<float>* points, const std::vector<float>& previous, int* dropped);
 
 // The grasp rule at the start of a control step: release when open, else attach the nearest free
 // node within kGraspRadius. Exposed for tests.

@@ -244,8 +244,10 @@ void read_data(Checker& c, const YAML::Node& root, Study& study) {
       }
       if (d["demo_views"]) {
         read_count(d["demo_views"], "demo_views", &study.demo_views);
-        if (study.demo_views > 12)
-          c.fail(d["demo_views"], "demo_views", "expected 1 to 12 cameras, got " + std::to_string(study.demo_views));
+        if (study.demo_views > kMaxDemoViews)
+          c.fail(
+              d["demo_views"], "demo_views",
+              "expected 1 to " + std::to_string(kMaxDemoViews) + " cameras, got " + std::to_string(study.demo_views));
       }
       if (d["demo_length"]) {
         std::string text;
