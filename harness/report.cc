@@ -99,12 +99,9 @@ void write_head(const Study& study, const ReportData& data, Page& page) {
   if (study.demo_noise != kDemoExecutionNoise)
     departures.push_back(fmt::format("execution noise {} m/s (`data.demo_noise`)", study.demo_noise));
   if (!departures.empty()) {
-    std::string list;
-    for (size_t i = 0; i < departures.size(); ++i)
-      list += (i == 0 ? "" : i + 1 == departures.size() ? " and " : ", ") + departures[i];
     provenance +=
         fmt::format(" The demonstrations differ from the defaults (one camera, the expert's sketch, {} m/s): {}.",
-                    kDemoExecutionNoise, list);
+                    kDemoExecutionNoise, english_list(departures));
   }
   page.md << "# " << title << "\n\n" << provenance << "\n\n" << reading << "\n\n";
   page.html

@@ -83,9 +83,9 @@ bool on_claimed_side(const ClaimTest& t) {
 // "Rot", or "over tasks and setups" when the test pools every setup of the artefact
 std::string setups_text(const std::vector<std::string>& setups, const Artefact& a) {
   if (setups.size() > 1 && setups.size() == a.setups.size()) return "over tasks and setups";
-  std::string out;
-  for (const auto& s : setups) out += (out.empty() ? "" : " and ") + setup_label(s);
-  return setups.size() > 1 ? "over tasks in " + out : out;
+  std::vector<std::string> labels;
+  for (const auto& s : setups) labels.push_back(setup_label(s));
+  return setups.size() > 1 ? "over tasks in " + english_list(labels) : english_list(labels);
 }
 
 std::string default_label(const Study& study, const Artefact& a, const ClaimTestSpec& t) {

@@ -81,6 +81,12 @@ std::string color_of(const Study& study, const std::string& name) {
   return m ? m->color : "#333333";
 }
 
+std::string english_list(const std::vector<std::string>& items) {
+  std::string out;
+  for (size_t i = 0; i < items.size(); ++i) out += (i == 0 ? "" : i + 1 == items.size() ? " and " : ", ") + items[i];
+  return out;
+}
+
 std::string setup_label(const std::string& s) {
   static const std::map<std::string, std::string> labels = {{"original", "Original"}, {"rot", "Rot"},
                                                             {"scale", "Scale"},       {"rot_scale", "Rot+Scale"},

@@ -15,6 +15,8 @@ std::string html_escape(const std::string& s);
 // A line of the report's Markdown as HTML: escaped, **bold** as <b>, `code` as <code>.
 std::string inline_html(const std::string& s);
 std::string interval(double lo, double hi, int digits = 2);  // "[0.41, 0.66]"
+// "a", "a and b", "a, b and c"
+std::string english_list(const std::vector<std::string>& items);
 
 // Methods of an artefact as its rows: the study's order, then the oracle.
 std::vector<std::string> rows_of(const Study& study, const Artefact& a);
