@@ -65,16 +65,18 @@ Attributes file_attributes(const PluginDescriptor& task, const PluginDescriptor&
 
 // A further camera recording a demonstration: the scene's camera turned about the vertical through its
 // target. Its clouds are taken at the states the scene's camera sees, one per step, with their own draw.
+// A too-short cloud counts as an empty-cloud event, which discards the attempt as the scene camera's does.
 struct ExtraView {
   EpisodeScene scene;
   Rng rng;
   std::vector<float> points, previous;
+  int empty_cloud_events = 0;
 
   Status record(const Backend& backend, Observer& observer) {
     Observation ob;
     if (Status s = observer.observe(backend, scene, rng, &ob); !s) return s;
     int dropped = 0;
-    repair_cloud(&ob.points, previous, &dropped);  // as run_episode does with the scene camera's
+    if (repair_cloud(&ob.points, previous, &dropped)) ++empty_cloud_events;  // as run_episode's rule
     previous = ob.points;
     points.insert(points.end(), ob.points.begin(), ob.points.end());
     return Status::success();
@@ -84,7 +86,7 @@ struct ExtraView {
 std::vector<ExtraView> extra_views(const EpisodeScene& scene, int views, uint64_t episode_seed) {
   std::vector<ExtraView> out;
   for (int j = 1; j < views; ++j) {
-    ExtraView v{scene, Rng(episode_seed, "points_view_" + std::to_string(j)), {}, {}};
+    ExtraView v{scene, Rng(episode_seed, "points_view_" + std::to_string(j)), {}, {}, 0};
     const auto& eye = scene.camera.eye;
     const auto& q = scene.camera.target;
     // the eye's offset from the target turned about the vertical through it, at the same height
@@ -171,9 +173,15 @@ Status generate_dataset(const DataRequest& r, const std::function<void(double, c
       ++attempts;
       if (o.failure.find(kBackendUnavailable) != std::string::npos)
         throw DataFailure("demonstration attempt " + std::to_string(k) + ": " + o.failure);
-      if (!o.failure.empty() || o.empty_cloud_events > 0 || o.reward < kDemoMinReward) {
+      int view_empty_clouds = 0;
+      for (const ExtraView& v : views) view_empty_clouds += v.empty_cloud_events;
+      if (!o.failure.empty() || o.empty_cloud_events + view_empty_clouds > 0 || o.reward < kDemoMinReward) {
         ++discarded;
-        std::cout << "demo attempt " << k << " discarded: reward " << o.reward << " " << o.failure << std::endl;
+        std::cout << "demo attempt " << k << " discarded: reward " << o.reward << " " << o.failure
+                  << (view_empty_clouds > 0
+                          ? " (" + std::to_string(view_empty_clouds) + " empty clouds in the further views)"
+                          : "")
+                  << std::endl;
         continue;
       }
       o.record.attrs = scene_attributes(req, scene, o);
