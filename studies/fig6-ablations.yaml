@@ -5,7 +5,7 @@ profile: quick
 backend: bullet
 episodes: {smoke: 2, quick: 10, paper: 50}
 data:
-  demos: {smoke: 2, quick: 20, paper: 50}
+  demos: {smoke: 2, quick: 50, paper: 50}
   pretrain: {smoke: 4, quick: 200, paper: 200}
   tasks:
     box_close: {pretrain: {smoke: 8, quick: 2000, paper: 20000}}

@@ -6,7 +6,9 @@ backend: bullet
 seeds: [0]
 episodes: 10
 data:
-  demos: 20
+  # the paper's 50 demonstrations per task (since investigation H68; 20 before), which the Table I proxy
+  # shares here (the paper's real robots learned from 20, as table1-real-protocol.yaml does alone)
+  demos: 50
   pretrain: 200
   tasks:
     box_close: {pretrain: 2000}

@@ -7,7 +7,8 @@ profile: quick
 backend: bullet
 episodes: 10
 data:
-  demos: {smoke: 2, quick: 20, paper: 50}
+  # the paper's real robots learned from 20 human demonstrations each (section VI)
+  demos: {smoke: 2, quick: 20, paper: 20}
   pretrain: {smoke: 4, quick: 200, paper: 200}
   tasks:
     box_close: {pretrain: {smoke: 8, quick: 2000, paper: 20000}}
