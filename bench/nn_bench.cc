@@ -1,6 +1,6 @@
 // Benchmarks of the networks (docs/design/networks.md 11): a pre-training step, a policy training step and act
 // latency, with the forward FLOP count and the achieved GFLOP/s beside the machine's matrix-multiply
-// peak. Run: build/bin/equivbench_nn_bench (figures in docs/policies.md).
+// peak. Run: build/bin/equivbench_nn_bench (figures in docs/performance.md).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "equivact_net.h"
 #include "malloc_tunables.h"
 #include "minkunet.h"
 
@@ -113,30 +114,46 @@ BENCHMARK(BM_PretrainStep)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
-// One policy step on cached features, as the equivact plugin trains its heads: one velocity map per
-// end-effector (its input channels: C local features, the E offsets, its position and C global ones),
-// the gripper head, the Gaussian-weighted loss and Adam. range: batch, points, C, velocity width H_v
-// (gripper H_v / 2), kernels (0 reference, 1 fused). {32, 1024, 32, 64}: the paper profile;
+// The equivact plugin's policy network with the shipped wiring (policies/methods.yaml: local features, the
+// offsets of every end-effector, its position and Theta_R into the velocity head), a VN encoder of
+// C channels and `blocks` blocks on `points` points, heads of H (velocity) and H / 2 (gripper) channels,
+// two end-effectors.
+equivact::PolicyNet shipped_policy_net(int64_t C, int64_t blocks, int64_t points, int64_t H) {
+  const nlohmann::json enc = {{"variant", "vn"}, {"hidden", C},      {"out_channels", C}, {"blocks", blocks},
+                              {"knn", 8},        {"points", points}, {"twin_width", 40}};
+  equivact::HeadConfig head;
+  head.velocity_hidden = H;
+  head.gripper_hidden = H / 2;
+  head.velocity_eef = true;
+  head.velocity_global = true;
+  return equivact::PolicyNet(ConfigBlock(enc), head);
+}
+
+// One policy step on cached features, as the equivact plugin trains its heads, through its own code
+// (equivact_net.h): each end-effector's input assembled and its velocity map computed at every point, the
+// gripper head at the nearest point, the Gaussian-weighted loss, Adam. range: batch, points, C, velocity
+// width H_v (gripper H_v / 2), kernels (0 reference, 1 fused). {32, 1024, 32, 64}: the paper profile;
 // {16, 256, 16, 64}: the quick profile at the paper's head widths.
 void BM_PolicyStep(benchmark::State& state) {
   torch::set_num_threads(2);
   set_vn_kernels(state.range(4) ? VNKernels::fused : VNKernels::reference);
   const int64_t B = state.range(0), N = state.range(1), C = state.range(2), H = state.range(3), E = 2;
-  const int64_t vel_in = 2 * C + E + 1, grip_in = 2 * C + 2;
-  VNVelocityHead vel(vel_in, H, 0.2);
-  VNGripperHead grip(grip_in, H / 2, 0.2);
-  std::vector<torch::Tensor> params = vel->parameters();
-  for (auto& p : grip->parameters()) params.push_back(p);
+  auto net = shipped_policy_net(C, 2, N, H);  // the encoder does not run: its features are cached
+  std::vector<torch::Tensor> params = net.vvel->parameters();
+  for (auto& p : net.vgrip->parameters()) params.push_back(p);
   Trainer trainer(params, 1e-3, 1000);
-  const auto V = torch::randn({B * E, vel_in, 3, N}), x = torch::randn({B, N, 3}), y = torch::randn({B, E, 3}),
-             target = torch::randn({B, E, 3});
-  const auto channels = torch::randn({B * E, grip_in, 3});
+  equivact::Features f;  // what the plugin caches per frame, here random
+  f.local = torch::randn({B, C, 3, N});
+  f.global = torch::randn({B, C, 3});
+  f.x = torch::randn({B, N, 3});
+  f.world = f.x;
+  f.c = torch::zeros({B, 3});
+  f.s = torch::ones({B});
+  const auto ee = torch::randn({B, E, 3}), target = torch::randn({B, E, 3});
+  const auto grip_target = (torch::rand({B, E}) > 0.5).to(torch::kFloat);
   auto step = [&] {
-    const auto map = vel->forward(V).view({B, E, 3, N});
-    const auto w = gaussian_weights(x, y, 0.05);
-    const auto diff = map - target.unsqueeze(3);
-    const auto loss = (w * (diff * diff).sum(2)).sum(1).mean() + 0.05 * grip->forward(channels).pow(2).mean();
-    trainer.step(loss);
+    const auto out = equivact::heads(net, f, ee, true);
+    trainer.step(equivact::bc_loss(out, f, ee, target, grip_target, 0.05, 0.05));
   };
   step();  // untimed, as in BM_PretrainStep
   const auto started = std::chrono::steady_clock::now();
@@ -144,6 +161,7 @@ void BM_PolicyStep(benchmark::State& state) {
   // forward multiply-adds per coordinate of each point of each map: the first VN-Linear (vel_in x H), the
   // direction products of both VN-LeakyReLUs and the second VN-Linear (H x H each), the output layer (H);
   // backward ~2x. (Until 22 December this counted 2 vel_in H + 4 H^2 + H, 1.5x too many at the paper size.)
+  const int64_t vel_in = 2 * C + E + 1;
   const double fwd = 3.0 * B * E * N * (vel_in * H + 3 * H * H + H);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   state.counters["GFLOP/s"] =
@@ -257,52 +275,35 @@ BENCHMARK(BM_PolicyStep)
     ->ArgsProduct({{16}, {256}, {16}, {64}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
-// `act` as the equivact plugin runs it at the paper sizes: the encoder on 1,024 points, then per
-// end-effector the velocity head at its nearest point only, on the shipped inputs (C local features, the
-// two offsets, its position and C global ones: 2C + 3 vector channels), and the gripper head. (Until 22
-// December the benchmark ran the velocity map at all 1,024 points on C channels, which deployment never does.)
+// `act` as the equivact plugin runs it at the paper sizes, through its own code (equivact_net.h): the
+// encoder on 1,024 points, then per end-effector the velocity head at its nearest point only, on the
+// shipped inputs (C local features, the two offsets, its position and C global ones), and the gripper head.
+// (Until 22 December the benchmark ran the velocity map at all 1,024 points on C channels, which deployment
+// never does; until 25 December it assembled the heads' inputs itself.)
 void BM_Act(benchmark::State& state) {
   torch::set_num_threads(2);
   set_vn_kernels(state.range(0) ? VNKernels::fused : VNKernels::reference);  // 0 reference, 1 fused
-  EncoderConfig ec;
-  VNEncoder enc(ec);
-  const int64_t C = ec.out_channels, E = 2;
-  VNVelocityHead vel(2 * C + E + 1, 64, 0.2);
-  VNGripperHead grip(2 * C + 2, 32, 0.2);
-  enc->eval();
+  const int64_t N = 1024, E = 2;
+  auto net = shipped_policy_net(32, 4, N, 64);
+  net.eval();
   torch::NoGradGuard no_grad;
-  const auto x = torch::randn({1, 1024, 3});
+  const auto x = torch::randn({1, N, 3});
   const auto ee = torch::randn({1, E, 3});
   // A controller cares about the slow calls, so each call is timed and the median and p99 reported.
   std::vector<double> call_ms;
   call_ms.reserve(state.max_iterations);
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    const auto z = enc->forward(x);
-    const auto y = (ee - z.c.unsqueeze(1)) / z.s.view({-1, 1, 1});  // [1, E, 3] in the normalised frame
-    const auto nearest = nearest_point(z.x_norm, y);                // [1, E]
-    const auto R = z.R.unsqueeze(3);                                // [1, C, 3, 1]
-    std::vector<torch::Tensor> grip_rows;
-    for (int64_t e = 0; e < E; ++e) {
-      const int64_t k = nearest[0][e].item<int64_t>();
-      const auto Vk = z.V.select(3, k).unsqueeze(3);  // [1, C, 3, 1]
-      const auto xk = z.x_norm.select(1, k);          // [1, 3]
-      std::vector<torch::Tensor> parts{Vk};
-      for (int64_t o : {e, 1 - e}) parts.push_back((y.select(1, o) - xk).view({1, 1, 3, 1}));
-      parts.push_back(y.select(1, e).view({1, 1, 3, 1}));
-      parts.push_back(R);
-      benchmark::DoNotOptimize(vel->forward(torch::cat(parts, 1)).data_ptr());
-      grip_rows.push_back(
-          torch::cat({Vk.squeeze(3), z.R, y.select(1, e).view({1, 1, 3}), (y.select(1, e) - xk).view({1, 1, 3})}, 1));
-    }
-    benchmark::DoNotOptimize(grip->forward(torch::cat(grip_rows, 0)).data_ptr());
+    const auto out = equivact::heads(net, equivact::encode(*net.encoder, x), ee, false);
+    benchmark::DoNotOptimize(out.velocity.data_ptr());
+    benchmark::DoNotOptimize(out.gripper.data_ptr());
     call_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
   std::sort(call_ms.begin(), call_ms.end());
   const auto quantile = [&](double q) { return call_ms[static_cast<size_t>(q * (call_ms.size() - 1))]; };
   state.counters["median_ms"] = quantile(0.5);
   state.counters["p99_ms"] = quantile(0.99);
-  state.counters["fwd_GMAC"] = encoder_macs(ec, 1024) / 1e9;
+  state.counters["fwd_GMAC"] = encoder_macs(net.encoder->vn->cfg, N) / 1e9;
   set_vn_kernels(VNKernels::reference);
 }
 BENCHMARK(BM_Act)->Arg(0)->Arg(1)->Iterations(1000)->Unit(benchmark::kMillisecond);

@@ -1,7 +1,7 @@
 # Policy plugins. All networks live once in policies/nn (LibTorch), linked statically into each
 # plugin; no LibTorch type crosses the plugin ABI.
 if(EQUIVBENCH_WITH_TORCH)
-  add_library(equivbench_nn STATIC nn/vn.cc nn/vn_fused.cc nn/train.cc nn/pointnet.cc nn/sparse_conv.cc nn/minkunet.cc)
+  add_library(equivbench_nn STATIC nn/vn.cc nn/vn_fused.cc nn/train.cc nn/pointnet.cc nn/sparse_conv.cc nn/minkunet.cc nn/equivact_net.cc)
   target_include_directories(equivbench_nn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/nn)
   target_link_libraries(equivbench_nn PUBLIC equivbench_sdk equivbench_dataset nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
   target_compile_options(equivbench_nn PUBLIC ${TORCH_CXX_FLAGS})

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "equivact_net.h"
 #include "equivbench/interfaces.h"
 #include "equivbench/params.h"
 #include "train.h"
@@ -19,6 +20,7 @@ namespace {
 
 using namespace equivbench;
 using namespace equivbench::nn;
+using namespace equivbench::nn::equivact;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -132,38 +134,6 @@ json encoder_config(const Params& p) {
 
 // --- networks --------------------------------------------------------------------------------
 
-// The encoder of either variant behind one interface.
-struct Encoder : torch::nn::Module {
-  explicit Encoder(const ConfigBlock& cfg) : scalar(variant(cfg) == "scalar") {
-    const int64_t blocks = config_size(cfg, "blocks", 1, kMaxBlocks), knn = config_size(cfg, "knn", 1, kMaxKnn);
-    config_size(cfg, "points", kMinPoints, kMaxPoints);
-    if (scalar) {
-      twin = register_module("twin", ScalarEncoder(config_size(cfg, "twin_width", 1, kMaxWidth), blocks, knn));
-    } else {
-      EncoderConfig c;
-      c.hidden = config_size(cfg, "hidden", 1, kMaxWidth);
-      c.out_channels = config_size(cfg, "out_channels", 1, kMaxWidth);
-      c.blocks = blocks;
-      c.knn = knn;
-      const std::string context = cfg.value<std::string>("block_context", "cloud");
-      if (context != "cloud" && context != "neighbours")
-        throw std::invalid_argument(cfg.name("block_context") + " is '" + context + "', not cloud or neighbours");
-      c.neighbour_context = context == "neighbours";
-      vn = register_module("vn", VNEncoder(c));
-    }
-  }
-  static std::string variant(const ConfigBlock& cfg) {
-    const json& v = cfg.at("variant");
-    if (v != "vn" && v != "scalar")
-      throw std::invalid_argument(cfg.name("variant") + " is " + v.dump() + ", not vn or scalar");
-    return v;
-  }
-  int64_t channels() const { return scalar ? twin->width : vn->cfg.out_channels; }
-  bool scalar;
-  VNEncoder vn{nullptr};
-  ScalarEncoder twin{nullptr};
-};
-
 struct PretrainNet : torch::nn::Module {
   PretrainNet(const ConfigBlock& enc, const DecoderConfig& dec) {
     encoder = register_module("encoder", std::make_shared<Encoder>(enc));
@@ -188,183 +158,6 @@ struct PretrainNet : torch::nn::Module {
   ImplicitDecoder vdec{nullptr};
   ScalarDecoder sdec{nullptr};
 };
-
-// How the heads are wired (stored in the checkpoint; a checkpoint without a key has the paper's wiring).
-struct HeadConfig {
-  int64_t velocity_hidden = 64, gripper_hidden = 32, effectors = 2;
-  bool velocity_eef = false;      // head.velocity_input == local_eef
-  bool velocity_global = false;   // head.velocity_global
-  bool velocity_local = true;     // head.velocity_local
-  bool velocity_position = true;  // head.eef_position (with velocity_eef)
-  bool grip_eef = true;           // grip.eef_channels
-
-  json to_json() const {
-    return {{"velocity_hidden", velocity_hidden},
-            {"gripper_hidden", gripper_hidden},
-            {"effectors", effectors},
-            {"velocity_input", velocity_eef ? "local_eef" : "local"},
-            {"velocity_global", velocity_global},
-            {"velocity_local", velocity_local},
-            {"velocity_eef_position", velocity_position},
-            {"grip_eef_channels", grip_eef}};
-  }
-  static HeadConfig from_json(const ConfigBlock& j) {
-    HeadConfig h;
-    h.velocity_hidden = config_size(j, "velocity_hidden", 1, kMaxWidth);
-    h.gripper_hidden = config_size(j, "gripper_hidden", 1, kMaxWidth);
-    h.effectors = j.contains("effectors") ? config_size(j, "effectors", 1, kMaxEffectors) : 2;
-    h.velocity_eef = j.value<std::string>("velocity_input", "local") == "local_eef";
-    h.velocity_global = j.value("velocity_global", false);
-    h.velocity_local = j.value("velocity_local", true);
-    h.velocity_position = j.value("velocity_eef_position", true);
-    h.grip_eef = j.value("grip_eef_channels", true);
-    return h;
-  }
-};
-
-struct PolicyNet : torch::nn::Module {
-  PolicyNet(const ConfigBlock& enc, const HeadConfig& h) : head(h) {
-    encoder = register_module("encoder", std::make_shared<Encoder>(enc));
-    const int64_t C = encoder->channels(), E = h.effectors;
-    // a vector channel of the VN heads is one 3-vector; the scalar twin's heads take its 3 coordinates
-    const int64_t per_vector = encoder->scalar ? 3 : 1;
-    const int64_t eef_vectors = h.velocity_eef ? E + (h.velocity_position ? 1 : 0) : 0;
-    const int64_t vel_in = (h.velocity_local ? C : 0) + per_vector * eef_vectors + (h.velocity_global ? C : 0);
-    const int64_t grip_in = 2 * C + (h.grip_eef ? 2 * per_vector : 0);
-    if (encoder->scalar) {
-      svel = register_module("svel", ScalarVelocityHead(vel_in, h.velocity_hidden));
-      sgrip = register_module("sgrip", ScalarGripperHead(grip_in, h.gripper_hidden));
-    } else {
-      vvel = register_module("vvel", VNVelocityHead(vel_in, h.velocity_hidden, 0.2));
-      vgrip = register_module("vgrip", VNGripperHead(grip_in, h.gripper_hidden, 0.2));
-    }
-  }
-  HeadConfig head;
-  std::shared_ptr<Encoder> encoder;
-  VNVelocityHead vvel{nullptr};
-  VNGripperHead vgrip{nullptr};
-  ScalarVelocityHead svel{nullptr};
-  ScalarGripperHead sgrip{nullptr};
-};
-
-// What the heads need of a cloud, for either variant: per-point features, normalised points and the
-// frame (c, s) of the normalisation.
-struct Features {
-  torch::Tensor local;   // VN [B, C, 3, N] or scalar [B, C, N]
-  torch::Tensor global;  // VN Theta_R [B, C, 3] or scalar [B, C]
-  torch::Tensor x;       // points in the normalised frame [B, N, 3]
-  torch::Tensor world;   // points in the world [B, N, 3] (scalar variant)
-  torch::Tensor c, s;    // [B, 3], [B]
-};
-
-Features encode(Encoder& enc, const torch::Tensor& cloud) {
-  Features f;
-  f.world = cloud;
-  f.c = cloud.mean(1);
-  const auto centred = cloud - f.c.unsqueeze(1);
-  f.s = torch::clamp_min(safe_norm(centred, 2, false).mean(1), 1e-8);
-  if (enc.scalar) {
-    auto z = enc.twin->forward(cloud);
-    f.local = z.F;
-    f.global = z.global;
-    f.x = centred / f.s.view({-1, 1, 1});  // for the Gaussian weights and nearest points only
-  } else {
-    auto z = enc.vn->forward(cloud);
-    f.local = z.V;
-    f.global = z.R;
-    f.x = z.x_norm;
-  }
-  return f;
-}
-
-// Per end-effector: velocity in the head's units [B, E, 3] at the nearest point, gripper [B, E], and,
-// when asked for, the whole velocity map [B, E, 3, N] (one map per end-effector; with the paper's
-// local-only input the E maps are the same map).
-struct HeadOutput {
-  torch::Tensor map, velocity, gripper, nearest;
-};
-
-// The velocity branch's input for end-effector e at the points `pts` ([B, P] indices, or all points
-// when undefined): the local features (head.velocity_local), then (local_eef) the offsets y^e' - x_n of every
-// end-effector, own first, and y^e itself, then (velocity_global) the global feature. VN heads take these as vector
-// channels [B, Cin, 3, P] in the normalised frame; the twin's as scalars [B, Cin, P] in the world.
-torch::Tensor velocity_input(const PolicyNet& net, const Features& f, const torch::Tensor& y, int64_t e,
-                             const torch::Tensor& pts) {
-  const bool scalar = net.encoder->scalar;
-  const auto& frame_x = scalar ? f.world : f.x;  // [B, N, 3]
-  const int64_t B = frame_x.size(0), E = y.size(1);
-  torch::Tensor local = f.local, x = frame_x;
-  if (pts.defined()) {
-    const auto batch = torch::arange(B).unsqueeze(1).expand_as(pts);
-    x = frame_x.index({batch, pts});  // [B, P, 3]
-    if (net.head.velocity_local)
-      local = scalar ? f.local.permute({0, 2, 1}).index({batch, pts}).permute({0, 2, 1})         // [B, C, P]
-                     : f.local.permute({0, 3, 1, 2}).index({batch, pts}).permute({0, 2, 3, 1});  // [B, C, 3, P]
-  }
-  const int64_t P = x.size(1);
-  std::vector<torch::Tensor> parts;
-  if (net.head.velocity_local) parts.push_back(local);
-  // a [B, 3, P] field as one vector channel (VN) or three scalar channels (twin)
-  auto channel = [&](const torch::Tensor& v) { return scalar ? v : v.unsqueeze(1); };
-  if (net.head.velocity_eef) {
-    std::vector<int64_t> order{e};
-    for (int64_t o = 0; o < E; ++o)
-      if (o != e) order.push_back(o);
-    for (int64_t o : order) parts.push_back(channel((y.select(1, o).unsqueeze(1) - x).permute({0, 2, 1})));
-    if (net.head.velocity_position) parts.push_back(channel(y.select(1, e).unsqueeze(2).expand({B, 3, P})));
-  }
-  if (net.head.velocity_global) {
-    parts.push_back(scalar ? f.global.unsqueeze(2).expand({B, f.global.size(1), P})
-                           : f.global.unsqueeze(3).expand({B, f.global.size(1), 3, P}));
-  }
-  return torch::cat(parts, 1);
-}
-
-// full_map: compute the velocity map at every point (training, for the weighted loss); otherwise only
-// at each end-effector's nearest point (deployment).
-HeadOutput heads(PolicyNet& net, const Features& f, const torch::Tensor& ee_world, bool full_map) {
-  HeadOutput out;
-  const int64_t B = ee_world.size(0), E = ee_world.size(1);
-  const bool scalar = net.encoder->scalar;
-  const auto y = (ee_world - f.c.unsqueeze(1)) / f.s.view({-1, 1, 1});  // normalised [B, E, 3]
-  out.nearest = nearest_point(f.x, y);                                  // [B, E], SIM(3)-invariant
-  const auto batch = torch::arange(B).unsqueeze(1).expand({B, E});
-  const auto y_head = scalar ? ee_world : y;  // end-effectors in the frame of the head
-  auto run_velocity = [&](const torch::Tensor& in) { return scalar ? net.svel->forward(in) : net.vvel->forward(in); };
-  if (full_map) {
-    std::vector<torch::Tensor> maps;
-    if (net.head.velocity_eef) {
-      for (int64_t e = 0; e < E; ++e) maps.push_back(run_velocity(velocity_input(net, f, y_head, e, {})));
-      out.map = torch::stack(maps, 1);  // [B, E, 3, N]
-    } else {
-      const auto map = run_velocity(velocity_input(net, f, y_head, 0, {}));
-      out.map = map.unsqueeze(1).expand({B, E, 3, map.size(2)});
-    }
-    const auto k = out.nearest.unsqueeze(2).unsqueeze(3).expand({B, E, 3, 1});
-    out.velocity = out.map.gather(3, k).squeeze(3);  // [B, E, 3]
-  } else {
-    std::vector<torch::Tensor> v;
-    for (int64_t e = 0; e < E; ++e)
-      v.push_back(run_velocity(velocity_input(net, f, y_head, e, out.nearest.select(1, e).unsqueeze(1))).squeeze(2));
-    out.velocity = torch::stack(v, 1);  // [B, E, 3]
-  }
-  if (scalar) {
-    const auto Fk = f.local.permute({0, 2, 1}).index({batch, out.nearest});  // [B, E, C]
-    const auto xk = f.world.index({batch, out.nearest});                     // [B, E, 3]
-    const auto g = f.global.unsqueeze(1).expand({B, E, f.global.size(1)});
-    std::vector<torch::Tensor> parts{Fk, g};
-    if (net.head.grip_eef) parts.insert(parts.end(), {ee_world, ee_world - xk});
-    out.gripper = net.sgrip->forward(torch::cat(parts, 2).reshape({B * E, -1})).reshape({B, E});
-  } else {
-    const auto Vk = f.local.permute({0, 3, 1, 2}).index({batch, out.nearest});  // [B, E, C, 3]
-    const auto R = f.global.unsqueeze(1).expand({B, E, f.global.size(1), 3});
-    const auto xk = f.x.index({batch, out.nearest});
-    std::vector<torch::Tensor> parts{Vk, R};
-    if (net.head.grip_eef) parts.insert(parts.end(), {y.unsqueeze(2), (y - xk).unsqueeze(2)});
-    out.gripper = net.vgrip->forward(torch::cat(parts, 2).reshape({B * E, -1, 3})).reshape({B, E});
-  }
-  return out;
-}
 
 // The cloud [N, 3] without its points beyond a vertical plane of random direction: a share q ~ U(0,
 // max_share) of them, at most N - keep_at_least, so that the draw that follows still finds its points.
@@ -768,12 +561,7 @@ class EquivAct final : public Policy {
       // targets in the head's units: normalised frame for VN, world for the twin
       auto target = vel.index_select(0, sel);  // [B, E, 3]
       target = scalar ? target / v_ref_ : target / (f.s.view({-1, 1, 1}) * v_ref_);
-      const auto y = (ee - f.c.unsqueeze(1)) / f.s.view({-1, 1, 1});
-      const auto w = gaussian_weights(f.x, y, sigma_);  // [B, E, N]
-      const auto diff = out.map - target.unsqueeze(3);  // [B, E, 3, N]
-      const auto l_vel = (w * (diff * diff).sum(2)).sum(1).mean(1).mean();
-      const auto l_grip = ((out.gripper - grip_target.index_select(0, sel)).pow(2)).mean();
-      const auto loss = l_vel + grip_weight * l_grip;
+      const auto loss = bc_loss(out, f, ee, target, grip_target.index_select(0, sel), sigma_, grip_weight);
       const double value = loss.item<double>();
       trainer.step(loss);
       if (Status s = trainer.status(); !s) return s;
