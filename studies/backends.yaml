@@ -6,7 +6,8 @@ profile: quick
 backend: bullet
 episodes: {smoke: 1, quick: 5, paper: 20}
 data:
-  demos: {smoke: 2, quick: 50, paper: 50}
+  # 20 at quick, as when its reference (results/reference/backends/) was made; the quick study records 50
+  demos: {smoke: 2, quick: 20, paper: 50}
   pretrain: {smoke: 4, quick: 200, paper: 200}
   tasks:
     box_close: {pretrain: {smoke: 8, quick: 2000, paper: 20000}}
