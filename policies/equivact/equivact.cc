@@ -76,7 +76,7 @@ std::vector<ParamSpec> policy_specs() {
       {"policy.shared_products", ParamType::boolean, "false",
        "VN heads with end-effector channels: training computes the first layer's products over the shared "
        "local features once for every end-effector instead of per end-effector (the same function, rounded "
-       "differently; about a fifth fewer multiply-adds at the paper size)"},
+       "differently; a fifth fewer multiply-adds at the paper size, yet measured slower: docs/performance.md)"},
       {"head.velocity_input", ParamType::text, "local",
        "velocity branch input per point: local (V only, the paper's text) or local_eef (V plus each end-effector's "
        "offset y~ - x~_n and its position y~: one velocity map per end-effector)"},
