@@ -4,6 +4,18 @@
 
 namespace equivbench::nn::equivact {
 
+namespace {
+
+// The order of the end-effector offsets in end-effector e's velocity input: its own first, then the others.
+std::vector<int64_t> offset_order(int64_t e, int64_t E) {
+  std::vector<int64_t> order{e};
+  for (int64_t o = 0; o < E; ++o)
+    if (o != e) order.push_back(o);
+  return order;
+}
+
+}  // namespace
+
 Features encode(Encoder& enc, const torch::Tensor& cloud) {
   Features f;
   f.world = cloud;
@@ -43,10 +55,7 @@ torch::Tensor velocity_input(const PolicyNet& net, const Features& f, const torc
   // a [B, 3, P] field as one vector channel (VN) or three scalar channels (twin)
   auto channel = [&](const torch::Tensor& v) { return scalar ? v : v.unsqueeze(1); };
   if (net.head.velocity_eef) {
-    std::vector<int64_t> order{e};
-    for (int64_t o = 0; o < E; ++o)
-      if (o != e) order.push_back(o);
-    for (int64_t o : order) parts.push_back(channel((y.select(1, o).unsqueeze(1) - x).permute({0, 2, 1})));
+    for (int64_t o : offset_order(e, E)) parts.push_back(channel((y.select(1, o).unsqueeze(1) - x).permute({0, 2, 1})));
     if (net.head.velocity_position) parts.push_back(channel(y.select(1, e).unsqueeze(2).expand({B, 3, P})));
   }
   if (net.head.velocity_global) {
@@ -67,9 +76,7 @@ torch::Tensor shared_velocity_maps(PolicyNet& net, const Features& f, const torc
   std::vector<float> mask;
   for (int64_t e = 0; e < E; ++e) {
     std::vector<torch::Tensor> parts;
-    parts.push_back(y.select(1, e).unsqueeze(1));  // own offset first, as velocity_input orders them
-    for (int64_t o = 0; o < E; ++o)
-      if (o != e) parts.push_back(y.select(1, o).unsqueeze(1));
+    for (int64_t o : offset_order(e, E)) parts.push_back(y.select(1, o).unsqueeze(1));  // as velocity_input
     if (net.head.velocity_position) parts.push_back(y.select(1, e).unsqueeze(1));
     if (net.head.velocity_global) parts.push_back(f.global);
     constants.push_back(torch::cat(parts, 1));
