@@ -132,15 +132,13 @@ equivact::PolicyNet shipped_policy_net(int64_t C, int64_t blocks, int64_t points
 // One policy step on cached features, as the equivact plugin trains its heads, through its own code
 // (equivact_net.h): each end-effector's input assembled and its velocity map computed at every point, the
 // gripper head at the nearest point, the Gaussian-weighted loss, Adam. range: batch, points, C, velocity
-// width H_v (gripper H_v / 2), kernels (0 reference, 1 fused), shared first-layer products (0 per
-// end-effector input, 1 policy.shared_products). {32, 1024, 32, 64}: the paper profile; {16, 256, 16, 64}:
-// the quick profile at the paper's head widths.
+// width H_v (gripper H_v / 2), kernels (0 reference, 1 fused). {32, 1024, 32, 64}: the paper profile;
+// {16, 256, 16, 64}: the quick profile at the paper's head widths.
 void BM_PolicyStep(benchmark::State& state) {
   torch::set_num_threads(2);
   set_vn_kernels(state.range(4) ? VNKernels::fused : VNKernels::reference);
   const int64_t B = state.range(0), N = state.range(1), C = state.range(2), H = state.range(3), E = 2;
   auto net = shipped_policy_net(C, 2, N, H);  // the encoder does not run: its features are cached
-  net.shared_products = state.range(5) != 0;
   std::vector<torch::Tensor> params = net.vvel->parameters();
   for (auto& p : net.vgrip->parameters()) params.push_back(p);
   Trainer trainer(params, 1e-3, 1000);
@@ -160,13 +158,11 @@ void BM_PolicyStep(benchmark::State& state) {
   step();  // untimed, as in BM_PretrainStep
   const auto started = std::chrono::steady_clock::now();
   for (auto _ : state) step();
-  // forward multiply-adds per coordinate of each point of each map: the first VN-Linear (vel_in x H, or with
-  // shared products C x H once for every map and H for the points' term of each), the direction products
-  // of both VN-LeakyReLUs and the second VN-Linear (H x H each), the output layer (H); backward ~2x. (Until
-  // 22 December this counted 2 vel_in H + 4 H^2 + H, 1.5x too many at the paper size.)
+  // forward multiply-adds per coordinate of each point of each map: the first VN-Linear (vel_in x H), the
+  // direction products of both VN-LeakyReLUs and the second VN-Linear (H x H each), the output layer (H);
+  // backward ~2x. (Until 22 December this counted 2 vel_in H + 4 H^2 + H, 1.5x too many at the paper size.)
   const int64_t vel_in = 2 * C + E + 1;
-  const double first = net.shared_products ? static_cast<double>(C * H + E * H) : static_cast<double>(E * vel_in * H);
-  const double fwd = 3.0 * B * N * (first + E * (3 * H * H + H));
+  const double fwd = 3.0 * B * E * N * (vel_in * H + 3 * H * H + H);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   state.counters["GFLOP/s"] =
       benchmark::Counter(3 * 2 * fwd, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
@@ -274,11 +270,9 @@ static void BM_PointInfoNCE(benchmark::State& state) {
 BENCHMARK(BM_PointInfoNCE)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_PolicyStep)
-    ->ArgsProduct({{32}, {1024}, {32}, {64}, {0, 1}, {0}})
-    ->Args({32, 1024, 32, 64, 1, 1})
-    ->Args({16, 256, 16, 32, 0, 0})
-    ->ArgsProduct({{16}, {256}, {16}, {64}, {0, 1}, {0}})
-    ->Args({16, 256, 16, 64, 1, 1})
+    ->ArgsProduct({{32}, {1024}, {32}, {64}, {0, 1}})
+    ->Args({16, 256, 16, 32, 0})
+    ->ArgsProduct({{16}, {256}, {16}, {64}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 // `act` as the equivact plugin runs it at the paper sizes, through its own code (equivact_net.h): the

@@ -73,10 +73,6 @@ std::vector<ParamSpec> policy_specs() {
       {"policy.view_crop", ParamType::number, "0",
        "with policy.cache_draws > 1: every draw after a frame's first leaves out the points beyond a random vertical "
        "plane, a share of the cloud drawn from U(0, this), as an occlusion the demonstrations' view did not have"},
-      {"policy.shared_products", ParamType::boolean, "false",
-       "VN heads with end-effector channels: training computes the first layer's products over the shared "
-       "local features once for every end-effector instead of per end-effector (the same function, rounded "
-       "differently; a fifth fewer multiply-adds at the paper size, yet measured slower: docs/performance.md)"},
       {"head.velocity_input", ParamType::text, "local",
        "velocity branch input per point: local (V only, the paper's text) or local_eef (V plus each end-effector's "
        "offset y~ - x~_n and its position y~: one velocity map per end-effector)"},
@@ -470,7 +466,6 @@ class EquivAct final : public Policy {
           "local_eef or head.velocity_global: true");
     head.grip_eef = p.boolean("grip.eef_channels");
     net_ = std::make_shared<PolicyNet>(enc, head);
-    net_->shared_products = p.boolean("policy.shared_products");
     if (pre) copy_module_state(*pre->encoder, *net_->encoder);
     const int64_t npts = enc.at("points");
     const bool scalar = enc.at("variant") == "scalar";

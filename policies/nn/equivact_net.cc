@@ -1,7 +1,5 @@
 #include "equivact_net.h"
 
-#include <vector>
-
 namespace equivbench::nn::equivact {
 
 namespace {
@@ -65,30 +63,6 @@ torch::Tensor velocity_input(const PolicyNet& net, const Features& f, const torc
   return torch::cat(parts, 1);
 }
 
-namespace {
-
-// velocity_input's channels for every end-effector at every point, as VNVelocityHead::forward_shared takes
-// them: the local features shared, the rest as channels constant over the points (the offsets' y^e', y^e,
-// Theta_R), the offsets' -x_n through the mask.
-torch::Tensor shared_velocity_maps(PolicyNet& net, const Features& f, const torch::Tensor& y) {
-  const int64_t E = y.size(1);
-  std::vector<torch::Tensor> constants;  // per end-effector [B, Cc, 3]
-  std::vector<float> mask;
-  for (int64_t e = 0; e < E; ++e) {
-    std::vector<torch::Tensor> parts;
-    for (int64_t o : offset_order(e, E)) parts.push_back(y.select(1, o).unsqueeze(1));  // as velocity_input
-    if (net.head.velocity_position) parts.push_back(y.select(1, e).unsqueeze(1));
-    if (net.head.velocity_global) parts.push_back(f.global);
-    constants.push_back(torch::cat(parts, 1));
-  }
-  mask.assign(E, 1.f);
-  mask.resize(constants[0].size(1), 0.f);
-  const auto shared = net.head.velocity_local ? f.local : torch::Tensor();
-  return net.vvel->forward_shared(shared, torch::stack(constants, 1), f.x.permute({0, 2, 1}), torch::tensor(mask));
-}
-
-}  // namespace
-
 HeadOutput heads(PolicyNet& net, const Features& f, const torch::Tensor& ee_world, bool full_map) {
   HeadOutput out;
   const int64_t B = ee_world.size(0), E = ee_world.size(1);
@@ -100,9 +74,7 @@ HeadOutput heads(PolicyNet& net, const Features& f, const torch::Tensor& ee_worl
   auto run_velocity = [&](const torch::Tensor& in) { return scalar ? net.svel->forward(in) : net.vvel->forward(in); };
   if (full_map) {
     std::vector<torch::Tensor> maps;
-    if (net.head.velocity_eef && !scalar && net.shared_products) {
-      out.map = shared_velocity_maps(net, f, y_head);  // [B, E, 3, N]
-    } else if (net.head.velocity_eef) {
+    if (net.head.velocity_eef) {
       for (int64_t e = 0; e < E; ++e) maps.push_back(run_velocity(velocity_input(net, f, y_head, e, {})));
       out.map = torch::stack(maps, 1);  // [B, E, 3, N]
     } else {

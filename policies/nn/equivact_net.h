@@ -97,10 +97,6 @@ struct PolicyNet : torch::nn::Module {
     }
   }
   HeadConfig head;
-  // How training computes the VN velocity maps with end-effector channels (policy.shared_products, not part
-  // of the checkpoint: acting reads one point per end-effector): the first layer's shared products once
-  // (VNVelocityHead::forward_shared) instead of one concatenated input per end-effector.
-  bool shared_products = false;
   std::shared_ptr<Encoder> encoder;
   VNVelocityHead vvel{nullptr};
   VNGripperHead vgrip{nullptr};

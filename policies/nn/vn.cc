@@ -561,18 +561,6 @@ torch::Tensor VNVelocityHeadImpl::forward(const torch::Tensor& V) {
   return out->forward(b->forward(a->forward(V))).squeeze(1);
 }
 
-torch::Tensor VNVelocityHeadImpl::forward_shared(const torch::Tensor& shared, const torch::Tensor& constant,
-                                                 const torch::Tensor& points, const torch::Tensor& mask) {
-  const auto& W = a->linear->weight;  // [H, Cs + Cc]
-  const int64_t B = constant.size(0), E = constant.size(1), Cc = constant.size(2), N = points.size(2), H = W.size(0);
-  const int64_t Cs = shared.defined() ? shared.size(1) : 0;
-  const auto Wc = W.narrow(1, Cs, Cc).to(constant.dtype());
-  const auto g = torch::mv(Wc, mask.to(constant.dtype()));  // [H]
-  auto h = torch::matmul(Wc, constant).unsqueeze(-1) - g.view({1, 1, H, 1, 1}) * points.view({B, 1, 1, 3, N});
-  if (Cs > 0) h = h + mix_channels(W.narrow(1, 0, Cs), shared).unsqueeze(1);  // [B, E, H, 3, N]
-  return out->forward(b->forward(a->act->forward(h.reshape({B * E, H, 3, N})))).squeeze(1).view({B, E, 3, N});
-}
-
 VNGripperHeadImpl::VNGripperHeadImpl(int64_t in_channels, int64_t H, double alpha) {
   a = register_module("a", VNLinearLeakyReLU(in_channels, H, alpha));
   b = register_module("b", VNLinearLeakyReLU(H, H, alpha));

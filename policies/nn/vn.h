@@ -169,14 +169,6 @@ namespace equivbench::nn {
 struct VNVelocityHeadImpl : torch::nn::Module {
   VNVelocityHeadImpl(int64_t channels, int64_t hidden, double alpha);
   torch::Tensor forward(const torch::Tensor& V);
-  // The maps of E end-effectors whose inputs share their first channels: input_e = cat(shared, constant_e -
-  // mask x), constant_e the same at every point, mask 0 or 1 per constant channel (1 where the channel is an
-  // offset y - x_n). The first VN-Linear being linear, it is W_s shared, once for all E maps, plus W_c
-  // constant_e, plus -(W_c mask) x: the same function as forward(input_e), rounded differently, without
-  // assembling E inputs or multiplying the shared channels E times. shared [B, Cs, 3, N] (undefined: Cs =
-  // 0), constant [B, E, Cc, 3], points [B, 3, N], mask [Cc] -> [B, E, 3, N].
-  torch::Tensor forward_shared(const torch::Tensor& shared, const torch::Tensor& constant, const torch::Tensor& points,
-                               const torch::Tensor& mask);
   VNLinearLeakyReLU a{nullptr}, b{nullptr};
   VNLinear out{nullptr};
 };

@@ -1,10 +1,8 @@
 // The EquivAct plugin through its interface: pre-training learns correspondences, the policy learns
 // its demonstrations, the trained policy is SIM(3)-equivariant, the ablation without equivariance
 // measurably is not, and a damaged checkpoint is refused.
-#include <cstdio>
 #include <fstream>
 #include <set>
-#include <tuple>
 
 #include "fit.h"
 #include "policy_fixture.h"
@@ -42,8 +40,7 @@ class EquivActPlugin : public PolicyDatasets {
     EXPECT_TRUE(s.ok) << s.message;
     return ckpt;
   }
-  static std::string trained(const std::string& name, const std::string& encoder, ParamMap extra,
-                             std::string* log = nullptr) {
+  static std::string trained(const std::string& name, const std::string& encoder, ParamMap extra) {
     auto policy = find(PluginKind::policy, "equivact")->create_policy();
     ParamMap p = sizes();
     p.insert({{"head.velocity_hidden", "32"},
@@ -51,7 +48,7 @@ class EquivActPlugin : public PolicyDatasets {
               {"policy.steps", "1000"},
               {"policy.batch", "16"}});
     for (auto& kv : extra) p[kv.first] = kv.second;
-    TrainContext ctx = context(name, p, log);
+    TrainContext ctx = context(name, p, nullptr);
     ctx.pretrained = encoder;
     std::string ckpt;
     Status s = policy->train(ctx, &ckpt);
@@ -236,38 +233,6 @@ TEST_F(EquivActPlugin, EndEffectorAndGlobalChannelsKeepThePolicySim3Equivariant)
   auto c = find(PluginKind::policy, "equivact")->create_policy();
   ASSERT_TRUE(c->load(twin, {}, 2).ok);
   EXPECT_GT(yaw_equivariance_error(*c, frames), 1e-2);
-}
-
-// policy.shared_products computes the heads' training maps another way (VNVelocityHead::forward_shared):
-// the first step's loss, at the same weights on the same batch, is the same to float32 rounding, training
-// ends near the same loss, and the policy stays SIM(3)-equivariant.
-TEST_F(EquivActPlugin, SharedProductsTrainTheSameLoss) {
-  if (!find(PluginKind::policy, "equivact")) GTEST_SKIP() << "built without LibTorch";
-  const std::string encoder = pretrained("vn_psi");
-  auto losses = [&](const std::string& name, const char* shared) {
-    std::string log;
-    const std::string ckpt = trained(name, encoder,
-                                     {{"policy.steps", "100"},
-                                      {"head.velocity_input", "local_eef"},
-                                      {"head.velocity_global", "true"},
-                                      {"policy.shared_products", shared}},
-                                     &log);
-    double first = -1, last = -1;
-    const auto at = log.find("policy training: loss ");
-    EXPECT_NE(at, std::string::npos) << log;
-    if (at != std::string::npos) std::sscanf(log.c_str() + at, "policy training: loss %lf -> %lf", &first, &last);
-    return std::tuple{ckpt, first, last};
-  };
-  const auto [per_input, first_a, last_a] = losses("policy_per_input", "false");
-  const auto [shared, first_b, last_b] = losses("policy_shared_products", "true");
-  std::cout << "loss per end-effector input " << first_a << " -> " << last_a << ", shared products " << first_b
-            << " -> " << last_b << std::endl;
-  EXPECT_GT(first_a, 0);
-  EXPECT_NEAR(first_b, first_a, 1e-5 * first_a);
-  EXPECT_NEAR(last_b, last_a, 0.05 * last_a);
-  auto policy = find(PluginKind::policy, "equivact")->create_policy();
-  ASSERT_TRUE(policy->load(shared, {}, 2).ok);
-  expect_sim3_equivariant(*policy, demo_frames(demos()));
 }
 
 // The investigations' switches (H62-H65) train when given values they can use and refuse, naming the

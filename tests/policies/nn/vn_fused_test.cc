@@ -1,7 +1,7 @@
 // The fused VN kernels (vn_fused.h: the edge layer and the VN-LeakyReLU) against the LibTorch reference
 // layers: the same values and the same gradients, in float64 to rounding and in float32 to its precision,
 // for both LeakyReLU slopes, points whose direction is clamped, and rotation equivariance through the
-// fused path; and the velocity head's shared first-layer products against its concatenated inputs.
+// fused path.
 #include <gtest/gtest.h>
 
 #include "vn.h"
@@ -171,60 +171,10 @@ TEST(FusedEncoder, APretrainingLossAndItsGradientsMatchTheReference) {
   for (size_t i = 0; i < grads[0].size(); ++i) EXPECT_LT(rel(grads[1][i], grads[0][i]), 1e-10) << "parameter " << i;
 }
 
-// VNVelocityHead::forward_shared against forward on the concatenated inputs it stands for: per end-effector
-// cat(shared, constant_e - mask x), for the maps, every weight's gradient and the inputs' gradients, with
-// and without shared channels, on both kernel paths.
-class SharedProducts : public ::testing::TestWithParam<torch::Dtype> {
- protected:
-  void SetUp() override { torch::manual_seed(6); }
-  double gate() const { return GetParam() == torch::kDouble ? 1e-12 : 2e-5; }
-};
-
-TEST_P(SharedProducts, EqualTheConcatenatedInputsInValueAndGradient) {
-  const int64_t B = 3, E = 2, Cc = 7, N = 40;
-  const auto mask = torch::tensor({1.f, 1.f, 0.f, 0.f, 0.f, 0.f, 0.f});  // two offsets, a position, four constants
-  for (int64_t Cs : {5, 0}) {
-    for (VNKernels kernels : {VNKernels::reference, VNKernels::fused}) {
-      Kernels use(kernels);
-      VNVelocityHead head(Cs + Cc, 16, 0.2);
-      head->to(GetParam());
-      const auto shared = torch::randn({B, Cs, 3, N}, GetParam()).requires_grad_(true);
-      const auto constant = torch::randn({B, E, Cc, 3}, GetParam()).requires_grad_(true);
-      const auto points = torch::randn({B, 3, N}, GetParam()).requires_grad_(true);
-      const auto upstream = torch::randn({B, E, 3, N}, GetParam());
-      auto gradients = [&](const Tensor& map) {
-        head->zero_grad();
-        for (const auto& t : {shared, constant, points}) t.mutable_grad() = Tensor();
-        (map * upstream).sum().backward();
-        std::vector<Tensor> g{constant.grad().clone(), points.grad().clone()};
-        if (Cs > 0) g.push_back(shared.grad().clone());
-        for (auto& p : head->parameters()) g.push_back(p.grad().clone());
-        return g;
-      };
-      std::vector<Tensor> maps;
-      for (int64_t e = 0; e < E; ++e) {
-        const auto rest =
-            constant.select(1, e).unsqueeze(3) - mask.to(GetParam()).view({1, Cc, 1, 1}) * points.unsqueeze(1);
-        maps.push_back(head->forward(Cs > 0 ? torch::cat({shared, rest}, 1) : rest));
-      }
-      const auto expected = torch::stack(maps, 1);
-      const auto g_expected = gradients(expected);
-      const auto got = head->forward_shared(Cs > 0 ? shared : Tensor(), constant, points, mask);
-      const auto g_got = gradients(got);
-      const std::string where = "Cs " + std::to_string(Cs) + (kernels == VNKernels::fused ? ", fused" : ", reference");
-      EXPECT_LT(rel(got.detach(), expected.detach()), gate()) << where;
-      ASSERT_EQ(g_got.size(), g_expected.size());
-      for (size_t i = 0; i < g_got.size(); ++i)
-        EXPECT_LT(rel(g_got[i], g_expected[i]), gate()) << where << ", gradient " << i;
-    }
-  }
-}
-
 const auto dtype_name = [](const auto& info) {
   return info.param == torch::kDouble ? std::string("Float64") : std::string("Float32");
 };
 INSTANTIATE_TEST_SUITE_P(Dtypes, FusedEdgeLayer, ::testing::Values(torch::kDouble, torch::kFloat), dtype_name);
 INSTANTIATE_TEST_SUITE_P(Dtypes, FusedLeakyReLU, ::testing::Values(torch::kDouble, torch::kFloat), dtype_name);
-INSTANTIATE_TEST_SUITE_P(Dtypes, SharedProducts, ::testing::Values(torch::kDouble, torch::kFloat), dtype_name);
 
 }  // namespace
