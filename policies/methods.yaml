@@ -32,16 +32,18 @@ psi_recipe: &psi_recipe
   pretrain.steps: {smoke: 5, quick: 5000, paper: 20000}
   pretrain.batch: {smoke: 2, quick: 8, paper: 16}
   pretrain.lr: {smoke: 0.001, quick: 0.003, paper: 0.0003}
-# [ours] Cloth Folding's quick budget (docs/policies.md): 2,500 steps of 16 pairs, the same pairs in all and
-# about the cost of 5,000 steps of 8. On Cloth Folding 16 pairs a step lift Scale and Rot+Scale (H51: 0.85 /
-# 0.77 -> 0.98 / 0.90; H46 at 5,000 steps of 16: 0.89 / 0.95), where every 8-pair budget measured keeps
-# Rot+Scale at 0.77-0.82 (H48-H50); on Box Closing the same budget loses the far view (H52: Rot 0.92 -> 0.83),
+# [ours] Cloth Folding's quick budget (docs/policies.md): 5,000 steps of 16 pairs, about twice the cost of
+# 5,000 steps of 8. On Cloth Folding 16 pairs a step lift Scale and Rot+Scale (H51: 0.85 / 0.77 -> 0.98 / 0.90
+# at 2,500 steps of 16; H46 at 5,000 steps of 16: 0.89 / 0.95), where every 8-pair budget measured keeps
+# Rot+Scale at 0.77-0.82 (H48-H50). On six seeds 2,500 steps left two weak encoders, whatever heads were
+# trained on them (H68b, H69: Scale 0.88, Rot+Scale 0.86), and 5,000 steps none (H70: 0.97 / 0.95, every
+# seed at 0.91 or more); on Box Closing the same budget loses the far view (H52: Rot 0.92 -> 0.83),
 # so Box Closing keeps 5,000 steps of 8. Object Covering's quick budget: 10,000 steps of 8 (twice the cost),
 # which hold the far view on every seed (H53, H55: Rot 0.86 -> 0.98, Rot+Scale 0.81 -> 0.95, Scale 0.99 ->
 # 0.92, on the backends that keep a held node on the floor; 5,000 steps of 16 reach 0.87 / 0.87, H43). The
 # paper profile trains 20,000 steps of 16 pairs everywhere.
 psi_task_budget: &psi_task_budget
-  cloth_fold: {pretrain.steps: {quick: 2500}, pretrain.batch: {quick: 16}}
+  cloth_fold: {pretrain.steps: {quick: 5000}, pretrain.batch: {quick: 16}}
   object_cover: {pretrain.steps: {quick: 10000}}
 # The fused VN kernels, edge layer and VN-LeakyReLU (docs/performance.md, "Fused kernels"): the same
 # functions as the LibTorch reference, rounded differently, about 2x per paper-size pre-training and
