@@ -174,8 +174,9 @@ int cmd_report(const StudyArgs& a, const std::string& out_dir, bool videos, std:
   RunPaths paths = run_paths(study, a.results);
   if (!fs::exists(paths.store)) throw std::runtime_error(paths.store + ": no results store (run the study first)");
   ResultsStore store(paths.store);
+  const Plan plan = make_plan(study, reg);
   // without paths the report finds no videos: a copy to commit or mail without the gallery
-  *written = write_report(study, collect_report(study, store, videos ? &paths : nullptr),
+  *written = write_report(study, collect_report(study, store, videos ? &paths : nullptr, &plan),
                           out_dir.empty() ? paths.report : out_dir);
   return 0;
 }
@@ -228,7 +229,7 @@ int cmd_run(const StudyArgs& a, RunOptions opt) {
   if (opt.shard) {
     std::cout << "shard store: " << store_path << "\nfold the shards with: equivbench merge " << a.file << "\n";
   } else {
-    write_report(study, collect_report(study, store, &paths), paths.report);
+    write_report(study, collect_report(study, store, &paths, &plan), paths.report);
     print_report_paths(paths);
   }
   if (s.waiting) {
@@ -252,7 +253,8 @@ int cmd_merge(const StudyArgs& a, const std::string& command_line) {
                            paths.store);
   if (m.kept_done) std::cout << fmt::format(" ({} failed rows not taken: the store has them done)", m.kept_done);
   std::cout << "\n";
-  write_report(study, collect_report(study, store, &paths), paths.report);
+  const Plan plan = make_plan(study, reg);
+  write_report(study, collect_report(study, store, &paths, &plan), paths.report);
   print_report_paths(paths);
   return 0;
 }

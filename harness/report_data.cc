@@ -131,8 +131,13 @@ std::optional<LearningCurve> curve_of(const CellRow& c) {
 
 // Per task and method: its training cells' curves, and those of the pre-training cells of its recipe
 // (matched by plugin, recipe and recipe parameters, as the plan keys them).
-void collect_curves(const Study& study, const std::vector<CellRow>& cells, ReportData* d) {
+void collect_curves(const Study& study, const std::vector<CellRow>& cells, const std::set<std::string>& planned,
+                    ReportData* d) {
   const std::set<int> seeds(study.seeds.begin(), study.seeds.end());
+  // training cells the plan names, per (task, method, seed): where there are any, the others are stale
+  std::set<std::tuple<std::string, std::string, int>> planned_train;
+  for (const auto& c : cells)
+    if (c.stage == "train" && planned.count(c.key)) planned_train.insert({c.task, c.method, c.seed});
   for (const auto& a : study.artefacts)
     for (const auto& task : a.tasks)
       for (const auto& m : a.methods) {
@@ -143,7 +148,8 @@ void collect_curves(const Study& study, const std::vector<CellRow>& cells, Repor
         const ParamMap recipe_params = md.recipe_params_for(task);
         for (const auto& c : cells) {
           if (c.task != task || !seeds.count(c.seed)) continue;
-          const bool train = c.stage == "train" && c.method == m;
+          const bool train =
+              c.stage == "train" && c.method == m && (planned.count(c.key) || !planned_train.count({task, m, c.seed}));
           const bool pretrain = c.stage == "pretrain" && !md.recipe.empty() && c.spec.recipe == md.recipe &&
                                 c.spec.params == recipe_params && c.spec.policy.name == md.plugin;
           if (train || pretrain)
@@ -154,16 +160,22 @@ void collect_curves(const Study& study, const std::vector<CellRow>& cells, Repor
 
 }  // namespace
 
-ReportData collect_report(const Study& study, const ResultsStore& store, const RunPaths* paths) {
+ReportData collect_report(const Study& study, const ResultsStore& store, const RunPaths* paths, const Plan* plan) {
   ReportData data;
   data.context = store.first_context();
-  // index eval cells by (backend, task, method, setup, seed)
+  std::set<std::string> planned;
+  if (plan)
+    for (const auto& c : plan->cells) planned.insert(c.spec.key);
+  // index eval cells by (backend, task, method, setup, seed): the plan's cell where the store has it, else
+  // the newest (the store lists a coordinate's cells in the order they were recorded)
   using Key = std::tuple<std::string, std::string, std::string, std::string, int>;
   std::map<Key, CellRow> evals;
   const std::vector<CellRow> cells = store.cells();
   for (const auto& c : cells) {
     if (c.stage != "eval") continue;
-    evals[{c.spec.backend.name, c.task, c.method, c.setup, c.seed}] = c;
+    const Key key{c.spec.backend.name, c.task, c.method, c.setup, c.seed};
+    auto it = evals.find(key);
+    if (it == evals.end() || planned.count(c.key) || !planned.count(it->second.key)) evals[key] = c;
   }
   std::map<Key, bool> row_done;
   for (const auto& a : study.artefacts) {
@@ -294,7 +306,7 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
   }
   aggregate(study, &data);
   data.claims = check_claims(study, data);
-  collect_curves(study, cells, &data);
+  collect_curves(study, cells, planned, &data);
   return data;
 }
 

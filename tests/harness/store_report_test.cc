@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "plan.h"
 #include "plugin_loader.h"
 #include "report.h"
 #include "report_parts.h"
@@ -379,6 +380,33 @@ TEST(Report, JsonAndCsvParseBackToTheStoredNumbers) {
     ++rows;
   }
   EXPECT_EQ(rows, 15);
+}
+
+// A study whose recipe changed, rerun on the same results root, leaves the old cells beside the new ones at
+// the same task, method, setup and seed: the report takes the cell the study's plan names, not the other.
+TEST(Report, TakesThePlansCellWhereTheStoreHoldsSeveralAtOneCoordinate) {
+  SyntheticResults r;
+  Plan plan;  // the study as it is now: the synthetic cells
+  for (const auto& c : r.store->cells()) {
+    Cell planned;
+    planned.spec.key = c.key;
+    plan.cells.push_back(planned);
+  }
+  // another configuration's cell at knn / original / seed 0 (cell1), recorded after the plan's
+  CellRow other = *r.store->cell("cell1");
+  other.key = "zz_other_recipe";
+  std::vector<EpisodeRow> eps(3);
+  for (int e = 0; e < 3; ++e) {
+    eps[e].episode = e;
+    eps[e].reward = 0.0;
+  }
+  r.store->commit_cell(other, eps);
+  const auto first_reward = [](const ReportData& d) {
+    return d.stats.at("fig_fixture").at("fixture_reach").at("knn").at("original").rewards.at(0).at(0);
+  };
+  EXPECT_DOUBLE_EQ(first_reward(collect_report(r.study, *r.store, nullptr, &plan)),
+                   r.rewards.at({"knn", "original", 0}).front());
+  EXPECT_DOUBLE_EQ(first_reward(collect_report(r.study, *r.store)), 0.0);  // without a plan: the newest
 }
 
 TEST(Report, StatisticsUseSeedsWhenThereAreSeveral) {
