@@ -127,7 +127,7 @@ struct Plan;
 // `paths` locates the cells' folders (for their videos); without it the report has no videos. A store
 // can hold several cells at one task, method, setup and seed (a study whose recipe changed, rerun on the
 // same results root); with `plan`, the study as it is now, the report takes the cells the plan names
-// wherever the store has them, and otherwise the newest.
+// wherever the store has them, and otherwise the one the store lists last.
 ReportData collect_report(const Study& study, const ResultsStore& store, const RunPaths* paths = nullptr,
                           const Plan* plan = nullptr);
 // Writes every report file into `dir` (atomically each); returns the paths written.

@@ -167,7 +167,7 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
   if (plan)
     for (const auto& c : plan->cells) planned.insert(c.spec.key);
   // index eval cells by (backend, task, method, setup, seed): the plan's cell where the store has it, else
-  // the newest (the store lists a coordinate's cells in the order they were recorded)
+  // the one the store lists last
   using Key = std::tuple<std::string, std::string, std::string, std::string, int>;
   std::map<Key, CellRow> evals;
   const std::vector<CellRow> cells = store.cells();

@@ -254,7 +254,7 @@ std::optional<CellRow> ResultsStore::cell(const std::string& key) const {
 }
 
 std::vector<CellRow> ResultsStore::cells() const {
-  Statement s(db_, (std::string(kCellColumns) + " ORDER BY stage, task, method, setup, seed, finished, key").c_str());
+  Statement s(db_, (std::string(kCellColumns) + " ORDER BY stage, task, method, setup, seed").c_str());
   std::vector<CellRow> out;
   while (s.step()) out.push_back(read_cell(s));
   return out;

@@ -54,7 +54,7 @@ class ResultsStore {
   // Commits a cell and its episodes in one transaction (replacing any earlier rows of that key).
   void commit_cell(const CellRow& cell, const std::vector<EpisodeRow>& episodes);
   std::optional<CellRow> cell(const std::string& key) const;
-  std::vector<CellRow> cells() const;  // by stage, task, method, setup, seed, then when each was recorded
+  std::vector<CellRow> cells() const;
   std::vector<EpisodeRow> episodes(const std::string& cell_key) const;
   long long count_episode_rows() const;
 

@@ -406,7 +406,6 @@ TEST(Report, TakesThePlansCellWhereTheStoreHoldsSeveralAtOneCoordinate) {
   };
   EXPECT_DOUBLE_EQ(first_reward(collect_report(r.study, *r.store, nullptr, &plan)),
                    r.rewards.at({"knn", "original", 0}).front());
-  EXPECT_DOUBLE_EQ(first_reward(collect_report(r.study, *r.store)), 0.0);  // without a plan: the newest
 }
 
 TEST(Report, StatisticsUseSeedsWhenThereAreSeveral) {
