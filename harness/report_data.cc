@@ -131,13 +131,15 @@ std::optional<LearningCurve> curve_of(const CellRow& c) {
 
 // Per task and method: its training cells' curves, and those of the pre-training cells of its recipe
 // (matched by plugin, recipe and recipe parameters, as the plan keys them).
-void collect_curves(const Study& study, const std::vector<CellRow>& cells, const std::set<std::string>& planned,
-                    ReportData* d) {
+// Whether the study's plan, as it is now, names this cell (false without a plan).
+bool in_plan(const Plan* plan, const std::string& key) { return plan && plan->index.count(key); }
+
+void collect_curves(const Study& study, const std::vector<CellRow>& cells, const Plan* plan, ReportData* d) {
   const std::set<int> seeds(study.seeds.begin(), study.seeds.end());
   // training cells the plan names, per (task, method, seed): where there are any, the others are stale
   std::set<std::tuple<std::string, std::string, int>> planned_train;
   for (const auto& c : cells)
-    if (c.stage == "train" && planned.count(c.key)) planned_train.insert({c.task, c.method, c.seed});
+    if (c.stage == "train" && in_plan(plan, c.key)) planned_train.insert({c.task, c.method, c.seed});
   for (const auto& a : study.artefacts)
     for (const auto& task : a.tasks)
       for (const auto& m : a.methods) {
@@ -149,7 +151,7 @@ void collect_curves(const Study& study, const std::vector<CellRow>& cells, const
         for (const auto& c : cells) {
           if (c.task != task || !seeds.count(c.seed)) continue;
           const bool train =
-              c.stage == "train" && c.method == m && (planned.count(c.key) || !planned_train.count({task, m, c.seed}));
+              c.stage == "train" && c.method == m && (in_plan(plan, c.key) || !planned_train.count({task, m, c.seed}));
           const bool pretrain = c.stage == "pretrain" && !md.recipe.empty() && c.spec.recipe == md.recipe &&
                                 c.spec.params == recipe_params && c.spec.policy.name == md.plugin;
           if (train || pretrain)
@@ -163,9 +165,6 @@ void collect_curves(const Study& study, const std::vector<CellRow>& cells, const
 ReportData collect_report(const Study& study, const ResultsStore& store, const RunPaths* paths, const Plan* plan) {
   ReportData data;
   data.context = store.first_context();
-  std::set<std::string> planned;
-  if (plan)
-    for (const auto& c : plan->cells) planned.insert(c.spec.key);
   // index eval cells by (backend, task, method, setup, seed): the plan's cell where the store has it, else
   // the one the store lists last
   using Key = std::tuple<std::string, std::string, std::string, std::string, int>;
@@ -175,7 +174,7 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
     if (c.stage != "eval") continue;
     const Key key{c.spec.backend.name, c.task, c.method, c.setup, c.seed};
     auto it = evals.find(key);
-    if (it == evals.end() || planned.count(c.key) || !planned.count(it->second.key)) evals[key] = c;
+    if (it == evals.end() || in_plan(plan, c.key) || !in_plan(plan, it->second.key)) evals[key] = c;
   }
   std::map<Key, bool> row_done;
   for (const auto& a : study.artefacts) {
@@ -306,7 +305,7 @@ ReportData collect_report(const Study& study, const ResultsStore& store, const R
   }
   aggregate(study, &data);
   data.claims = check_claims(study, data);
-  collect_curves(study, cells, planned, &data);
+  collect_curves(study, cells, plan, &data);
   return data;
 }
 

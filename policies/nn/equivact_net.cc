@@ -1,5 +1,7 @@
 #include "equivact_net.h"
 
+#include <vector>
+
 namespace equivbench::nn::equivact {
 
 namespace {

@@ -390,6 +390,7 @@ TEST(Report, TakesThePlansCellWhereTheStoreHoldsSeveralAtOneCoordinate) {
   for (const auto& c : r.store->cells()) {
     Cell planned;
     planned.spec.key = c.key;
+    plan.index[c.key] = plan.cells.size();
     plan.cells.push_back(planned);
   }
   // another configuration's cell at knn / original / seed 0 (cell1), recorded after the plan's
